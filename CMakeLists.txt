@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(blendtile VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BLENDTILE_BUILD_TESTS "Build the tests" ON)
+option(BLENDTILE_BUILD_BENCH "Build the benchmarks" ON)
+set(BLENDTILE_SANITIZE "" CACHE STRING "Sanitizers: '', 'address' (ASan+UBSan) or 'thread' (TSan)")
+
+# Results must be byte-identical across machines and thread counts: no fast-math, no FMA
+# contraction that would change rounding between the fast and the plain paths.
+add_compile_options(-Wall -Wextra -fno-fast-math -ffp-contract=off)
+if(BLENDTILE_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+elseif(BLENDTILE_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT BLENDTILE_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "BLENDTILE_SANITIZE must be '', 'address' or 'thread'")
+endif()
+
+find_package(Threads REQUIRED)
+# Debian's OpenImageIOConfig.cmake names /usr/include/opencv4, which only exists with OpenCV's
+# headers installed; the pkg-config file has no such reference.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_path(KISSFFT_INCLUDE_DIR kissfft.hh PATH_SUFFIXES kissfft REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(api)
+add_subdirectory(cli)
+
+if(BLENDTILE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BLENDTILE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

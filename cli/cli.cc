@@ -1,0 +1,380 @@
+#include "cli.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "blendtile/api/recipe_codec.h"
+#include "blendtile/blend.h"
+#include "blendtile/codec.h"
+#include "blendtile/map.h"
+#include "blendtile/metrics.h"
+#include "blendtile/parallel.h"
+#include "blendtile/texture.h"
+#include "blendtile/tile.h"
+
+namespace blendtile::cli {
+namespace {
+
+using nlohmann::json;
+
+// Offline use may take larger inputs than the service allows by default.
+constexpr int64_t kMaxTexturePixels = int64_t{1} << 28;
+constexpr int64_t kMaxMapPixels = int64_t{1} << 32;
+
+// The flags shared by every command that makes a tile. Numbers are kept as given and put into the
+// recipe JSON only when the flag was used, so the recipe codec does every check and names the
+// field.
+struct TileFlags {
+  bool perlin = false;
+  std::string texture;
+  std::string recipe_file;
+  uint64_t seed = 0;
+  int frequency = 0, octaves = 0, lacunarity = 0, levels = 0, variants = 0, border = 0;
+  double gain = 0;
+  std::string size, basis, mode, normalize, channel, fit;
+  bool no_periodize = false;
+  int threads = 0;
+  struct IntFlag {
+    const char* field;
+    int* value;
+    CLI::Option* option;
+  };
+  std::vector<IntFlag> ints;
+  CLI::Option* seed_flag = nullptr;
+  CLI::Option* gain_flag = nullptr;
+  CLI::Option* perlin_flag = nullptr;
+};
+
+struct OutputFlags {
+  std::string out;
+  int bits = 0;  // 0: the format's default
+  int compression = 6;
+  bool json = false;
+};
+
+void add_tile_flags(CLI::App& app, TileFlags& f) {
+  f.perlin_flag = app.add_flag("--perlin", f.perlin, "Periodic Perlin noise as the source");
+  auto* tex = app.add_option("--texture", f.texture, "An image file as the source");
+  f.perlin_flag->excludes(tex);
+  app.add_option("--recipe", f.recipe_file, "A recipe JSON file; flags given override its fields");
+  f.seed_flag = app.add_option("--seed", f.seed, "Seed of the noise and the variants (0)");
+  f.gain_flag = app.add_option("--gain", f.gain, "Perlin gain (0.5)");
+  auto add_int = [&](const char* field, const char* flag, int* value, const char* help) {
+    f.ints.push_back({field, value, app.add_option(flag, *value, help)});
+  };
+  add_int("frequency", "--frequency", &f.frequency, "Perlin cells across the tile (4)");
+  add_int("octaves", "--octaves", &f.octaves, "Perlin octaves (5)");
+  add_int("lacunarity", "--lacunarity", &f.lacunarity, "Perlin lacunarity, integer (2)");
+  add_int("levels", "--levels", &f.levels, "Filter levels; 0 is the source alone (1)");
+  add_int("variants", "--variants", &f.variants, "Tiles sharing one border band (1)");
+  add_int("border", "--border", &f.border, "Shared border band in pixels (size/8)");
+  app.add_option("--size", f.size, "N or WxH (Perlin: 256; texture: its own size)");
+  app.add_flag("--no-periodize", f.no_periodize,
+               "Skip the periodic component (the paper's method)");
+  app.add_option("--basis", f.basis, "bspline2 | sinc");
+  app.add_option("--mode", f.mode, "lowpass | bandpass");
+  app.add_option("--normalize", f.normalize, "range | histogram | none");
+  app.add_option("--channel", f.channel, "luma | r | g | b | a");
+  app.add_option("--fit", f.fit, "crop | resize");
+  app.add_option("--threads", f.threads, "Worker threads; 0 is one per core. Output is the same");
+}
+
+void add_output_flags(CLI::App& app, OutputFlags& o) {
+  app.add_option("-o,--output", o.out, "Output file: .png .tif .tiff .exr .jpg or .f32")
+      ->required();
+  app.add_option("--bits", o.bits, "8 | 16 | 32 (by format; default 8, exr 16, f32 32)");
+  app.add_option("--compression", o.compression, "PNG zlib level 0-9 (6)");
+  app.add_flag("--json", o.json, "Print the id, sizes and metrics as JSON");
+}
+
+Result<std::pair<int, int>> parse_size(const std::string& s) {
+  try {
+    size_t used = 0;
+    const size_t x = s.find('x');
+    const int w = std::stoi(s.substr(0, x), &used);
+    if (used != (x == std::string::npos ? s.size() : x)) throw std::invalid_argument(s);
+    if (x == std::string::npos) return std::pair{w, w};
+    const std::string rest = s.substr(x + 1);
+    const int h = std::stoi(rest, &used);
+    if (used != rest.size()) throw std::invalid_argument(s);
+    return std::pair{w, h};
+  } catch (const std::exception&) {
+    return Status::InvalidArgument("size", "'" + s + "' is not N or WxH");
+  }
+}
+
+// What a tile command works from: the recipe, its id and the decoded texture.
+struct Source {
+  api::Recipe recipe;
+  std::string id;
+  Image texture;
+};
+
+Result<Source> load_source(const TileFlags& f) {
+  json o = json::object();
+  if (!f.recipe_file.empty()) {
+    BLENDTILE_ASSIGN_OR_RETURN(Bytes text, read_file(f.recipe_file));
+    o = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
+    if (o.is_discarded() || !o.is_object()) {
+      return Status::InvalidArgument("recipe", "'" + f.recipe_file + "' is not a JSON object");
+    }
+  }
+  if (f.perlin) o["source"] = "perlin";
+  Source src;
+  if (!f.texture.empty()) {
+    BLENDTILE_ASSIGN_OR_RETURN(Bytes bytes, read_file(f.texture));
+    const std::string sha = api::sha256_hex(bytes);
+    if (o.contains("texture") && o["texture"] != sha) {
+      return Status::InvalidArgument("texture",
+                                     "the recipe names another texture than '" + f.texture + "'");
+    }
+    o["source"] = "texture";
+    o["texture"] = sha;
+    DecodeOptions decode;
+    decode.max_pixels = kMaxTexturePixels;
+    BLENDTILE_ASSIGN_OR_RETURN(src.texture, decode_image(bytes, decode));
+  } else if (o.value("source", "") == "texture") {
+    return Status::InvalidArgument("texture", "a texture recipe needs --texture FILE");
+  }
+  if (!o.contains("source"))
+    return Status::InvalidArgument("source", "give --perlin or --texture FILE");
+
+  for (const auto& flag : f.ints) {
+    if (flag.option->count() > 0) o[flag.field] = *flag.value;
+  }
+  if (f.seed_flag->count() > 0) o["seed"] = f.seed;
+  if (f.gain_flag->count() > 0) o["gain"] = f.gain;
+  if (!f.size.empty()) {
+    BLENDTILE_ASSIGN_OR_RETURN(auto wh, parse_size(f.size));
+    o["width"] = wh.first;
+    o["height"] = wh.second;
+  }
+  if (f.no_periodize) o["periodize"] = false;
+  for (auto [field, value] : {std::pair{"basis", &f.basis},
+                              {"mode", &f.mode},
+                              {"normalize", &f.normalize},
+                              {"channel", &f.channel},
+                              {"fit", &f.fit}}) {
+    if (!value->empty()) o[field] = *value;
+  }
+
+  BLENDTILE_ASSIGN_OR_RETURN(src.recipe, api::recipe_from_json(o));
+  BLENDTILE_RETURN_IF_ERROR(api::resolve(src.recipe, src.texture.width(), src.texture.height()));
+  src.id = api::recipe_id(src.recipe);
+  return src;
+}
+
+Result<EncodeOptions> encode_options(const OutputFlags& o) {
+  EncodeOptions e;
+  BLENDTILE_ASSIGN_OR_RETURN(e.format, format_from_path(o.out));
+  e.bits = o.bits != 0 ? o.bits : e.format == Format::kExr ? 16 : e.format == Format::kRaw ? 32 : 8;
+  e.compression = o.compression;
+  return e;
+}
+
+Status write_plane(const Plane& p, const std::string& path, const EncodeOptions& e) {
+  return encode_rows_to_file(
+      path, p.width(), p.height(), 1,
+      [&](int y, float* row) { std::copy_n(p.row(y), p.width(), row); }, e);
+}
+
+json metrics_json(const TileMetrics& m) {
+  return {{"seam_score_source", m.seam_score_source},
+          {"seam_score", m.seam_score},
+          {"source_correlation", m.source_correlation}};
+}
+
+Status run_tile(const TileFlags& f, const OutputFlags& o, int variant,
+                const std::string& source_out) {
+  BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
+  BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
+  if (variant < 0 || variant >= src.recipe.tile.variants) {
+    return Status::InvalidArgument(
+        "variant",
+        "must be from 0 to variants − 1 (" + std::to_string(src.recipe.tile.variants - 1) + ")");
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+  BLENDTILE_RETURN_IF_ERROR(write_plane(set.variants[variant], o.out, e));
+  if (!source_out.empty()) {
+    BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions se,
+                               encode_options(OutputFlags{source_out, o.bits, o.compression}));
+    BLENDTILE_RETURN_IF_ERROR(write_plane(set.source, source_out, se));
+  }
+  if (o.json) {
+    std::cout << json{{"id", src.id},
+                      {"recipe", api::to_json(src.recipe)},
+                      {"width", src.recipe.tile.width},
+                      {"height", src.recipe.tile.height},
+                      {"variant", variant},
+                      {"metrics", metrics_json(set.metrics)},
+                      {"output", o.out}}
+                     .dump(2)
+              << "\n";
+  }
+  return Status::Ok();
+}
+
+struct MapFlags {
+  int width = 0, height = 0;
+  int64_t x = 0, y = 0;
+  uint64_t seed = 0;
+};
+
+void add_map_flags(CLI::App& app, MapFlags& m) {
+  app.add_option("--width", m.width, "Map width in pixels")->required();
+  app.add_option("--height", m.height, "Map height in pixels")->required();
+  app.add_option("--x", m.x, "Plane x of the map's top-left pixel (0)");
+  app.add_option("--y", m.y, "Plane y of the map's top-left pixel (0)");
+  app.add_option("--arrangement-seed", m.seed, "Seed of the variant arrangement (0)");
+}
+
+Result<MapOptions> map_options(const MapFlags& m) {
+  MapOptions opts{m.width, m.height, m.x, m.y, m.seed};
+  BLENDTILE_RETURN_IF_ERROR(validate(opts, kMaxMapPixels));
+  return opts;
+}
+
+Status run_map(const TileFlags& f, const OutputFlags& o, const MapFlags& m) {
+  BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
+  BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
+  BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
+  BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+  BLENDTILE_RETURN_IF_ERROR(encode_rows_to_file(
+      o.out, opts.width, opts.height, 1,
+      [&](int y, float* row) { render_map_row(set.variants, opts, y, row); }, e));
+  if (o.json) {
+    std::cout << json{{"id", src.id}, {"width", opts.width}, {"height", opts.height},
+                      {"x", opts.x},  {"y", opts.y},         {"output", o.out}}
+                     .dump(2)
+              << "\n";
+  }
+  return Status::Ok();
+}
+
+struct BlendFlags {
+  std::string a, b;
+  double threshold = 0.5, softness = 0.2;
+};
+
+Result<Image> load_image(const std::string& path, const std::string& field) {
+  Result<Bytes> bytes = read_file(path);
+  if (!bytes.ok()) return Status::InvalidArgument(field, bytes.status().message());
+  DecodeOptions decode;
+  decode.max_pixels = kMaxTexturePixels;
+  Result<Image> image = decode_image(*bytes, decode);
+  if (!image.ok())
+    return Status::InvalidArgument(field, "'" + path + "': " + image.status().message());
+  return image;
+}
+
+Status run_blend(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
+                 const BlendFlags& bf) {
+  BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
+  BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
+  BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
+  const BlendOptions blend{bf.threshold, bf.softness};
+  BLENDTILE_RETURN_IF_ERROR(validate(blend));
+  BLENDTILE_ASSIGN_OR_RETURN(Image a, load_image(bf.a, "a"));
+  BLENDTILE_ASSIGN_OR_RETURN(Image b, load_image(bf.b, "b"));
+  const int channels = blend_channels(a, b);
+  a = to_channels(a, channels);
+  b = to_channels(b, channels);
+  BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+  std::vector<float> map_row(opts.width);
+  return encode_rows_to_file(
+      o.out, opts.width, opts.height, channels,
+      [&](int y, float* row) {
+        render_map_row(set.variants, opts, y, map_row.data());
+        blend_row(a, b, map_row.data(), opts.width, opts.x, opts.y + y, blend, row);
+      },
+      e);
+}
+
+Status run_score(const std::string& path) {
+  BLENDTILE_ASSIGN_OR_RETURN(Image image, load_image(path, "file"));
+  BLENDTILE_ASSIGN_OR_RETURN(Plane luma, extract_channel(image, Channel::kLuma));
+  if (luma.width() < 2 || luma.height() < 2) {
+    return Status::InvalidArgument("file", "a seam score needs at least 2x2 pixels");
+  }
+  std::cout << json{{"file", path},
+                    {"width", luma.width()},
+                    {"height", luma.height()},
+                    {"seam_score", seam_score(luma)}}
+                   .dump(2)
+            << "\n";
+  return Status::Ok();
+}
+
+int fail(const std::string& message) {
+  std::cerr << "blendtile: " << message << "\n";
+  return 1;
+}
+
+}  // namespace
+
+int run(int argc, char** argv) {
+  CLI::App app{"blendtile: seamless, repeatable blend tiles, tiled maps and blends"};
+  app.require_subcommand(1);
+  TileFlags tf;
+  OutputFlags of;
+  MapFlags mf;
+  BlendFlags bf;
+  int variant = 0;
+  std::string source_out, score_file;
+
+  CLI::App* tile = app.add_subcommand("tile", "Make a repeatable tile");
+  add_tile_flags(*tile, tf);
+  add_output_flags(*tile, of);
+  tile->add_option("--variant", variant, "Which variant to write (0)");
+  tile->add_option("--source-out", source_out, "Also write the unprocessed source tile here");
+
+  CLI::App* map =
+      app.add_subcommand("map", "Tile a blend map: a window of the infinite tiled plane");
+  add_tile_flags(*map, tf);
+  add_output_flags(*map, of);
+  add_map_flags(*map, mf);
+
+  CLI::App* blend = app.add_subcommand("blend", "Blend two textures through a tiled map");
+  add_tile_flags(*blend, tf);
+  add_output_flags(*blend, of);
+  add_map_flags(*blend, mf);
+  blend->add_option("--a", bf.a, "Texture where the map is low")->required();
+  blend->add_option("--b", bf.b, "Texture where the map is high")->required();
+  blend->add_option("--threshold", bf.threshold, "Map value of the transition (0.5)");
+  blend->add_option("--softness", bf.softness,
+                    "Width of the transition, 0 hard, 1 near linear (0.2)");
+
+  CLI::App* score = app.add_subcommand("score", "Print the seam score of an image (its luma)");
+  score->add_option("file", score_file, "Image file")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return fail(e.what());
+  }
+  set_thread_count(tf.threads);
+  set_codec_limits(kMaxTexturePixels);
+
+  Status s;
+  try {
+    if (tile->parsed())
+      s = run_tile(tf, of, variant, source_out);
+    else if (map->parsed())
+      s = run_map(tf, of, mf);
+    else if (blend->parsed())
+      s = run_blend(tf, of, mf, bf);
+    else
+      s = run_score(score_file);
+  } catch (const std::exception& e) {
+    s = Status::Internal(std::string("unexpected failure: ") + e.what());
+  }
+  if (!s.ok()) return fail(s.ToString());
+  return 0;
+}
+
+}  // namespace blendtile::cli

@@ -1,0 +1,34 @@
+// Blending two textures through a blend map (the paper's Fig. 4): out = A·(1 − w) + B·w with
+// w = smoothstep(t − s/2, t + s/2, M). Both textures are sampled periodically in the map's plane
+// coordinates, so a blend fetched in pieces joins like its map. Thread-safe.
+#pragma once
+
+#include <cstdint>
+
+#include "blendtile/plane.h"
+#include "blendtile/status.h"
+
+namespace blendtile {
+
+struct BlendOptions {
+  double threshold = 0.5;  // t, in [0, 1]
+  double softness = 0.2;   // s, in [0, 1]; 0 is a hard edge (w = M ≥ t), 1 near linear
+};
+
+Status validate(const BlendOptions& options);
+
+// The weight of B at map value m.
+float blend_weight(float m, const BlendOptions& options);
+
+// Channels of the blend of a and b: 4 if either has alpha, else 3.
+int blend_channels(const Image& a, const Image& b);
+
+// `image` with `channels` (3 or 4) channels: gray spread to RGB, alpha 1 where there was none.
+Image to_channels(const Image& image, int channels);
+
+// One row of the blend: `width` pixels of `channels` (both a and b already have that many, see
+// to_channels), for plane coordinates (x0 … x0 + width − 1, y), weights from map_row.
+void blend_row(const Image& a, const Image& b, const float* map_row, int width, int64_t x0,
+               int64_t y, const BlendOptions& options, float* out);
+
+}  // namespace blendtile

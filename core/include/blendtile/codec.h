@@ -1,0 +1,85 @@
+// Image codecs, in memory and on disk, through OpenImageIO: decode any format it reads (PNG, JPEG,
+// TIFF, EXR, WebP, …) into float Images scaled to [0, 1] by the format's range; encode PNG 8/16,
+// TIFF 8/16/32f, EXR 16 (half)/32 (float), JPEG 8, and raw little-endian float32 (interleaved,
+// row-major, no header). Encoders take rows from a callback, so a large image never has to exist
+// as a whole. Rules: functions never throw; limits are checked on the header, before any pixel
+// buffer is allocated; thread-safe (each call uses its own OpenImageIO objects).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "blendtile/plane.h"
+#include "blendtile/status.h"
+
+namespace blendtile {
+
+using Bytes = std::vector<unsigned char>;
+
+enum class Format { kPng, kTiff, kExr, kJpeg, kRaw };
+
+// "png", "tiff" (or "tif"), "exr", "jpeg" (or "jpg"), "raw" (or "f32").
+Result<Format> format_from_name(std::string_view name);
+// From a file name's extension: .png .tif .tiff .exr .jpg .jpeg .f32.
+Result<Format> format_from_path(std::string_view path);
+std::string_view format_name(Format format);
+std::string_view content_type(Format format);
+
+struct DecodeOptions {
+  // Largest width × height accepted, read from the header before decoding. Default 16 MP.
+  int64_t max_pixels = int64_t{16} << 20;
+};
+
+struct ImageHeader {
+  int width = 0;
+  int height = 0;
+  int channels = 0;
+  std::string format;  // OpenImageIO's format name: "png", "jpeg", "openexr", …
+};
+
+// Reads only the header. Fails with kUnsupported for bytes of no known image format and with
+// kCorruptData when the header cannot be read.
+Result<ImageHeader> read_header(std::span<const unsigned char> bytes);
+
+// Decodes the first subimage. Alpha stays unassociated (straight). Non-finite samples become 0.
+// Fails with kTooLarge when the header declares more than max_pixels.
+Result<Image> decode_image(std::span<const unsigned char> bytes, const DecodeOptions& options = {});
+
+// Reads a whole file into memory (kNotFound, kIoError on failure).
+Result<Bytes> read_file(const std::string& path);
+// Writes a whole file (kIoError on failure). Not atomic; the service's store adds that.
+Status write_file(const std::string& path, std::span<const unsigned char> bytes);
+
+struct EncodeOptions {
+  Format format = Format::kPng;
+  int bits = 8;         // png: 8|16; tiff: 8|16|32 (float); exr: 16 (half)|32; jpeg: 8; raw: 32
+  int compression = 6;  // png: zlib level 0–9
+  int quality = 92;     // jpeg: 1–100
+};
+
+// Ok, or the offending field ("bits", "compression", "quality", "channels") named.
+Status validate(const EncodeOptions& options, int channels);
+
+// Fills `row` with width × channels floats of row y. Called once per row, in order, y = 0 … h−1.
+using RowSource = std::function<void(int y, float* row)>;
+
+Result<Bytes> encode_rows(int width, int height, int channels, const RowSource& rows,
+                          const EncodeOptions& options);
+Status encode_rows_to_file(const std::string& path, int width, int height, int channels,
+                           const RowSource& rows, const EncodeOptions& options);
+
+Result<Bytes> encode_plane(const Plane& plane, const EncodeOptions& options);
+Result<Bytes> encode_image(const Image& image, const EncodeOptions& options);
+
+// Raw float32 bytes of a width × height × channels image (kCorruptData if the size is wrong).
+Result<Image> decode_raw(std::span<const unsigned char> bytes, int width, int height, int channels);
+
+// Lowers OpenImageIO's own decode limit (limits:imagesize_MB) to match max_pixels of 4-channel
+// float images. Process-wide; call once at start-up.
+void set_codec_limits(int64_t max_pixels);
+
+}  // namespace blendtile

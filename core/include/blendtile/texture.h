@@ -1,0 +1,29 @@
+// Turning an uploaded texture into a source tile (DESIGN §2.4): pick one channel, then fit it to
+// the tile size by centre crop or resize. Values are those of the decoded image (codec.h scales
+// integer formats to [0, 1]). Thread-safe.
+#pragma once
+
+#include "blendtile/plane.h"
+#include "blendtile/status.h"
+
+namespace blendtile {
+
+enum class Channel { kLuma, kR, kG, kB, kA };
+
+enum class Fit {
+  kCrop,    // the centre window of the tile's size; the texture must be at least that large
+  kResize,  // resampled (stretched) to exactly the tile's size
+};
+
+// Luma is Rec. 709 (0.2126 R + 0.7152 G + 0.0722 B), or the gray channel of a 1- or 2-channel
+// image; r/g/b of a gray image are its gray channel. Fails when `a` is asked of an image without
+// alpha (channels 1 or 3).
+Result<Plane> extract_channel(const Image& image, Channel channel);
+
+// The width × height window of `plane` whose top-left pixel is (x0, y0); it must lie inside.
+Plane crop(const Plane& plane, int x0, int y0, int width, int height);
+
+// Fits `plane` to width × height. Crop fails (field "fit") when the plane is smaller.
+Result<Plane> fit_to_size(const Plane& plane, int width, int height, Fit fit);
+
+}  // namespace blendtile

@@ -1,0 +1,132 @@
+#include "blendtile/filters.h"
+
+#include <string>
+
+#include "blendtile/parallel.h"
+#include "blendtile/periodic.h"
+#include "fft.h"
+
+namespace blendtile {
+namespace {
+
+// out[0..span) += weight · in[0..span): the per-sample math of every pass, in one place.
+inline void accumulate(float weight, const float* in, int span, float* out) {
+  for (int j = 0; j < span; ++j) out[j] += weight * in[j];
+}
+
+// Rows per parallel range, sized so a range is a few hundred kilobytes of work.
+int grain_for(int width) { return width >= 1024 ? 4 : width >= 256 ? 16 : 64; }
+
+}  // namespace
+
+void down_pass(const float* in, int n, size_t stride, int span, float* out) {
+  constexpr int kTaps = static_cast<int>(kAnalysisTaps.size());
+  for (int i = 0; i < n / 2; ++i) {
+    float* o = out + static_cast<size_t>(i) * stride;
+    for (int j = 0; j < span; ++j) o[j] = 0.0f;
+    const int first = 2 * i + kAnalysisFirst;
+    if (first >= 0 && first + kTaps <= n) {
+      // Fast path: the whole window lies inside [0, n), no index needs wrapping.
+      for (int t = 0; t < kTaps; ++t) {
+        accumulate(kAnalysisTaps[t], in + static_cast<size_t>(first + t) * stride, span, o);
+      }
+    } else {
+      for (int t = 0; t < kTaps; ++t) {
+        const int e = periodic_index(first + t, n);
+        accumulate(kAnalysisTaps[t], in + static_cast<size_t>(e) * stride, span, o);
+      }
+    }
+  }
+}
+
+void up_pass(const float* in, int n, size_t stride, int span, float* out) {
+  for (int i = 0; i < 2 * n; ++i) {
+    float* o = out + static_cast<size_t>(i) * stride;
+    for (int j = 0; j < span; ++j) o[j] = 0.0f;
+    const int k0 = i / 2;
+    for (int k = k0; k <= k0 + 1; ++k) {
+      const float weight = kRefinementTaps[i - 2 * k - kRefinementFirst];
+      const int e = periodic_index(k, n);
+      accumulate(weight, in + static_cast<size_t>(e) * stride, span, o);
+    }
+  }
+}
+
+Plane downsample(const Plane& plane) {
+  const int w = plane.width(), h = plane.height();
+  Plane rows(w / 2, h);
+  parallel_for(h, grain_for(w), [&](int begin, int end) {
+    for (int y = begin; y < end; ++y) down_pass(plane.row(y), w, 1, 1, rows.row(y));
+  });
+  Plane out(w / 2, h / 2);
+  // Column pass in vertical strips, so that ranges are independent and thread-count-free.
+  const int strip = 256;
+  const int strips = (w / 2 + strip - 1) / strip;
+  parallel_for(strips, 1, [&](int begin, int end) {
+    for (int s = begin; s < end; ++s) {
+      const int x0 = s * strip;
+      const int span = std::min(strip, w / 2 - x0);
+      down_pass(rows.data() + x0, h, rows.width(), span, out.data() + x0);
+    }
+  });
+  return out;
+}
+
+Plane upsample(const Plane& plane) {
+  const int w = plane.width(), h = plane.height();
+  Plane rows(2 * w, h);
+  parallel_for(h, grain_for(2 * w), [&](int begin, int end) {
+    for (int y = begin; y < end; ++y) up_pass(plane.row(y), w, 1, 1, rows.row(y));
+  });
+  Plane out(2 * w, 2 * h);
+  const int strip = 256;
+  const int strips = (2 * w + strip - 1) / strip;
+  parallel_for(strips, 1, [&](int begin, int end) {
+    for (int s = begin; s < end; ++s) {
+      const int x0 = s * strip;
+      const int span = std::min(strip, 2 * w - x0);
+      up_pass(rows.data() + x0, h, rows.width(), span, out.data() + x0);
+    }
+  });
+  return out;
+}
+
+namespace {
+
+Plane sinc_lowpass(const Plane& plane, int levels) {
+  internal::Spectrum s = internal::forward_dft(plane);
+  const int64_t scale = int64_t{1} << (levels + 1);
+  for (int r = 0; r < s.height; ++r) {
+    const bool keep_r = std::abs(internal::signed_frequency(r, s.height)) * scale < s.height;
+    for (int q = 0; q < s.width; ++q) {
+      const bool keep_q = std::abs(internal::signed_frequency(q, s.width)) * scale < s.width;
+      if (!(keep_r && keep_q)) s.at(q, r) = 0.0;
+    }
+  }
+  return internal::inverse_dft_real(std::move(s));
+}
+
+}  // namespace
+
+Result<Plane> lowpass(const Plane& plane, Basis basis, int levels) {
+  if (levels < 0 || levels > 12) {
+    return Status::InvalidArgument("levels",
+                                   "must be between 0 and 12, got " + std::to_string(levels));
+  }
+  const int step = 1 << levels;
+  if (plane.width() % step != 0 || plane.height() % step != 0) {
+    return Status::InvalidArgument("levels", "a tile of " + std::to_string(plane.width()) + "x" +
+                                                 std::to_string(plane.height()) +
+                                                 " cannot be halved " + std::to_string(levels) +
+                                                 " times: both sides must be multiples of " +
+                                                 std::to_string(step));
+  }
+  if (levels == 0) return plane;
+  if (basis == Basis::kSinc) return sinc_lowpass(plane, levels);
+  Plane p = plane;
+  for (int l = 0; l < levels; ++l) p = downsample(p);
+  for (int l = 0; l < levels; ++l) p = upsample(p);
+  return p;
+}
+
+}  // namespace blendtile

@@ -1,0 +1,68 @@
+#include "blendtile/map.h"
+
+#include <string>
+
+#include "blendtile/hash.h"
+#include "blendtile/parallel.h"
+#include "blendtile/periodic.h"
+
+namespace blendtile {
+
+namespace {
+constexpr int64_t kMaxOffset = int64_t{1} << 40;
+}  // namespace
+
+Status validate(const MapOptions& o, int64_t max_pixels) {
+  if (o.width < 1) return Status::InvalidArgument("width", "must be at least 1");
+  if (o.height < 1) return Status::InvalidArgument("height", "must be at least 1");
+  if (o.x < -kMaxOffset || o.x > kMaxOffset) {
+    return Status::InvalidArgument("x", "must be within ±2^40");
+  }
+  if (o.y < -kMaxOffset || o.y > kMaxOffset) {
+    return Status::InvalidArgument("y", "must be within ±2^40");
+  }
+  const int64_t pixels = static_cast<int64_t>(o.width) * o.height;
+  if (pixels > max_pixels) {
+    return Status::TooLarge("the map would have " + std::to_string(pixels) +
+                                " pixels; the limit is " + std::to_string(max_pixels),
+                            "width");
+  }
+  return Status::Ok();
+}
+
+int cell_variant(uint64_t seed, int64_t cx, int64_t cy, int variants) {
+  if (variants <= 1) return 0;
+  const uint64_t h = hash_values(
+      {0x6d6170ULL /* "map" */, seed, static_cast<uint64_t>(cx), static_cast<uint64_t>(cy)});
+  return static_cast<int>(h % static_cast<uint64_t>(variants));
+}
+
+void render_map_row(std::span<const Plane> variants, const MapOptions& o, int row, float* out) {
+  const int tw = variants[0].width(), th = variants[0].height();
+  const int k = static_cast<int>(variants.size());
+  const int64_t gy = o.y + row;
+  const int64_t cy = period_of(gy, th);
+  const int ty = periodic_index(gy, th);
+  int64_t gx = o.x;
+  int i = 0;
+  while (i < o.width) {
+    // One run per cell: copy the span of the variant's row that falls inside this map row.
+    const int64_t cx = period_of(gx, tw);
+    const int tx = periodic_index(gx, tw);
+    const int run = std::min(tw - tx, o.width - i);
+    const float* src = variants[cell_variant(o.seed, cx, cy, k)].row(ty) + tx;
+    std::copy_n(src, run, out + i);
+    i += run;
+    gx += run;
+  }
+}
+
+Plane render_map(std::span<const Plane> variants, const MapOptions& o) {
+  Plane map(o.width, o.height);
+  parallel_for(o.height, 64, [&](int begin, int end) {
+    for (int y = begin; y < end; ++y) render_map_row(variants, o, y, map.row(y));
+  });
+  return map;
+}
+
+}  // namespace blendtile
