@@ -5,6 +5,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "blendtile/api/recipe_codec.h"
@@ -319,29 +320,30 @@ int fail(const std::string& message) {
 int run(int argc, char** argv) {
   CLI::App app{"blendtile: seamless, repeatable blend tiles, tiled maps and blends"};
   app.require_subcommand(1);
-  TileFlags tf;
-  OutputFlags of;
-  MapFlags mf;
+  // Each command owns its flags: CLI11 binds an option to one variable.
+  TileFlags tile_flags, map_flags, blend_flags;
+  OutputFlags tile_out, map_out, blend_out;
+  MapFlags map_area, blend_area;
   BlendFlags bf;
   int variant = 0;
   std::string source_out, score_file;
 
   CLI::App* tile = app.add_subcommand("tile", "Make a repeatable tile");
-  add_tile_flags(*tile, tf);
-  add_output_flags(*tile, of);
+  add_tile_flags(*tile, tile_flags);
+  add_output_flags(*tile, tile_out);
   tile->add_option("--variant", variant, "Which variant to write (0)");
   tile->add_option("--source-out", source_out, "Also write the unprocessed source tile here");
 
   CLI::App* map =
       app.add_subcommand("map", "Tile a blend map: a window of the infinite tiled plane");
-  add_tile_flags(*map, tf);
-  add_output_flags(*map, of);
-  add_map_flags(*map, mf);
+  add_tile_flags(*map, map_flags);
+  add_output_flags(*map, map_out);
+  add_map_flags(*map, map_area);
 
   CLI::App* blend = app.add_subcommand("blend", "Blend two textures through a tiled map");
-  add_tile_flags(*blend, tf);
-  add_output_flags(*blend, of);
-  add_map_flags(*blend, mf);
+  add_tile_flags(*blend, blend_flags);
+  add_output_flags(*blend, blend_out);
+  add_map_flags(*blend, blend_area);
   blend->add_option("--a", bf.a, "Texture where the map is low")->required();
   blend->add_option("--b", bf.b, "Texture where the map is high")->required();
   blend->add_option("--threshold", bf.threshold, "Map value of the transition (0.5)");
@@ -351,25 +353,32 @@ int run(int argc, char** argv) {
   CLI::App* score = app.add_subcommand("score", "Print the seam score of an image (its luma)");
   score->add_option("file", score_file, "Image file")->required();
 
+  const std::set<std::string> commands = {"tile", "map", "blend", "score"};
+  if (argc > 1 && argv[1][0] != '-' && !commands.count(argv[1])) {
+    return fail(std::string("unknown command '") + argv[1] + "'; use tile, map, blend or score");
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
     return fail(e.what());
   }
-  set_thread_count(tf.threads);
   set_codec_limits(kMaxTexturePixels);
 
   Status s;
   try {
-    if (tile->parsed())
-      s = run_tile(tf, of, variant, source_out);
-    else if (map->parsed())
-      s = run_map(tf, of, mf);
-    else if (blend->parsed())
-      s = run_blend(tf, of, mf, bf);
-    else
+    if (tile->parsed()) {
+      set_thread_count(tile_flags.threads);
+      s = run_tile(tile_flags, tile_out, variant, source_out);
+    } else if (map->parsed()) {
+      set_thread_count(map_flags.threads);
+      s = run_map(map_flags, map_out, map_area);
+    } else if (blend->parsed()) {
+      set_thread_count(blend_flags.threads);
+      s = run_blend(blend_flags, blend_out, blend_area, bf);
+    } else {
       s = run_score(score_file);
+    }
   } catch (const std::exception& e) {
     s = Status::Internal(std::string("unexpected failure: ") + e.what());
   }

@@ -1,1 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+set(BLENDTILE_TESTDATA_DIR ${CMAKE_BINARY_DIR}/testdata)
+
+# One test binary for everything, as the suites share helpers and a main.
+file(GLOB_RECURSE BLENDTILE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+add_executable(blendtile_tests ${BLENDTILE_TEST_SOURCES})
+target_include_directories(blendtile_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(blendtile_tests PRIVATE blendtile_core blendtile_recipe GTest::gtest_main)
+target_compile_definitions(blendtile_tests PRIVATE
+  BLENDTILE_TESTDATA_DEFAULT="${BLENDTILE_TESTDATA_DIR}"
+  BLENDTILE_CLI_PATH="$<TARGET_FILE:blendtile>")
+add_dependencies(blendtile_tests blendtile)
+
+# The real photographs and textures come from a Debian package; fetched once per build tree.
+add_test(NAME fetch_test_images
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/fetch-test-images.sh ${BLENDTILE_TESTDATA_DIR})
+set_tests_properties(fetch_test_images PROPERTIES FIXTURES_SETUP testdata)
+
+gtest_discover_tests(blendtile_tests
+  DISCOVERY_TIMEOUT 60
+  PROPERTIES FIXTURES_REQUIRED testdata TIMEOUT 600)

@@ -224,7 +224,8 @@ Result<ImageHeader> read_header(std::span<const unsigned char> bytes) {
   oiio::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
   BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in, open_reader(bytes, proxy));
   const oiio::ImageSpec& spec = in->spec();
-  ImageHeader h{spec.width, spec.height, spec.nchannels, in->format_name()};
+  ImageHeader h{spec.width, spec.height, spec.nchannels, static_cast<int>(spec.format.size() * 8),
+                in->format_name()};
   in->close();
   return h;
 }

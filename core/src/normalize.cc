@@ -16,9 +16,10 @@ void normalize_range(std::vector<Plane>& planes) {
     }
   }
   const bool flat = !(hi > lo);
-  const float scale = flat ? 0.0f : static_cast<float>(1.0 / (static_cast<double>(hi) - lo));
+  const float range = hi - lo;
+  // A division, not a multiplication by 1/range: it maps hi to exactly 1.
   for (Plane& p : planes) {
-    for (float& v : p.samples()) v = flat ? 0.5f : (v - lo) * scale;
+    for (float& v : p.samples()) v = flat ? 0.5f : (v - lo) / range;
   }
 }
 

@@ -38,7 +38,9 @@ struct ImageHeader {
   int width = 0;
   int height = 0;
   int channels = 0;
+  int bits = 0;        // per sample as stored: 8, 16, 32 …
   std::string format;  // OpenImageIO's format name: "png", "jpeg", "openexr", …
+  bool operator==(const ImageHeader&) const = default;
 };
 
 // Reads only the header. Fails with kUnsupported for bytes of no known image format and with
