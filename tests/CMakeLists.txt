@@ -21,3 +21,9 @@ set_tests_properties(fetch_test_images PROPERTIES FIXTURES_SETUP testdata)
 gtest_discover_tests(blendtile_tests
   DISCOVERY_TIMEOUT 60
   PROPERTIES FIXTURES_REQUIRED testdata TIMEOUT 600)
+
+# The README's examples, run as written.
+add_test(NAME readme_examples
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/readme_examples.sh ${PROJECT_SOURCE_DIR}/README.md
+          $<TARGET_FILE_DIR:blendtile> ${BLENDTILE_TESTDATA_DIR})
+set_tests_properties(readme_examples PROPERTIES FIXTURES_REQUIRED testdata TIMEOUT 300)

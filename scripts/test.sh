@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# All the tests: installs what is missing, checks formatting, then builds and runs CTest in a
+# Release tree, an ASan+UBSan tree and a TSan tree (the concurrency tests).
+#   scripts/test.sh            everything
+#   scripts/test.sh --quick    the Release tree only
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$root"
+scripts/install-deps.sh
+scripts/fetch-test-images.sh build/testdata
+
+echo "== clang-format"
+git ls-files '*.cc' '*.h' | xargs clang-format --dry-run --Werror
+
+run_ctest() {  # DIR [ctest args…]
+  local dir=$1
+  shift
+  BLENDTILE_TESTDATA="$root/build/testdata" ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" "$@"
+}
+
+echo "== Release"
+scripts/build.sh build
+run_ctest build
+
+if [[ "${1:-}" == "--quick" ]]; then exit 0; fi
+
+echo "== ASan + UBSan"
+scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLENDTILE_SANITIZE=address \
+  -DBLENDTILE_BUILD_BENCH=OFF
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  LSAN_OPTIONS=suppressions="$root/tests/lsan.supp" run_ctest build-asan
+
+echo "== TSan (concurrency)"
+scripts/build.sh build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLENDTILE_SANITIZE=thread \
+  -DBLENDTILE_BUILD_BENCH=OFF
+TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+  run_ctest build-tsan -R 'Determinism|Filters|Perlin|Map|PeriodicComponent'
