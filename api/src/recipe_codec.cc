@@ -201,8 +201,8 @@ Result<Recipe> parse_recipe(std::string_view text) {
     return !too_deep;
   };
   json o = json::parse(text.begin(), text.end(), depth_guard, /*allow_exceptions=*/false);
-  if (too_deep) return Status::InvalidArgument("recipe", "JSON nested more than 16 deep");
-  if (o.is_discarded()) return Status::InvalidArgument("recipe", "is not valid JSON");
+  if (too_deep) return Status::Malformed("recipe", "JSON nested more than 16 deep");
+  if (o.is_discarded()) return Status::Malformed("recipe", "is not valid JSON");
   return recipe_from_json(o);
 }
 

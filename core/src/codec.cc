@@ -17,6 +17,17 @@ namespace oiio = OIIO;
 static_assert(std::endian::native == std::endian::little,
               "raw float32 output assumes little-endian");
 
+// blendtile schedules its own threads; OpenImageIO's pool would only add threads that compete
+// with them (and that a thread sanitizer cannot see into). Runs once, before any codec use.
+void configure_oiio_once() {
+  static const bool configured = [] {
+    oiio::attribute("threads", 1);
+    oiio::attribute("exr_threads", 1);
+    return true;
+  }();
+  (void)configured;
+}
+
 bool starts_with(std::span<const unsigned char> b, std::string_view magic, size_t at = 0) {
   return b.size() >= at + magic.size() &&
          std::memcmp(b.data() + at, magic.data(), magic.size()) == 0;
@@ -101,6 +112,7 @@ int written_channels(Format f, int channels) {
 // Writes all rows through `out`, already created (with its proxy, if any), to `name`.
 Status write_rows(oiio::ImageOutput& out, const std::string& name, int width, int height,
                   int channels, const RowSource& rows, const EncodeOptions& o) {
+  configure_oiio_once();
   const int wc = written_channels(o.format, channels);
   oiio::TypeDesc type = oiio::TypeDesc::UINT8;
   if (o.bits == 16) type = o.format == Format::kExr ? oiio::TypeDesc::HALF : oiio::TypeDesc::UINT16;
@@ -313,6 +325,7 @@ Result<Bytes> encode_rows(int width, int height, int channels, const RowSource& 
   Bytes buffer;
   oiio::Filesystem::IOVecOutput proxy(buffer);
   const std::string name = "memory." + std::string(oiio_extension(o.format));
+  configure_oiio_once();
   auto out = oiio::ImageOutput::create(name, &proxy);
   if (!out) return Status::Unsupported("no encoder for " + std::string(format_name(o.format)));
   BLENDTILE_RETURN_IF_ERROR(write_rows(*out, name, width, height, channels, rows, o));
@@ -323,6 +336,7 @@ Status encode_rows_to_file(const std::string& path, int width, int height, int c
                            const RowSource& rows, const EncodeOptions& o) {
   BLENDTILE_RETURN_IF_ERROR(validate(o, channels));
   if (o.format == Format::kRaw) return write_file(path, raw_bytes(width, height, channels, rows));
+  configure_oiio_once();
   auto out = oiio::ImageOutput::create(oiio_extension(o.format));
   if (!out) return Status::Unsupported("no encoder for " + std::string(format_name(o.format)));
   return write_rows(*out, path, width, height, channels, rows, o);

@@ -11,12 +11,14 @@ namespace blendtile {
 
 enum class StatusCode {
   kOk,
+  kMalformed,        // a request that cannot be parsed at all (not JSON, not a number)
   kInvalidArgument,  // a value out of range, a wrong combination of options
   kNotFound,         // a named file or resource does not exist
   kUnsupported,      // a format or feature this build cannot handle
   kCorruptData,      // input that claims a format but cannot be decoded
   kTooLarge,         // over a configured limit (pixels, bytes)
   kIoError,          // the disk or the OS failed
+  kUnavailable,      // busy right now (a full queue); the same call may succeed later
   kInternal,         // a bug: an invariant did not hold
 };
 
@@ -27,6 +29,12 @@ class Status {
   static Status Ok() { return Status(); }
   static Status InvalidArgument(std::string field, std::string message) {
     return Status(StatusCode::kInvalidArgument, std::move(message), std::move(field));
+  }
+  static Status Malformed(std::string field, std::string message) {
+    return Status(StatusCode::kMalformed, std::move(message), std::move(field));
+  }
+  static Status Unavailable(std::string message) {
+    return Status(StatusCode::kUnavailable, std::move(message));
   }
   static Status NotFound(std::string message) { return Status(StatusCode::kNotFound, message); }
   static Status Unsupported(std::string message, std::string field = "") {

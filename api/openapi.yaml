@@ -1,0 +1,305 @@
+openapi: 3.1.0
+info:
+  title: blendtile
+  version: 0.1.0
+  summary: Seamless, repeatable blend tiles, tiled blend maps and blends over HTTP.
+  description: |
+    Upload a texture or describe Perlin noise in a recipe, get back a tile that repeats with no
+    seam, and fetch it tiled into maps of any size (in pieces that join exactly) or used to blend
+    two textures. Every output is content-addressed: the same recipe and parameters always give
+    the same bytes, with a strong ETag and an immutable Cache-Control.
+
+    Errors are `application/problem+json` (RFC 9457) with `type`, `title`, `status`, `detail`
+    and, when one field or parameter is at fault, `field`.
+  license:
+    name: MIT
+servers:
+  - url: http://127.0.0.1:8080
+paths:
+  /v1/textures:
+    post:
+      summary: Upload a texture (raw image bytes)
+      operationId: uploadTexture
+      requestBody:
+        required: true
+        content:
+          image/*:
+            schema: {type: string, format: binary}
+      responses:
+        "201":
+          description: Stored. The id is the SHA-256 of the bytes.
+          headers:
+            Location: {schema: {type: string}, description: /v1/textures/{id}}
+          content:
+            application/json: {schema: {$ref: "#/components/schemas/Texture"}}
+        "200":
+          description: The same bytes were stored before; same id.
+          content:
+            application/json: {schema: {$ref: "#/components/schemas/Texture"}}
+        "400": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "415": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
+        "503": {$ref: "#/components/responses/Busy"}
+  /v1/textures/{id}:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: string, pattern: "^[0-9a-f]{64}$"}}
+    get:
+      summary: The original bytes of an uploaded texture
+      operationId: getTexture
+      responses:
+        "200": {$ref: "#/components/responses/Image"}
+        "304": {description: Not modified (If-None-Match)}
+        "404": {$ref: "#/components/responses/Problem"}
+  /v1/tiles:
+    post:
+      summary: Create a repeatable tile from a recipe
+      operationId: createTile
+      description: |
+        A JSON recipe (Perlin, or a texture by id), or `multipart/form-data` with an `image` part
+        and an optional `recipe` part (JSON; `source` and `texture` may be left out), which stores
+        the image as a texture and makes the tile in one call.
+      requestBody:
+        required: true
+        content:
+          application/json: {schema: {$ref: "#/components/schemas/Recipe"}}
+          multipart/form-data:
+            schema:
+              type: object
+              required: [image]
+              properties:
+                image: {type: string, format: binary}
+                recipe: {type: string, description: JSON recipe}
+      responses:
+        "201":
+          description: Created
+          headers:
+            Location: {schema: {type: string}, description: /v1/tiles/{id}}
+          content:
+            application/json: {schema: {$ref: "#/components/schemas/Tile"}}
+        "200":
+          description: The same recipe was created before; same id.
+          content:
+            application/json: {schema: {$ref: "#/components/schemas/Tile"}}
+        "400": {$ref: "#/components/responses/Problem"}
+        "404": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "415": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
+        "503": {$ref: "#/components/responses/Busy"}
+  /v1/tiles/{id}:
+    parameters: [{$ref: "#/components/parameters/TileId"}]
+    get:
+      summary: A tile's metadata
+      operationId: getTile
+      responses:
+        "200":
+          description: OK
+          content:
+            application/json: {schema: {$ref: "#/components/schemas/Tile"}}
+        "404": {$ref: "#/components/responses/Problem"}
+  /v1/tiles/{id}/image:
+    parameters:
+      - {$ref: "#/components/parameters/TileId"}
+      - {$ref: "#/components/parameters/Format"}
+      - {$ref: "#/components/parameters/Bits"}
+      - {$ref: "#/components/parameters/Compression"}
+      - {name: variant, in: query, schema: {type: integer, minimum: 0, default: 0}}
+    get:
+      summary: The repeatable tile (or one of its variants)
+      operationId: getTileImage
+      responses:
+        "200": {$ref: "#/components/responses/Image"}
+        "304": {description: Not modified (If-None-Match)}
+        "400": {$ref: "#/components/responses/Problem"}
+        "404": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
+        "503": {$ref: "#/components/responses/Busy"}
+  /v1/tiles/{id}/source:
+    parameters:
+      - {$ref: "#/components/parameters/TileId"}
+      - {$ref: "#/components/parameters/Format"}
+      - {$ref: "#/components/parameters/Bits"}
+      - {$ref: "#/components/parameters/Compression"}
+    get:
+      summary: The unprocessed source tile, for side-by-side views
+      operationId: getTileSource
+      responses:
+        "200": {$ref: "#/components/responses/Image"}
+        "304": {description: Not modified (If-None-Match)}
+        "400": {$ref: "#/components/responses/Problem"}
+        "404": {$ref: "#/components/responses/Problem"}
+        "503": {$ref: "#/components/responses/Busy"}
+  /v1/tiles/{id}/map:
+    parameters:
+      - {$ref: "#/components/parameters/TileId"}
+      - {$ref: "#/components/parameters/Width"}
+      - {$ref: "#/components/parameters/Height"}
+      - {$ref: "#/components/parameters/X"}
+      - {$ref: "#/components/parameters/Y"}
+      - {$ref: "#/components/parameters/Seed"}
+      - {$ref: "#/components/parameters/Format"}
+      - {$ref: "#/components/parameters/Bits"}
+      - {$ref: "#/components/parameters/Compression"}
+    get:
+      summary: A window of the infinite plane tiled by the tile's variants
+      operationId: getTileMap
+      responses:
+        "200": {$ref: "#/components/responses/Image"}
+        "304": {description: Not modified (If-None-Match)}
+        "400": {$ref: "#/components/responses/Problem"}
+        "404": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
+        "503": {$ref: "#/components/responses/Busy"}
+  /v1/tiles/{id}/blend:
+    parameters:
+      - {$ref: "#/components/parameters/TileId"}
+      - {name: a, in: query, required: true, description: texture id where the map is low, schema: {type: string, pattern: "^[0-9a-f]{64}$"}}
+      - {name: b, in: query, required: true, description: texture id where the map is high, schema: {type: string, pattern: "^[0-9a-f]{64}$"}}
+      - {name: threshold, in: query, schema: {type: number, minimum: 0, maximum: 1, default: 0.5}}
+      - {name: softness, in: query, schema: {type: number, minimum: 0, maximum: 1, default: 0.2}}
+      - {$ref: "#/components/parameters/Width"}
+      - {$ref: "#/components/parameters/Height"}
+      - {$ref: "#/components/parameters/X"}
+      - {$ref: "#/components/parameters/Y"}
+      - {$ref: "#/components/parameters/Seed"}
+      - {$ref: "#/components/parameters/Format"}
+      - {$ref: "#/components/parameters/Bits"}
+      - {$ref: "#/components/parameters/Compression"}
+    get:
+      summary: Two textures blended through the tiled map
+      operationId: getTileBlend
+      responses:
+        "200": {$ref: "#/components/responses/Image"}
+        "304": {description: Not modified (If-None-Match)}
+        "400": {$ref: "#/components/responses/Problem"}
+        "404": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
+        "503": {$ref: "#/components/responses/Busy"}
+  /healthz:
+    get:
+      summary: Alive
+      responses: {"200": {description: OK, content: {text/plain: {schema: {type: string}}}}}
+  /readyz:
+    get:
+      summary: Ready (the store is readable and writable)
+      responses:
+        "200": {description: OK, content: {text/plain: {schema: {type: string}}}}
+        "503": {$ref: "#/components/responses/Problem"}
+  /metrics:
+    get:
+      summary: Prometheus text format
+      responses: {"200": {description: OK, content: {text/plain: {schema: {type: string}}}}}
+  /openapi.yaml:
+    get:
+      summary: This document
+      responses: {"200": {description: OK, content: {application/yaml: {schema: {type: string}}}}}
+components:
+  parameters:
+    TileId: {name: id, in: path, required: true, schema: {type: string, pattern: "^[0-9a-f]{32}$"}}
+    Format:
+      name: format
+      in: query
+      schema: {type: string, enum: [png, tiff, exr, jpeg, raw], default: png}
+      description: raw is little-endian float32, row-major, interleaved channels, no header
+    Bits:
+      name: bits
+      in: query
+      schema: {type: integer, enum: [8, 16, 32]}
+      description: png 8|16, tiff 8|16|32, exr 16|32, jpeg 8, raw 32; default 8 (exr 16, raw 32)
+    Compression: {name: compression, in: query, schema: {type: integer, minimum: 0, maximum: 9, default: 6}, description: PNG zlib level}
+    Width: {name: width, in: query, schema: {type: integer, minimum: 1, default: 1024}}
+    Height: {name: height, in: query, schema: {type: integer, minimum: 1, default: 1024}}
+    X: {name: x, in: query, schema: {type: integer, default: 0}, description: plane x of the top-left pixel}
+    Y: {name: y, in: query, schema: {type: integer, default: 0}, description: plane y of the top-left pixel}
+    Seed: {name: seed, in: query, schema: {type: integer, minimum: 0, default: 0}, description: arrangement seed of the variants}
+  responses:
+    Image:
+      description: Image bytes (immutable, content-addressed)
+      headers:
+        ETag: {schema: {type: string}}
+        Cache-Control: {schema: {type: string}, description: "public, max-age=31536000, immutable"}
+        X-Cache: {schema: {type: string, enum: [hit, miss]}}
+      content:
+        image/png: {schema: {type: string, format: binary}}
+        image/tiff: {schema: {type: string, format: binary}}
+        image/x-exr: {schema: {type: string, format: binary}}
+        image/jpeg: {schema: {type: string, format: binary}}
+        application/octet-stream: {schema: {type: string, format: binary}}
+    Problem:
+      description: A problem (RFC 9457)
+      content:
+        application/problem+json: {schema: {$ref: "#/components/schemas/Problem"}}
+    Busy:
+      description: Too many generations in flight and queued; try again after Retry-After seconds
+      headers:
+        Retry-After: {schema: {type: integer}}
+      content:
+        application/problem+json: {schema: {$ref: "#/components/schemas/Problem"}}
+  schemas:
+    Problem:
+      type: object
+      required: [type, title, status, detail]
+      properties:
+        type: {type: string, description: "tag:blendtile,2026:<kind>"}
+        title: {type: string}
+        status: {type: integer}
+        detail: {type: string}
+        field: {type: string, description: the offending field or parameter}
+    Texture:
+      type: object
+      required: [id, width, height, channels, format, bytes]
+      properties:
+        id: {type: string, pattern: "^[0-9a-f]{64}$"}
+        width: {type: integer}
+        height: {type: integer}
+        channels: {type: integer}
+        format: {type: string}
+        bytes: {type: integer}
+    Recipe:
+      type: object
+      additionalProperties: false
+      required: [source]
+      properties:
+        source: {type: string, enum: [perlin, texture]}
+        texture: {type: string, pattern: "^[0-9a-f]{64}$", description: texture source only}
+        channel: {type: string, enum: [luma, r, g, b, a], default: luma}
+        fit: {type: string, enum: [crop, resize], default: crop}
+        frequency: {type: integer, minimum: 1, maximum: 4096, default: 4}
+        octaves: {type: integer, minimum: 1, maximum: 16, default: 5}
+        lacunarity: {type: integer, minimum: 2, maximum: 8, default: 2}
+        gain: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5}
+        seed: {type: integer, minimum: 0, default: 0}
+        width: {type: integer, description: "even; Perlin 256, texture its own width"}
+        height: {type: integer}
+        periodize: {type: boolean, default: true}
+        basis: {type: string, enum: [bspline2, sinc], default: bspline2}
+        levels: {type: integer, minimum: 0, maximum: 12, default: 1}
+        mode: {type: string, enum: [lowpass, bandpass], default: lowpass}
+        normalize: {type: string, enum: [range, histogram, none], default: range}
+        variants: {type: integer, minimum: 1, maximum: 64, default: 1}
+        border: {type: integer, minimum: 1, description: "default min(width, height)/8"}
+    Tile:
+      type: object
+      required: [id, recipe, width, height, metrics, links]
+      properties:
+        id: {type: string, pattern: "^[0-9a-f]{32}$"}
+        recipe: {$ref: "#/components/schemas/Recipe"}
+        width: {type: integer}
+        height: {type: integer}
+        metrics:
+          type: object
+          properties:
+            seam_score_source: {type: number}
+            seam_score: {type: number}
+            source_correlation: {type: number}
+        links:
+          type: object
+          properties:
+            self: {type: string}
+            image: {type: string}
+            source: {type: string}
+            map: {type: string}
+            blend: {type: string}
