@@ -31,6 +31,10 @@ find_package(Threads REQUIRED)
 # headers installed; the pkg-config file has no such reference.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# cpp-httplib is a compiled library in Debian; its pkg-config file adds the OpenSSL, zlib and
+# Brotli defines that its header must be compiled with.
+pkg_check_modules(httplib REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
@@ -39,6 +43,7 @@ find_path(KISSFFT_INCLUDE_DIR kissfft.hh PATH_SUFFIXES kissfft REQUIRED)
 add_subdirectory(core)
 add_subdirectory(api)
 add_subdirectory(cli)
+add_subdirectory(server)
 
 if(BLENDTILE_BUILD_TESTS)
   enable_testing()

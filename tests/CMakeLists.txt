@@ -7,11 +7,13 @@ set(BLENDTILE_TESTDATA_DIR ${CMAKE_BINARY_DIR}/testdata)
 file(GLOB_RECURSE BLENDTILE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 add_executable(blendtile_tests ${BLENDTILE_TEST_SOURCES})
 target_include_directories(blendtile_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(blendtile_tests PRIVATE blendtile_core blendtile_recipe GTest::gtest_main)
+target_link_libraries(blendtile_tests PRIVATE blendtile_core blendtile_recipe blendtile_server
+  GTest::gtest_main)
 target_compile_definitions(blendtile_tests PRIVATE
   BLENDTILE_TESTDATA_DEFAULT="${BLENDTILE_TESTDATA_DIR}"
-  BLENDTILE_CLI_PATH="$<TARGET_FILE:blendtile>")
-add_dependencies(blendtile_tests blendtile)
+  BLENDTILE_CLI_PATH="$<TARGET_FILE:blendtile>"
+  BLENDTILE_SERVER_PATH="$<TARGET_FILE:blendtile-server>")
+add_dependencies(blendtile_tests blendtile blendtile-server)
 
 # The real photographs and textures come from a Debian package; fetched once per build tree.
 add_test(NAME fetch_test_images

@@ -73,6 +73,28 @@ inline double max_abs_diff(const Plane& a, const Plane& b) {
   return m;
 }
 
+inline uint32_t crc32(const unsigned char* data, size_t n) {
+  uint32_t c = 0xffffffffu;
+  for (size_t i = 0; i < n; ++i) {
+    c ^= data[i];
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+// A valid 8x8 PNG whose IHDR claims w × h (with a correct CRC): a decompression bomb.
+inline Bytes png_declaring(uint32_t w, uint32_t h) {
+  Plane p(8, 8, 0.5f);
+  Bytes png = *encode_plane(p, EncodeOptions{});
+  auto put_be32 = [](unsigned char* q, uint32_t v) {
+    q[0] = v >> 24, q[1] = v >> 16, q[2] = v >> 8, q[3] = v;
+  };
+  put_be32(&png[16], w);
+  put_be32(&png[20], h);
+  put_be32(&png[29], crc32(&png[12], 17));
+  return png;
+}
+
 // A fresh temporary folder, removed when the object goes.
 class TempDir {
  public:

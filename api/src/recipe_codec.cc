@@ -191,7 +191,7 @@ Result<Recipe> recipe_from_json(const json& o) {
   return r;
 }
 
-Result<Recipe> parse_recipe(std::string_view text) {
+Result<json> parse_json_object(std::string_view text) {
   if (text.size() > kMaxRecipeBytes) {
     return Status::TooLarge("a recipe is at most 64 KiB of JSON", "recipe");
   }
@@ -203,6 +203,12 @@ Result<Recipe> parse_recipe(std::string_view text) {
   json o = json::parse(text.begin(), text.end(), depth_guard, /*allow_exceptions=*/false);
   if (too_deep) return Status::Malformed("recipe", "JSON nested more than 16 deep");
   if (o.is_discarded()) return Status::Malformed("recipe", "is not valid JSON");
+  if (!o.is_object()) return Status::Malformed("recipe", "must be a JSON object");
+  return o;
+}
+
+Result<Recipe> parse_recipe(std::string_view text) {
+  BLENDTILE_ASSIGN_OR_RETURN(json o, parse_json_object(text));
   return recipe_from_json(o);
 }
 

@@ -149,30 +149,8 @@ TEST(Codec, RejectsGarbageAndTruncatedImages) {
   EXPECT_FALSE(decode_image(header_only).ok());
 }
 
-uint32_t crc32(const unsigned char* data, size_t n) {
-  uint32_t c = 0xffffffffu;
-  for (size_t i = 0; i < n; ++i) {
-    c ^= data[i];
-    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
-  }
-  return ~c;
-}
-
-void put_be32(unsigned char* p, uint32_t v) {
-  p[0] = v >> 24, p[1] = v >> 16, p[2] = v >> 8, p[3] = v;
-}
-
-// A valid small PNG whose IHDR claims another size (with a correct CRC): a decompression bomb.
-Bytes png_declaring(uint32_t w, uint32_t h) {
-  Bytes png = *encode_plane(quantized_plane(8, 8, 255), EncodeOptions{});
-  put_be32(&png[16], w);
-  put_be32(&png[20], h);
-  put_be32(&png[29], crc32(&png[12], 17));
-  return png;
-}
-
 TEST(Codec, RefusesHugeImagesFromTheHeader) {
-  const Bytes bomb = png_declaring(60000, 60000);
+  const Bytes bomb = test::png_declaring(60000, 60000);
   const ImageHeader h = *read_header(bomb);
   EXPECT_EQ(h.width, 60000);
   EXPECT_EQ(h.height, 60000);
@@ -181,7 +159,7 @@ TEST(Codec, RefusesHugeImagesFromTheHeader) {
   EXPECT_EQ(img.status().code(), StatusCode::kTooLarge);
   DecodeOptions tight;
   tight.max_pixels = 63;
-  EXPECT_EQ(decode_image(png_declaring(8, 8), tight).status().code(), StatusCode::kTooLarge);
+  EXPECT_EQ(decode_image(test::png_declaring(8, 8), tight).status().code(), StatusCode::kTooLarge);
 }
 
 TEST(Codec, ValidatesOptions) {

@@ -29,6 +29,10 @@ struct Recipe {
   bool resolved = false;
 };
 
+// Parses JSON text that must be an object, at most 64 KiB and nested at most 16 deep (kMalformed,
+// kTooLarge otherwise).
+Result<nlohmann::json> parse_json_object(std::string_view json_text);
+
 // Parses recipe JSON text (at most 64 KiB, nesting at most 16 deep). Checks syntax, types, ranges
 // and unknown fields; does not yet fill the defaults that depend on the texture's size.
 Result<Recipe> parse_recipe(std::string_view json_text);

@@ -1,0 +1,38 @@
+// The HTTP API: REST routes under /v1 on a cpp-httplib server, request parsing and validation,
+// calls into core through a Backend, and the shape of responses and problems (api/openapi.yaml is
+// the contract). Knows nothing of sockets, processes or the disk. Handlers are thread-safe.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+
+#include "blendtile/api/backend.h"
+
+namespace httplib {
+class Server;
+}
+
+namespace blendtile::api {
+
+struct ApiOptions {
+  size_t max_body_bytes = size_t{32} << 20;           // request bodies, declared or chunked
+  int max_tile_side = 4096;                           // width and height of a tile
+  int64_t max_map_pixels = int64_t{64} << 20;         // width × height of a map or blend
+  std::function<void(const std::string&)> log_error;  // where unexpected failures are told
+};
+
+// Registers every route, the 404/405 problems, the error and exception handlers. The Backend must
+// outlive the server.
+void register_routes(httplib::Server& server, Backend& backend, const ApiOptions& options);
+
+// The route pattern a path belongs to ("/v1/tiles/{id}/map", …, or "other"): a bounded label for
+// metrics and logs.
+std::string route_of(std::string_view path);
+
+// The OpenAPI document, built into the binary.
+std::string_view openapi_yaml();
+
+}  // namespace blendtile::api

@@ -1,0 +1,611 @@
+#include "blendtile/api/http_api.h"
+
+#include <httplib.h>
+
+#include <set>
+
+#include "blendtile/api/problem.h"
+#include "blendtile/api/query.h"
+#include "blendtile/blend.h"
+#include "blendtile/map.h"
+
+namespace blendtile::api {
+namespace {
+
+using httplib::ContentReader;
+using httplib::Request;
+using httplib::Response;
+using nlohmann::json;
+
+constexpr char kImmutable[] = "public, max-age=31536000, immutable";
+
+void send_problem(Response& res, const Problem& p) {
+  res.status = p.status;
+  if (p.status == 503) res.set_header("Retry-After", "1");
+  res.set_content(problem_json(p), "application/problem+json");
+}
+
+void send_status(Response& res, const Status& s) { send_problem(res, problem_from_status(s)); }
+
+void send_json(Response& res, int status, const json& body) {
+  res.status = status;
+  res.set_content(body.dump(), "application/json");
+}
+
+// Sends a shared body without copying it: the response holds a reference until it is written.
+void send_body(Response& res, Body body, std::string_view content_type) {
+  const size_t size = body->size();
+  res.set_content_provider(
+      size, std::string(content_type),
+      [body = std::move(body)](size_t offset, size_t length, httplib::DataSink& sink) {
+        if (!sink.is_writable()) return false;
+        return sink.write(reinterpret_cast<const char*>(body->data()) + offset, length);
+      });
+}
+
+std::string etag_of(std::string_view key) { return "\"" + sha256_hex(key).substr(0, 32) + "\""; }
+
+// True when If-None-Match names `etag` (weak comparison, as RFC 9110 asks for GET) or is "*".
+bool not_modified(const Request& req, const std::string& etag) {
+  if (!req.has_header("If-None-Match")) return false;
+  const std::string header = req.get_header_value("If-None-Match");
+  size_t pos = 0;
+  while (pos < header.size()) {
+    size_t end = header.find(',', pos);
+    if (end == std::string::npos) end = header.size();
+    std::string tag = header.substr(pos, end - pos);
+    tag.erase(0, tag.find_first_not_of(" \t"));
+    tag.erase(tag.find_last_not_of(" \t") + 1);
+    if (tag.rfind("W/", 0) == 0) tag.erase(0, 2);
+    if (tag == "*" || tag == etag) return true;
+    pos = end + 1;
+  }
+  return false;
+}
+
+void set_cache_headers(Response& res, const std::string& etag) {
+  res.set_header("ETag", etag);
+  res.set_header("Cache-Control", kImmutable);
+}
+
+std::multimap<std::string, std::string> params_of(const Request& req) {
+  return {req.params.begin(), req.params.end()};
+}
+
+// Reads a whole request body, chunked or not, refusing it past `limit` before it is all read.
+Result<std::string> read_body(const ContentReader& reader, size_t limit) {
+  std::string body;
+  bool too_large = false;
+  reader([&](const char* data, size_t n) {
+    if (body.size() + n > limit) {
+      too_large = true;
+      return false;
+    }
+    body.append(data, n);
+    return true;
+  });
+  if (too_large) {
+    return Status::TooLarge(
+        "the request body is over the limit of " + std::to_string(limit) + " bytes", "body");
+  }
+  return body;
+}
+
+struct Part {
+  std::string content_type;
+  std::string data;
+};
+
+Result<std::map<std::string, Part>> read_multipart(const ContentReader& reader, size_t limit) {
+  std::map<std::string, Part> parts;
+  std::string current;
+  size_t total = 0;
+  bool too_large = false;
+  reader(
+      [&](const httplib::MultipartFormData& file) {
+        current = file.name;
+        parts[current].content_type = file.content_type;
+        return true;
+      },
+      [&](const char* data, size_t n) {
+        total += n;
+        if (total > limit) {
+          too_large = true;
+          return false;
+        }
+        parts[current].data.append(data, n);
+        return true;
+      });
+  if (too_large) {
+    return Status::TooLarge(
+        "the request body is over the limit of " + std::to_string(limit) + " bytes", "body");
+  }
+  return parts;
+}
+
+std::string mime_of(const ImageHeader& h) {
+  static const std::map<std::string, std::string> kTypes = {{"png", "image/png"},
+                                                            {"jpeg", "image/jpeg"},
+                                                            {"tiff", "image/tiff"},
+                                                            {"openexr", "image/x-exr"},
+                                                            {"webp", "image/webp"},
+                                                            {"gif", "image/gif"},
+                                                            {"bmp", "image/bmp"},
+                                                            {"hdr", "image/vnd.radiance"},
+                                                            {"pnm", "image/x-portable-anymap"}};
+  auto it = kTypes.find(h.format);
+  return it == kTypes.end() ? "application/octet-stream" : it->second;
+}
+
+json texture_json(const TextureInfo& t) {
+  return {{"id", t.id},
+          {"width", t.header.width},
+          {"height", t.header.height},
+          {"channels", t.header.channels},
+          {"bits", t.header.bits},
+          {"format", t.header.format},
+          {"bytes", t.bytes}};
+}
+
+json tile_json(const TileInfo& t) {
+  const std::string self = "/v1/tiles/" + t.id;
+  return {{"id", t.id},
+          {"recipe", t.recipe},
+          {"width", t.width},
+          {"height", t.height},
+          {"metrics",
+           {{"seam_score_source", t.metrics.seam_score_source},
+            {"seam_score", t.metrics.seam_score},
+            {"source_correlation", t.metrics.source_correlation}}},
+          {"links",
+           {{"self", self},
+            {"image", self + "/image"},
+            {"source", self + "/source"},
+            {"map", self + "/map"},
+            {"blend", self + "/blend"}}}};
+}
+
+Status check_tile_id(const std::string& id) {
+  if (!is_hex_id(id, 32)) {
+    return Status::NotFound("no tile '" + id.substr(0, 40) +
+                            "': tile ids are 32 lowercase hex digits");
+  }
+  return Status::Ok();
+}
+
+bool is_image_type(const std::string& content_type) {
+  return content_type.rfind("image/", 0) == 0 || content_type == "application/octet-stream";
+}
+
+bool is_json_type(const std::string& content_type) {
+  return content_type.rfind("application/json", 0) == 0;
+}
+
+// The output parameters every image route takes, with defaults filled in.
+struct Output {
+  EncodeOptions encode;
+  std::string key;  // "format=…&bits=…&compression=…", part of the cache key
+};
+
+Result<Output> output_of(const Query& q) {
+  Output out;
+  BLENDTILE_ASSIGN_OR_RETURN(out.encode.format, format_from_name(q.text("format", "png")));
+  const int default_bits = out.encode.format == Format::kExr   ? 16
+                           : out.encode.format == Format::kRaw ? 32
+                                                               : 8;
+  BLENDTILE_ASSIGN_OR_RETURN(int64_t bits, q.integer("bits", default_bits, 1, 64));
+  BLENDTILE_ASSIGN_OR_RETURN(int64_t compression, q.integer("compression", 6, 0, 9));
+  out.encode.bits = static_cast<int>(bits);
+  out.encode.compression = static_cast<int>(compression);
+  out.key = "format=" + std::string(format_name(out.encode.format)) +
+            "&bits=" + std::to_string(bits) + "&compression=" + std::to_string(compression);
+  return out;
+}
+
+const std::set<std::string, std::less<>> kOutputParams = {"format", "bits", "compression"};
+
+std::set<std::string, std::less<>> with_output(std::initializer_list<const char*> names) {
+  std::set<std::string, std::less<>> s = kOutputParams;
+  for (const char* n : names) s.insert(n);
+  return s;
+}
+
+class Routes {
+ public:
+  Routes(Backend& backend, const ApiOptions& limits) : backend_(backend), limits_(limits) {}
+
+  void post_texture(const Request& req, Response& res, const ContentReader& reader) {
+    const std::string type = req.get_header_value("Content-Type");
+    if (!is_image_type(type)) {
+      return send_problem(res, make_problem(415,
+                                            "send the image bytes with an image content type, e.g. "
+                                            "-H 'Content-Type: image/png'; got '" +
+                                                type.substr(0, 80) + "'",
+                                            "Content-Type"));
+    }
+    Result<std::string> body = read_body(reader, limits_.max_body_bytes);
+    if (!body.ok()) return send_status(res, body.status());
+    if (body->empty())
+      return send_problem(res, make_problem(400, "the request body is empty", "body"));
+    const auto* data = reinterpret_cast<const unsigned char*>(body->data());
+    Result<Stored<TextureInfo>> stored = backend_.put_texture({data, body->size()});
+    if (!stored.ok()) return send_status(res, stored.status());
+    res.set_header("Location", "/v1/textures/" + stored->info.id);
+    send_json(res, stored->created ? 201 : 200, texture_json(stored->info));
+  }
+
+  void get_texture(const Request& req, Response& res) {
+    const std::string id = req.matches[1];
+    if (!is_hex_id(id, 64)) {
+      return send_problem(res, make_problem(404,
+                                            "texture ids are 64 lowercase hex digits (the "
+                                            "SHA-256 of the bytes)",
+                                            "id"));
+    }
+    Result<Query> q = Query::from(params_of(req), {});
+    if (!q.ok()) return send_status(res, q.status());
+    Result<TextureInfo> info = backend_.texture_info(id);
+    if (!info.ok()) return send_status(res, info.status());
+    const std::string etag = "\"" + id + "\"";
+    set_cache_headers(res, etag);
+    if (not_modified(req, etag)) {
+      res.status = 304;
+      return;
+    }
+    Result<Body> bytes = backend_.texture_bytes(id);
+    if (!bytes.ok()) return send_status(res, bytes.status());
+    send_body(res, *bytes, mime_of(info->header));
+  }
+
+  void post_tile(const Request& req, Response& res, const ContentReader& reader) {
+    const std::string type = req.get_header_value("Content-Type");
+    Result<Recipe> recipe = Status::Malformed("body", "empty");
+    if (req.is_multipart_form_data()) {
+      recipe = recipe_from_multipart(reader);
+    } else if (is_json_type(type)) {
+      Result<std::string> body = read_body(reader, limits_.max_body_bytes);
+      if (!body.ok()) return send_status(res, body.status());
+      recipe = parse_recipe(*body);
+    } else {
+      return send_problem(res, make_problem(415,
+                                            "send a JSON recipe (Content-Type: application/json) "
+                                            "or multipart/form-data with an image part; got '" +
+                                                type.substr(0, 80) + "'",
+                                            "Content-Type"));
+    }
+    if (!recipe.ok()) return send_status(res, recipe.status());
+    if (Status s = resolve_recipe(*recipe); !s.ok()) return send_status(res, s);
+    Result<Stored<TileInfo>> stored = backend_.put_tile(*recipe);
+    if (!stored.ok()) return send_status(res, stored.status());
+    res.set_header("Location", "/v1/tiles/" + stored->info.id);
+    send_json(res, stored->created ? 201 : 200, tile_json(stored->info));
+  }
+
+  void get_tile(const Request& req, Response& res) {
+    const std::string id = req.matches[1];
+    if (Status s = check_tile_id(id); !s.ok()) return send_status(res, s);
+    Result<Query> q = Query::from(params_of(req), {});
+    if (!q.ok()) return send_status(res, q.status());
+    Result<TileInfo> info = backend_.tile_info(id);
+    if (!info.ok()) return send_status(res, info.status());
+    set_cache_headers(res, "\"" + id + "\"");
+    send_json(res, 200, tile_json(*info));
+  }
+
+  void get_image(const Request& req, Response& res) {
+    serve(req, res, "image", with_output({"variant"}),
+          [&](const Query& q, const TileInfo& tile, std::string& key) -> Result<Backend::Renderer> {
+            const int variants = tile.recipe.value("variants", 1);
+            BLENDTILE_ASSIGN_OR_RETURN(int64_t variant, q.integer("variant", 0, 0, variants - 1));
+            BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
+            BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
+            key += out.key + "&variant=" + std::to_string(variant);
+            return Backend::Renderer([variant, out](const TileSet& t) {
+              return encode_plane(t.variants[variant], out.encode);
+            });
+          });
+  }
+
+  void get_source(const Request& req, Response& res) {
+    serve(req, res, "source", kOutputParams,
+          [&](const Query& q, const TileInfo&, std::string& key) -> Result<Backend::Renderer> {
+            BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
+            BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
+            key += out.key;
+            return Backend::Renderer(
+                [out](const TileSet& t) { return encode_plane(t.source, out.encode); });
+          });
+  }
+
+  void get_map(const Request& req, Response& res) {
+    serve(req, res, "map", with_output({"width", "height", "x", "y", "seed"}),
+          [&](const Query& q, const TileInfo&, std::string& key) -> Result<Backend::Renderer> {
+            BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_of(q, key));
+            BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
+            BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
+            key += "&" + out.key;
+            return Backend::Renderer([map, out](const TileSet& t) {
+              return encode_rows(
+                  map.width, map.height, 1,
+                  [&](int y, float* row) { render_map_row(t.variants, map, y, row); }, out.encode);
+            });
+          });
+  }
+
+  void get_blend(const Request& req, Response& res) {
+    serve(req, res, "blend",
+          with_output({"a", "b", "threshold", "softness", "width", "height", "x", "y", "seed"}),
+          [&](const Query& q, const TileInfo&, std::string& key) -> Result<Backend::Renderer> {
+            BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_of(q, key));
+            BlendOptions blend;
+            BLENDTILE_ASSIGN_OR_RETURN(blend.threshold, q.number("threshold", 0.5, 0.0, 1.0));
+            BLENDTILE_ASSIGN_OR_RETURN(blend.softness, q.number("softness", 0.2, 0.0, 1.0));
+            BLENDTILE_ASSIGN_OR_RETURN(auto a, texture_param(q, "a"));
+            BLENDTILE_ASSIGN_OR_RETURN(auto b, texture_param(q, "b"));
+            const int channels = blend_channels(*a, *b);
+            BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
+            BLENDTILE_RETURN_IF_ERROR(validate(out.encode, channels));
+            key += "&a=" + q.text("a", "") + "&b=" + q.text("b", "") +
+                   "&threshold=" + json(blend.threshold).dump() +
+                   "&softness=" + json(blend.softness).dump() + "&" + out.key;
+            return Backend::Renderer([map, out, blend, a, b, channels](const TileSet& t) {
+              const Image ca = to_channels(*a, channels), cb = to_channels(*b, channels);
+              std::vector<float> map_row(map.width);
+              return encode_rows(
+                  map.width, map.height, channels,
+                  [&](int y, float* row) {
+                    render_map_row(t.variants, map, y, map_row.data());
+                    blend_row(ca, cb, map_row.data(), map.width, map.x, map.y + y, blend, row);
+                  },
+                  out.encode);
+            });
+          });
+  }
+
+ private:
+  using Prepare =
+      std::function<Result<Backend::Renderer>(const Query&, const TileInfo&, std::string& key)>;
+
+  // The shared shape of the image routes: id and parameters checked, a complete cache key built,
+  // 304 on a matching ETag, otherwise the backend's cached or fresh rendering.
+  void serve(const Request& req, Response& res, const std::string& kind,
+             const std::set<std::string, std::less<>>& allowed, const Prepare& prepare) {
+    const std::string id = req.matches[1];
+    if (Status s = check_tile_id(id); !s.ok()) return send_status(res, s);
+    Result<Query> q = Query::from(params_of(req), allowed);
+    if (!q.ok()) return send_status(res, q.status());
+    Result<TileInfo> tile = backend_.tile_info(id);
+    if (!tile.ok()) return send_status(res, tile.status());
+    std::string key = kind + "/" + id + "?";
+    Result<Backend::Renderer> renderer = prepare(*q, *tile, key);
+    if (!renderer.ok()) return send_status(res, renderer.status());
+    Result<Format> format = format_from_name(q->text("format", "png"));
+    const std::string etag = etag_of(key);
+    set_cache_headers(res, etag);
+    if (not_modified(req, etag)) {
+      res.status = 304;
+      return;
+    }
+    Result<Rendered> r = backend_.render(key, id, *renderer);
+    if (!r.ok()) {
+      res.headers.erase("ETag");
+      res.headers.erase("Cache-Control");
+      return send_status(res, r.status());
+    }
+    res.set_header("X-Cache", r->cache_hit ? "hit" : "miss");
+    send_body(res, r->body, content_type(*format));
+  }
+
+  Result<MapOptions> map_of(const Query& q, std::string& key) {
+    MapOptions m;
+    BLENDTILE_ASSIGN_OR_RETURN(int64_t w, q.integer("width", 1024, 1, 1 << 20));
+    BLENDTILE_ASSIGN_OR_RETURN(int64_t h, q.integer("height", 1024, 1, 1 << 20));
+    BLENDTILE_ASSIGN_OR_RETURN(m.x, q.integer("x", 0, -(int64_t{1} << 40), int64_t{1} << 40));
+    BLENDTILE_ASSIGN_OR_RETURN(m.y, q.integer("y", 0, -(int64_t{1} << 40), int64_t{1} << 40));
+    BLENDTILE_ASSIGN_OR_RETURN(m.seed, q.unsigned_integer("seed", 0));
+    m.width = static_cast<int>(w);
+    m.height = static_cast<int>(h);
+    BLENDTILE_RETURN_IF_ERROR(validate(m, limits_.max_map_pixels));
+    key += "width=" + std::to_string(m.width) + "&height=" + std::to_string(m.height) +
+           "&x=" + std::to_string(m.x) + "&y=" + std::to_string(m.y) +
+           "&seed=" + std::to_string(m.seed);
+    return m;
+  }
+
+  Result<std::shared_ptr<const Image>> texture_param(const Query& q, const char* name) {
+    if (!q.has(name)) {
+      return Status::Malformed(name, "is required: the id of an uploaded texture");
+    }
+    const std::string id = q.text(name, "");
+    if (!is_hex_id(id, 64)) {
+      return Status::InvalidArgument(name, "must be a texture id: 64 lowercase hex digits");
+    }
+    Result<std::shared_ptr<const Image>> image = backend_.decoded_texture(id);
+    if (!image.ok() && image.status().code() == StatusCode::kNotFound) {
+      return Status::NotFound("texture '" + id + "' (parameter " + name + ") was not uploaded");
+    }
+    return image;
+  }
+
+  Result<Recipe> recipe_from_multipart(const ContentReader& reader) {
+    BLENDTILE_ASSIGN_OR_RETURN(auto parts, read_multipart(reader, limits_.max_body_bytes));
+    auto image = parts.find("image");
+    if (image == parts.end() || image->second.data.empty()) {
+      return Status::Malformed("image", "a multipart request needs a non-empty 'image' part");
+    }
+    for (const auto& [name, part] : parts) {
+      if (name != "image" && name != "recipe") {
+        return Status::Malformed(name, "unknown part; the parts are 'image' and 'recipe'");
+      }
+    }
+    const auto* data = reinterpret_cast<const unsigned char*>(image->second.data.data());
+    BLENDTILE_ASSIGN_OR_RETURN(Stored<TextureInfo> texture,
+                               backend_.put_texture({data, image->second.data.size()}));
+    json o = json::object();
+    if (auto r = parts.find("recipe"); r != parts.end()) {
+      BLENDTILE_ASSIGN_OR_RETURN(o, parse_json_object(r->second.data));
+    }
+    if (o.contains("source") && o["source"] != "texture") {
+      return Status::InvalidArgument("source",
+                                     "a multipart request makes a tile of its image: "
+                                     "source must be 'texture' or left out");
+    }
+    if (o.contains("texture") && o["texture"] != texture.info.id) {
+      return Status::InvalidArgument("texture", "names another texture than the uploaded image");
+    }
+    o["source"] = "texture";
+    o["texture"] = texture.info.id;
+    return recipe_from_json(o);
+  }
+
+  // Fills the size defaults (a texture's own size) and applies the service's tile size limit.
+  Status resolve_recipe(Recipe& r) {
+    int tw = 0, th = 0;
+    if (r.tile.source == SourceKind::kTexture) {
+      Result<TextureInfo> info = backend_.texture_info(r.texture);
+      if (!info.ok()) {
+        if (info.status().code() == StatusCode::kNotFound) {
+          return Status::NotFound("texture '" + r.texture +
+                                  "' was not uploaded; POST it to /v1/textures first");
+        }
+        return info.status();
+      }
+      tw = info->header.width;
+      th = info->header.height;
+    }
+    BLENDTILE_RETURN_IF_ERROR(resolve(r, tw, th));
+    const int side = std::max(r.tile.width, r.tile.height);
+    if (side > limits_.max_tile_side) {
+      return Status::TooLarge(
+          "tiles are at most " + std::to_string(limits_.max_tile_side) + " pixels on a side here",
+          r.tile.width >= r.tile.height ? "width" : "height");
+    }
+    return Status::Ok();
+  }
+
+  Backend& backend_;
+  ApiOptions limits_;
+};
+
+struct RouteSpec {
+  const char* pattern;
+  const char* label;
+  const char* allow;
+};
+
+// Every route with the methods it takes, for 405 answers and metric labels.
+constexpr RouteSpec kRoutes[] = {
+    {"/v1/textures", "/v1/textures", "POST"},
+    {"/v1/textures/([^/]*)", "/v1/textures/{id}", "GET, HEAD"},
+    {"/v1/tiles", "/v1/tiles", "POST"},
+    {"/v1/tiles/([^/]*)", "/v1/tiles/{id}", "GET, HEAD"},
+    {"/v1/tiles/([^/]*)/image", "/v1/tiles/{id}/image", "GET, HEAD"},
+    {"/v1/tiles/([^/]*)/source", "/v1/tiles/{id}/source", "GET, HEAD"},
+    {"/v1/tiles/([^/]*)/map", "/v1/tiles/{id}/map", "GET, HEAD"},
+    {"/v1/tiles/([^/]*)/blend", "/v1/tiles/{id}/blend", "GET, HEAD"},
+    {"/healthz", "/healthz", "GET, HEAD"},
+    {"/readyz", "/readyz", "GET, HEAD"},
+    {"/metrics", "/metrics", "GET, HEAD"},
+    {"/openapi.yaml", "/openapi.yaml", "GET, HEAD"},
+};
+
+}  // namespace
+
+std::string route_of(std::string_view path) {
+  static const std::vector<std::regex> patterns = [] {
+    std::vector<std::regex> v;
+    for (const RouteSpec& r : kRoutes) v.emplace_back(r.pattern);
+    return v;
+  }();
+  for (size_t i = 0; i < patterns.size(); ++i) {
+    if (std::regex_match(path.begin(), path.end(), patterns[i])) return kRoutes[i].label;
+  }
+  return "other";
+}
+
+void register_routes(httplib::Server& server, Backend& backend, const ApiOptions& limits) {
+  auto routes = std::make_shared<Routes>(backend, limits);
+  server.set_payload_max_length(limits.max_body_bytes);
+
+  server.Post("/v1/textures", [routes](const Request& req, Response& res, const ContentReader& r) {
+    routes->post_texture(req, res, r);
+  });
+  server.Get("/v1/textures/([^/]*)",
+             [routes](const Request& req, Response& res) { routes->get_texture(req, res); });
+  server.Post("/v1/tiles", [routes](const Request& req, Response& res, const ContentReader& r) {
+    routes->post_tile(req, res, r);
+  });
+  server.Get("/v1/tiles/([^/]*)",
+             [routes](const Request& req, Response& res) { routes->get_tile(req, res); });
+  server.Get("/v1/tiles/([^/]*)/image",
+             [routes](const Request& req, Response& res) { routes->get_image(req, res); });
+  server.Get("/v1/tiles/([^/]*)/source",
+             [routes](const Request& req, Response& res) { routes->get_source(req, res); });
+  server.Get("/v1/tiles/([^/]*)/map",
+             [routes](const Request& req, Response& res) { routes->get_map(req, res); });
+  server.Get("/v1/tiles/([^/]*)/blend",
+             [routes](const Request& req, Response& res) { routes->get_blend(req, res); });
+
+  server.Get("/healthz",
+             [](const Request&, Response& res) { res.set_content("ok\n", "text/plain"); });
+  server.Get("/readyz", [&backend](const Request&, Response& res) {
+    Status s = backend.ready();
+    if (!s.ok()) return send_status(res, s);
+    res.set_content("ready\n", "text/plain");
+  });
+  server.Get("/metrics", [&backend](const Request&, Response& res) {
+    res.set_content(backend.metrics_text(), "text/plain; version=0.0.4");
+  });
+  server.Get("/openapi.yaml", [](const Request&, Response& res) {
+    res.set_content(std::string(openapi_yaml()), "application/yaml");
+  });
+
+  // 405 with Allow for every other method on a known path.
+  for (const RouteSpec& r : kRoutes) {
+    const std::string allow = r.allow;
+    auto not_allowed = [allow](const Request& req, Response& res) {
+      res.set_header("Allow", allow);
+      send_problem(res, make_problem(405, req.method + " is not allowed here; use " + allow));
+    };
+    auto options = [allow](const Request&, Response& res) {
+      res.set_header("Allow", allow + ", OPTIONS");
+      res.status = 204;
+    };
+    const bool get = allow.find("GET") != std::string::npos;
+    if (get)
+      server.Post(r.pattern, not_allowed);
+    else
+      server.Get(r.pattern, not_allowed);
+    server.Put(r.pattern, not_allowed);
+    server.Patch(r.pattern, not_allowed);
+    server.Delete(r.pattern, not_allowed);
+    server.Options(r.pattern, options);
+  }
+
+  // Statuses httplib decides itself (404 route, 413 declared length, 414, 400) get a problem body.
+  server.set_error_handler(
+      httplib::Server::HandlerWithResponse([](const Request& req, Response& res) {
+        if (!res.body.empty() || res.content_length_ > 0)
+          return httplib::Server::HandlerResponse::Unhandled;
+        std::string detail = reason_phrase(res.status);
+        if (res.status == 404)
+          detail = "no route for " + req.method + " " + req.path.substr(0, 200);
+        if (res.status == 413) detail = "the request body is over the limit";
+        send_problem(res, make_problem(res.status, detail));
+        return httplib::Server::HandlerResponse::Handled;
+      }));
+  server.set_exception_handler(
+      [log = limits.log_error](const Request& req, Response& res, std::exception_ptr error) {
+        std::string what = "unknown exception";
+        try {
+          if (error) std::rethrow_exception(error);
+        } catch (const std::exception& e) {
+          what = e.what();
+        } catch (...) {
+        }
+        if (log) log(req.method + " " + req.path + ": " + what);
+        send_problem(res, make_problem(500, "an internal error occurred; it has been logged"));
+      });
+}
+
+}  // namespace blendtile::api

@@ -1,0 +1,82 @@
+#include "blendtile/api/query.h"
+
+#include <charconv>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace blendtile::api {
+
+Result<Query> Query::from(const std::multimap<std::string, std::string>& params,
+                          const std::set<std::string, std::less<>>& allowed) {
+  Query q;
+  for (const auto& [name, value] : params) {
+    if (!allowed.count(name)) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      return Status::Malformed(name, "unknown query parameter; this route takes " +
+                                         (list.empty() ? std::string("none") : list));
+    }
+    if (!q.values_.emplace(name, value).second) {
+      return Status::Malformed(name, "given more than once");
+    }
+  }
+  return q;
+}
+
+Result<int64_t> Query::integer(std::string_view name, int64_t fallback, int64_t lo,
+                               int64_t hi) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  const std::string& s = it->second;
+  int64_t v = 0;
+  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec == std::errc::invalid_argument || end != s.data() + s.size()) {
+    return Status::Malformed(std::string(name), "'" + s.substr(0, 40) + "' is not an integer");
+  }
+  if (ec == std::errc::result_out_of_range || v < lo || v > hi) {
+    return Status::InvalidArgument(
+        std::string(name),
+        "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi));
+  }
+  return v;
+}
+
+Result<uint64_t> Query::unsigned_integer(std::string_view name, uint64_t fallback) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  const std::string& s = it->second;
+  uint64_t v = 0;
+  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec == std::errc::invalid_argument || end != s.data() + s.size()) {
+    return Status::Malformed(std::string(name),
+                             "'" + s.substr(0, 40) + "' is not a non-negative integer");
+  }
+  if (ec == std::errc::result_out_of_range) {
+    return Status::InvalidArgument(std::string(name), "must be below 2^64");
+  }
+  return v;
+}
+
+Result<double> Query::number(std::string_view name, double fallback, double lo, double hi) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  const std::string& s = it->second;
+  double v = 0;
+  auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec == std::errc::invalid_argument || end != s.data() + s.size()) {
+    return Status::Malformed(std::string(name), "'" + s.substr(0, 40) + "' is not a number");
+  }
+  if (ec == std::errc::result_out_of_range || !std::isfinite(v) || v < lo || v > hi) {
+    return Status::InvalidArgument(
+        std::string(name),
+        "must be a number from " + nlohmann::json(lo).dump() + " to " + nlohmann::json(hi).dump());
+  }
+  return v;
+}
+
+std::string Query::text(std::string_view name, std::string fallback) const {
+  auto it = values_.find(name);
+  return it == values_.end() ? fallback : it->second;
+}
+
+}  // namespace blendtile::api

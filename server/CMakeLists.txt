@@ -1,0 +1,12 @@
+# The server: caches, store, admission, metrics, lifecycle. A library, so tests use its parts.
+add_library(blendtile_server
+  src/generation_gate.cc
+  src/request_metrics.cc
+  src/server.cc
+  src/store.cc
+  src/tile_service.cc)
+target_include_directories(blendtile_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(blendtile_server PUBLIC blendtile_api spdlog::spdlog)
+
+add_executable(blendtile-server src/main.cc)
+target_link_libraries(blendtile-server PRIVATE blendtile_server CLI11::CLI11)

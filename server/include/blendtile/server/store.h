@@ -1,0 +1,75 @@
+// The store: named blobs in a few kinds ("textures", "tiles"), written so that a crash never leaves
+// a half file under a real name. Names are content hashes, so replicas sharing one directory agree
+// and a second write of a name is a no-op. FileStore is the real one (a data directory);
+// MemoryStore is the fake the tests use. Thread-safe.
+#pragma once
+
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "blendtile/codec.h"
+#include "blendtile/status.h"
+
+namespace blendtile::server {
+
+class Store {
+ public:
+  virtual ~Store() = default;
+
+  // Stores bytes under kind/name durably, or does nothing if the name exists. Names are lowercase
+  // hex, optionally with one ".ext"; anything else is refused (kInvalidArgument) before any path is
+  // built.
+  virtual Status put(std::string_view kind, std::string_view name,
+                     std::span<const unsigned char> bytes) = 0;
+  // kNotFound when absent.
+  virtual Result<Bytes> get(std::string_view kind, std::string_view name) = 0;
+  virtual bool exists(std::string_view kind, std::string_view name) = 0;
+  // Ok when the store can be read and written now.
+  virtual Status check() = 0;
+};
+
+// True for names the store accepts.
+bool is_store_name(std::string_view name);
+
+// A data directory: DIR/KIND/NAME. Each write goes to a temporary file in the same folder, is
+// fsynced, renamed into place, and the folder fsynced.
+class FileStore : public Store {
+ public:
+  explicit FileStore(std::string dir) : dir_(std::move(dir)) {}
+
+  // Creates the folders and removes leftover temporary files of an earlier crash. Returns how many
+  // were removed.
+  Result<int> open(std::span<const std::string_view> kinds);
+
+  Status put(std::string_view kind, std::string_view name,
+             std::span<const unsigned char> bytes) override;
+  Result<Bytes> get(std::string_view kind, std::string_view name) override;
+  bool exists(std::string_view kind, std::string_view name) override;
+  Status check() override;
+
+ private:
+  std::string path_of(std::string_view kind, std::string_view name) const;
+  std::string dir_;
+};
+
+class MemoryStore : public Store {
+ public:
+  Status put(std::string_view kind, std::string_view name,
+             std::span<const unsigned char> bytes) override;
+  Result<Bytes> get(std::string_view kind, std::string_view name) override;
+  bool exists(std::string_view kind, std::string_view name) override;
+  Status check() override { return fail_ ? Status::IoError("store failing (test)") : Status::Ok(); }
+  // Makes every later call fail with kIoError, as a broken disk would.
+  void set_failing(bool fail) { fail_ = fail; }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, Bytes, std::less<>> blobs_;
+  std::atomic<bool> fail_{false};
+};
+
+}  // namespace blendtile::server

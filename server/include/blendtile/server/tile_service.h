@@ -1,0 +1,65 @@
+// The service behind the HTTP API: textures and tiles in the store, processed planes and encoded
+// responses in two byte-bounded LRU caches, generations behind the admission gate. Thread-safe.
+#pragma once
+
+#include <variant>
+
+#include "blendtile/api/backend.h"
+#include "blendtile/server/generation_gate.h"
+#include "blendtile/server/lru_cache.h"
+#include "blendtile/server/request_metrics.h"
+#include "blendtile/server/store.h"
+
+namespace blendtile::server {
+
+struct ServiceOptions {
+  size_t processed_cache_bytes = size_t{128} << 20;  // tiles' float planes, decoded textures
+  size_t response_cache_bytes = size_t{128} << 20;   // encoded bodies
+  int64_t max_source_pixels = int64_t{16} << 20;     // uploaded textures, read from the header
+  int generation_workers = 2;
+  int generation_queue = 64;
+};
+
+class TileService : public api::Backend {
+ public:
+  // `store` and `requests` (may be null) must outlive the service.
+  TileService(Store& store, const ServiceOptions& options, const RequestMetrics* requests);
+
+  Result<api::Stored<api::TextureInfo>> put_texture(std::span<const unsigned char> bytes) override;
+  Result<api::TextureInfo> texture_info(const std::string& id) override;
+  Result<api::Body> texture_bytes(const std::string& id) override;
+  Result<std::shared_ptr<const Image>> decoded_texture(const std::string& id) override;
+
+  Result<api::Stored<api::TileInfo>> put_tile(const api::Recipe& recipe) override;
+  Result<api::TileInfo> tile_info(const std::string& id) override;
+  bool has_tile(const std::string& id) override;
+
+  Result<api::Rendered> render(const std::string& key, const std::string& tile_id,
+                               const Renderer& render) override;
+
+  Status ready() override { return store_.check(); }
+  std::string metrics_text() override;
+
+  CacheStats processed_stats() const { return processed_.stats(); }
+  CacheStats response_stats() const { return responses_.stats(); }
+
+ private:
+  using Processed = std::variant<TileSet, Image>;
+
+  Result<std::shared_ptr<const TileSet>> tiles_admitted(const std::string& tile_id,
+                                                        const api::Recipe* recipe);
+  Result<std::shared_ptr<const Image>> decoded_admitted(const std::string& id);
+  Status busy() const;
+
+  Store& store_;
+  const ServiceOptions options_;
+  const RequestMetrics* requests_;
+  GenerationGate gate_;
+  LruCache<Processed> processed_;
+  LruCache<Bytes> responses_;
+  LruCache<api::TextureInfo> texture_infos_;
+  LruCache<api::TileInfo> tile_infos_;
+  std::atomic<uint64_t> rejected_{0};
+};
+
+}  // namespace blendtile::server

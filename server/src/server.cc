@@ -1,0 +1,187 @@
+#include "blendtile/server/server.h"
+
+#include <httplib.h>
+#include <pthread.h>
+#include <signal.h>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "blendtile/api/http_api.h"
+#include "blendtile/parallel.h"
+#include "blendtile/server/request_metrics.h"
+#include "blendtile/server/store.h"
+#include "blendtile/server/tile_service.h"
+
+namespace blendtile::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Set by the pre-routing handler; a request is served start to end on one thread.
+thread_local Clock::time_point t_request_start;
+
+std::shared_ptr<spdlog::logger> make_logger() {
+  auto logger = std::make_shared<spdlog::logger>("blendtile",
+                                                 std::make_shared<spdlog::sinks::stdout_sink_mt>());
+  logger->set_pattern("%v");  // lines are written whole, text or JSON
+  logger->flush_on(spdlog::level::info);
+  return logger;
+}
+
+std::string iso_now() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return buf;
+}
+
+class Log {
+ public:
+  Log(std::shared_ptr<spdlog::logger> logger, bool json)
+      : logger_(std::move(logger)), json_(json) {}
+
+  void info(const std::string& message) { line("info", message); }
+  void error(const std::string& message) { line("error", message); }
+
+  void access(const httplib::Request& req, const httplib::Response& res, double ms) {
+    const size_t bytes = res.content_length_ > 0 ? res.content_length_ : res.body.size();
+    std::string cache = res.get_header_value("X-Cache");
+    if (cache.empty()) cache = "-";
+    std::string target = req.target.empty() ? req.path : req.target;
+    if (target.size() > 300) target = target.substr(0, 300) + "…";
+    if (json_) {
+      logger_->info(nlohmann::json{
+          {"ts", iso_now()},
+          {"level", "info"},
+          {"method", req.method},
+          {"path", target},
+          {"status", res.status},
+          {"bytes", bytes},
+          {"ms", ms},
+          {"cache",
+           cache}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+    } else {
+      char timing[32];
+      std::snprintf(timing, sizeof timing, "%.2f", ms);
+      logger_->info("{} {} {} {} bytes {} ms {}", req.method, target, res.status, bytes, timing,
+                    cache);
+    }
+  }
+
+ private:
+  void line(const char* level, const std::string& message) {
+    if (json_) {
+      logger_->info(nlohmann::json{{"ts", iso_now()}, {"level", level}, {"msg", message}}.dump(
+          -1, ' ', false, nlohmann::json::error_handler_t::replace));
+    } else {
+      logger_->info(message);
+    }
+  }
+
+  std::shared_ptr<spdlog::logger> logger_;
+  bool json_;
+};
+
+}  // namespace
+
+int run_server(const ServerConfig& config) {
+  Log log(make_logger(), config.log_format == "json");
+
+  // Signals go to one thread that stops the server; every other thread inherits the mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);
+
+  FileStore store(config.data_dir);
+  static constexpr std::string_view kKinds[] = {"textures", "tiles"};
+  Result<int> opened = store.open(kKinds);
+  if (!opened.ok()) {
+    log.error("cannot use the data directory " + config.data_dir + ": " +
+              opened.status().message());
+    return 1;
+  }
+  if (*opened > 0)
+    log.info("removed " + std::to_string(*opened) + " unfinished file(s) of an earlier run");
+
+  const int workers = config.generation_workers > 0
+                          ? config.generation_workers
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  set_codec_limits(config.max_source_pixels);
+  RequestMetrics requests;
+  ServiceOptions service_options;
+  service_options.processed_cache_bytes = (static_cast<size_t>(config.cache_mb) << 20) / 2;
+  service_options.response_cache_bytes = (static_cast<size_t>(config.cache_mb) << 20) / 2;
+  service_options.max_source_pixels = config.max_source_pixels;
+  service_options.generation_workers = workers;
+  service_options.generation_queue = config.generation_queue;
+  TileService service(store, service_options, &requests);
+
+  httplib::Server http;
+  const size_t threads = static_cast<size_t>(std::max(4, config.http_threads));
+  http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  http.set_tcp_nodelay(true);
+  http.set_keep_alive_timeout(config.keep_alive_s);
+  http.set_keep_alive_max_count(10000);
+  http.set_read_timeout(config.read_timeout_s);
+  http.set_write_timeout(config.write_timeout_s);
+  http.set_pre_routing_handler([](const httplib::Request&, httplib::Response&) {
+    t_request_start = Clock::now();
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+  http.set_logger([&](const httplib::Request& req, const httplib::Response& res) {
+    const double seconds = std::chrono::duration<double>(Clock::now() - t_request_start).count();
+    requests.observe(api::route_of(req.path), res.status, seconds);
+    log.access(req, res, seconds * 1000.0);
+  });
+
+  api::ApiOptions api_options;
+  api_options.max_body_bytes = static_cast<size_t>(config.max_body_mb) << 20;
+  api_options.max_tile_side = config.max_tile_side;
+  api_options.max_map_pixels = config.max_map_pixels;
+  api_options.log_error = [&log](const std::string& m) { log.error(m); };
+  api::register_routes(http, service, api_options);
+
+  int port = config.port;
+  if (port == 0) {
+    port = http.bind_to_any_port(config.host);
+  } else if (!http.bind_to_port(config.host, port)) {
+    port = -1;
+  }
+  if (port <= 0) {
+    log.error("cannot listen on " + config.host + ":" + std::to_string(config.port));
+    return 1;
+  }
+  log.info("listening on http://" + config.host + ":" + std::to_string(port));
+
+  std::thread signal_thread([&] {
+    int signal = 0;
+    sigwait(&signals, &signal);
+    if (signal == SIGUSR1) return;  // the server ended on its own
+    log.info(std::string("received ") + (signal == SIGTERM ? "SIGTERM" : "SIGINT") +
+             ", draining in-flight requests");
+    http.stop();
+  });
+  sigaddset(&signals, SIGUSR1);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  const bool ok = http.listen_after_bind();  // returns once stopped and drained
+  if (http.is_running() || !ok) pthread_kill(signal_thread.native_handle(), SIGUSR1);
+  signal_thread.join();
+  log.info("stopped");
+  return 0;
+}
+
+}  // namespace blendtile::server

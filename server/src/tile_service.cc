@@ -1,0 +1,283 @@
+#include "blendtile/server/tile_service.h"
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace blendtile::server {
+namespace {
+
+using nlohmann::json;
+
+constexpr char kTextures[] = "textures";
+constexpr char kTiles[] = "tiles";
+
+size_t bytes_of(const TileSet& t) {
+  size_t n = t.source.size();
+  for (const Plane& p : t.variants) n += p.size();
+  return n * sizeof(float) + sizeof(TileSet);
+}
+
+size_t processed_size(const std::variant<TileSet, Image>& v) {
+  if (const auto* t = std::get_if<TileSet>(&v)) return bytes_of(*t);
+  const Image& i = std::get<Image>(v);
+  return static_cast<size_t>(i.width()) * i.height() * i.channels() * sizeof(float) + sizeof(Image);
+}
+
+Bytes to_bytes(const std::string& s) { return Bytes(s.begin(), s.end()); }
+
+Result<json> parse_stored_json(const Bytes& bytes) {
+  json j = json::parse(bytes.begin(), bytes.end(), nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) return Status::Internal("a stored record is not JSON");
+  return j;
+}
+
+json metrics_json(const TileMetrics& m) {
+  return {{"seam_score_source", m.seam_score_source},
+          {"seam_score", m.seam_score},
+          {"source_correlation", m.source_correlation}};
+}
+
+}  // namespace
+
+TileService::TileService(Store& store, const ServiceOptions& options,
+                         const RequestMetrics* requests)
+    : store_(store),
+      options_(options),
+      requests_(requests),
+      gate_(options.generation_workers, options.generation_queue),
+      processed_(options.processed_cache_bytes, processed_size),
+      responses_(options.response_cache_bytes,
+                 [](const Bytes& b) { return b.size() + sizeof(Bytes); }),
+      texture_infos_(size_t{4} << 20, [](const api::TextureInfo&) { return size_t{256}; }),
+      tile_infos_(size_t{16} << 20,
+                  [](const api::TileInfo& t) { return t.recipe.dump().size() + 256; }) {}
+
+Status TileService::busy() const {
+  return Status::Unavailable(
+      "all " + std::to_string(options_.generation_workers) + " generation workers are busy and " +
+      std::to_string(options_.generation_queue) + " requests wait already; try again shortly");
+}
+
+Result<api::Stored<api::TextureInfo>> TileService::put_texture(
+    std::span<const unsigned char> bytes) {
+  const std::string id = api::sha256_hex(bytes);
+  if (Result<api::TextureInfo> known = texture_info(id); known.ok())
+    return api::Stored<api::TextureInfo>{*known, false};
+
+  BLENDTILE_ASSIGN_OR_RETURN(ImageHeader header, read_header(bytes));
+  const int64_t pixels = static_cast<int64_t>(header.width) * header.height;
+  if (pixels > options_.max_source_pixels) {
+    return Status::TooLarge("the image is " + std::to_string(header.width) + "x" +
+                                std::to_string(header.height) + "; the limit is " +
+                                std::to_string(options_.max_source_pixels) + " pixels",
+                            "image");
+  }
+  // A full decode proves the bytes are a whole image before anything is acknowledged.
+  std::optional<GenerationGate::Ticket> ticket = gate_.enter();
+  if (!ticket) {
+    ++rejected_;
+    return busy();
+  }
+  DecodeOptions decode;
+  decode.max_pixels = options_.max_source_pixels;
+  BLENDTILE_ASSIGN_OR_RETURN(Image image, decode_image(bytes, decode));
+  ticket.reset();
+  processed_.put("texture/" + id, std::make_shared<const Processed>(std::move(image)));
+
+  api::TextureInfo info{id, header, bytes.size()};
+  const json meta = {{"width", header.width},       {"height", header.height},
+                     {"channels", header.channels}, {"bits", header.bits},
+                     {"format", header.format},     {"bytes", bytes.size()}};
+  BLENDTILE_RETURN_IF_ERROR(store_.put(kTextures, id, bytes));
+  BLENDTILE_RETURN_IF_ERROR(store_.put(kTextures, id + ".json", to_bytes(meta.dump())));
+  texture_infos_.put(id, std::make_shared<const api::TextureInfo>(info));
+  return api::Stored<api::TextureInfo>{info, true};
+}
+
+Result<api::TextureInfo> TileService::texture_info(const std::string& id) {
+  if (auto cached = texture_infos_.get(id)) return *cached;
+  Result<Bytes> raw = store_.get(kTextures, id + ".json");
+  if (!raw.ok()) {
+    if (raw.status().code() == StatusCode::kNotFound) {
+      return Status::NotFound("texture '" + id + "' was not uploaded");
+    }
+    return raw.status();
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(json meta, parse_stored_json(*raw));
+  api::TextureInfo info;
+  info.id = id;
+  info.header = {meta.value("width", 0), meta.value("height", 0), meta.value("channels", 0),
+                 meta.value("bits", 0), meta.value("format", std::string())};
+  info.bytes = meta.value("bytes", size_t{0});
+  texture_infos_.put(id, std::make_shared<const api::TextureInfo>(info));
+  return info;
+}
+
+Result<api::Body> TileService::texture_bytes(const std::string& id) {
+  BLENDTILE_RETURN_IF_ERROR(texture_info(id).status());
+  return responses_.get_or_compute("texture/" + id, [&]() -> Result<api::Body> {
+    BLENDTILE_ASSIGN_OR_RETURN(Bytes bytes, store_.get(kTextures, id));
+    return std::make_shared<const Bytes>(std::move(bytes));
+  });
+}
+
+Result<std::shared_ptr<const Image>> TileService::decoded_admitted(const std::string& id) {
+  BLENDTILE_ASSIGN_OR_RETURN(
+      auto v,
+      processed_.get_or_compute("texture/" + id, [&]() -> Result<LruCache<Processed>::Value> {
+        Result<Bytes> bytes = store_.get(kTextures, id);
+        if (!bytes.ok()) {
+          if (bytes.status().code() == StatusCode::kNotFound)
+            return Status::NotFound("texture '" + id + "' was not uploaded");
+          return bytes.status();
+        }
+        DecodeOptions decode;
+        decode.max_pixels = options_.max_source_pixels;
+        BLENDTILE_ASSIGN_OR_RETURN(Image image, decode_image(*bytes, decode));
+        return std::make_shared<const Processed>(std::move(image));
+      }));
+  return std::shared_ptr<const Image>(v, &std::get<Image>(*v));
+}
+
+Result<std::shared_ptr<const Image>> TileService::decoded_texture(const std::string& id) {
+  if (auto v = processed_.get("texture/" + id))
+    return std::shared_ptr<const Image>(v, &std::get<Image>(*v));
+  BLENDTILE_RETURN_IF_ERROR(texture_info(id).status());
+  std::optional<GenerationGate::Ticket> ticket = gate_.enter();
+  if (!ticket) {
+    ++rejected_;
+    return busy();
+  }
+  return decoded_admitted(id);
+}
+
+// The planes of a tile, from the cache or made now; the caller holds a generation ticket. The
+// recipe comes from the store unless the caller has it already.
+Result<std::shared_ptr<const TileSet>> TileService::tiles_admitted(const std::string& tile_id,
+                                                                   const api::Recipe* given) {
+  BLENDTILE_ASSIGN_OR_RETURN(
+      auto v,
+      processed_.get_or_compute("tiles/" + tile_id, [&]() -> Result<LruCache<Processed>::Value> {
+        api::Recipe recipe;
+        if (given) {
+          recipe = *given;
+        } else {
+          BLENDTILE_ASSIGN_OR_RETURN(api::TileInfo info, tile_info(tile_id));
+          BLENDTILE_ASSIGN_OR_RETURN(recipe, api::recipe_from_json(info.recipe));
+          BLENDTILE_RETURN_IF_ERROR(api::resolve(recipe, info.width, info.height));
+        }
+        std::shared_ptr<const Image> texture;
+        if (recipe.tile.source == SourceKind::kTexture) {
+          BLENDTILE_ASSIGN_OR_RETURN(texture, decoded_admitted(recipe.texture));
+        }
+        BLENDTILE_ASSIGN_OR_RETURN(TileSet tiles, make_tiles(recipe.tile, texture.get()));
+        return std::make_shared<const Processed>(std::move(tiles));
+      }));
+  return std::shared_ptr<const TileSet>(v, &std::get<TileSet>(*v));
+}
+
+Result<api::Stored<api::TileInfo>> TileService::put_tile(const api::Recipe& recipe) {
+  const std::string id = api::recipe_id(recipe);
+  if (has_tile(id)) {
+    BLENDTILE_ASSIGN_OR_RETURN(api::TileInfo info, tile_info(id));
+    return api::Stored<api::TileInfo>{info, false};
+  }
+  std::optional<GenerationGate::Ticket> ticket = gate_.enter();
+  if (!ticket) {
+    ++rejected_;
+    return busy();
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(auto tiles, tiles_admitted(id, &recipe));
+  ticket.reset();
+  api::TileInfo info{id, api::to_json(recipe), recipe.tile.width, recipe.tile.height,
+                     tiles->metrics};
+  const json record = {{"recipe", info.recipe},
+                       {"width", info.width},
+                       {"height", info.height},
+                       {"metrics", metrics_json(info.metrics)}};
+  BLENDTILE_RETURN_IF_ERROR(store_.put(kTiles, id + ".json", to_bytes(record.dump())));
+  tile_infos_.put(id, std::make_shared<const api::TileInfo>(info));
+  return api::Stored<api::TileInfo>{info, true};
+}
+
+bool TileService::has_tile(const std::string& id) {
+  return tile_infos_.get(id) != nullptr || store_.exists(kTiles, id + ".json");
+}
+
+Result<api::TileInfo> TileService::tile_info(const std::string& id) {
+  if (auto cached = tile_infos_.get(id)) return *cached;
+  Result<Bytes> raw = store_.get(kTiles, id + ".json");
+  if (!raw.ok()) {
+    if (raw.status().code() == StatusCode::kNotFound)
+      return Status::NotFound("no tile '" + id + "'");
+    return raw.status();
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(json record, parse_stored_json(*raw));
+  api::TileInfo info;
+  info.id = id;
+  info.recipe = record.value("recipe", json::object());
+  info.width = record.value("width", 0);
+  info.height = record.value("height", 0);
+  const json m = record.value("metrics", json::object());
+  info.metrics = {m.value("seam_score_source", 0.0), m.value("seam_score", 0.0),
+                  m.value("source_correlation", 0.0)};
+  tile_infos_.put(id, std::make_shared<const api::TileInfo>(info));
+  return info;
+}
+
+Result<api::Rendered> TileService::render(const std::string& key, const std::string& tile_id,
+                                          const Renderer& render) {
+  bool hit = false;
+  BLENDTILE_ASSIGN_OR_RETURN(api::Body body,
+                             responses_.get_or_compute(
+                                 key,
+                                 [&]() -> Result<api::Body> {
+                                   std::optional<GenerationGate::Ticket> ticket = gate_.enter();
+                                   if (!ticket) {
+                                     ++rejected_;
+                                     return busy();
+                                   }
+                                   BLENDTILE_ASSIGN_OR_RETURN(auto tiles,
+                                                              tiles_admitted(tile_id, nullptr));
+                                   BLENDTILE_ASSIGN_OR_RETURN(Bytes bytes, render(*tiles));
+                                   return std::make_shared<const Bytes>(std::move(bytes));
+                                 },
+                                 &hit));
+  return api::Rendered{std::move(body), hit};
+}
+
+std::string TileService::metrics_text() {
+  std::ostringstream out;
+  if (requests_) out << requests_->render();
+  const std::pair<const char*, CacheStats> caches[] = {{"processed", processed_.stats()},
+                                                       {"responses", responses_.stats()}};
+  auto family = [&](const char* name, const char* type, const char* help, auto field) {
+    out << "# HELP blendtile_cache_" << name << " " << help << "\n# TYPE blendtile_cache_" << name
+        << " " << type << "\n";
+    for (const auto& [cache, s] : caches) {
+      out << "blendtile_cache_" << name << "{cache=\"" << cache << "\"} " << field(s) << "\n";
+    }
+  };
+  family("hits_total", "counter", "Lookups answered from the cache.",
+         [](const CacheStats& s) { return s.hits; });
+  family("misses_total", "counter", "Lookups not in the cache.",
+         [](const CacheStats& s) { return s.misses; });
+  family("evictions_total", "counter", "Entries evicted to stay within the byte bound.",
+         [](const CacheStats& s) { return s.evictions; });
+  family("bytes", "gauge", "Bytes held.", [](const CacheStats& s) { return s.bytes; });
+  family("capacity_bytes", "gauge", "The byte bound.",
+         [](const CacheStats& s) { return s.capacity; });
+  family("entries", "gauge", "Entries held.", [](const CacheStats& s) { return s.entries; });
+  out << "# HELP blendtile_generations_in_flight Generations running now.\n"
+      << "# TYPE blendtile_generations_in_flight gauge\n"
+      << "blendtile_generations_in_flight " << gate_.running() << "\n"
+      << "# HELP blendtile_generations_queued Generations waiting for a worker.\n"
+      << "# TYPE blendtile_generations_queued gauge\n"
+      << "blendtile_generations_queued " << gate_.waiting() << "\n"
+      << "# HELP blendtile_generations_rejected_total Generations refused with 503 (queue full).\n"
+      << "# TYPE blendtile_generations_rejected_total counter\n"
+      << "blendtile_generations_rejected_total " << rejected_.load() << "\n";
+  return out.str();
+}
+
+}  // namespace blendtile::server

@@ -1,0 +1,51 @@
+#include "blendtile/server/generation_gate.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+namespace blendtile::server {
+namespace {
+
+TEST(GenerationGate, RefusesAtOnceWhenWorkersAndQueueAreFull) {
+  GenerationGate gate(1, 1);
+  auto first = gate.enter();
+  ASSERT_TRUE(first.has_value());
+  std::atomic<bool> second_in{false};
+  std::thread waiter([&] {
+    auto second = gate.enter();  // waits in the queue for the first to finish
+    second_in = second.has_value();
+  });
+  while (gate.waiting() == 0) std::this_thread::yield();
+  EXPECT_FALSE(gate.enter().has_value());  // the queue is full: refused, not queued
+  EXPECT_FALSE(second_in.load());
+  first.reset();
+  waiter.join();
+  EXPECT_TRUE(second_in.load());
+  EXPECT_EQ(gate.running(), 0);
+}
+
+TEST(GenerationGate, NeverRunsMoreThanItsWorkers) {
+  GenerationGate gate(3, 100);
+  std::atomic<int> now{0}, peak{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 12; ++i) {
+    threads.emplace_back([&] {
+      auto t = gate.enter();
+      ASSERT_TRUE(t.has_value());
+      const int n = ++now;
+      int p = peak.load();
+      while (n > p && !peak.compare_exchange_weak(p, n)) {
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      --now;
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_LE(peak.load(), 3);
+  EXPECT_GE(peak.load(), 1);
+}
+
+}  // namespace
+}  // namespace blendtile::server

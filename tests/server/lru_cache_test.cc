@@ -1,0 +1,102 @@
+#include "blendtile/server/lru_cache.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+namespace blendtile::server {
+namespace {
+
+using Cache = LruCache<std::string>;
+
+Cache make(size_t capacity) {
+  return Cache(capacity, [](const std::string& s) { return s.size(); });
+}
+
+std::shared_ptr<const std::string> value(size_t n, char c = 'x') {
+  return std::make_shared<const std::string>(n, c);
+}
+
+TEST(LruCache, EvictsLeastRecentlyUsedToStayWithinBytes) {
+  Cache c = make(100);  // an entry costs its value plus its key
+  c.put("a", value(30));
+  c.put("b", value(30));
+  c.put("c", value(30));
+  ASSERT_NE(c.get("a"), nullptr);  // a is now the most recent
+  c.put("d", value(30));           // 4 × 31 > 100: the least recent (b) goes
+  EXPECT_EQ(c.get("b"), nullptr);
+  EXPECT_NE(c.get("a"), nullptr);
+  EXPECT_NE(c.get("c"), nullptr);
+  EXPECT_NE(c.get("d"), nullptr);
+  const CacheStats s = c.stats();
+  EXPECT_EQ(s.evictions, 1u);
+  EXPECT_EQ(s.entries, 3u);
+  EXPECT_EQ(s.bytes, 93u);
+  EXPECT_LE(s.bytes, s.capacity);
+}
+
+TEST(LruCache, NeverKeepsAValueLargerThanTheBound) {
+  Cache c = make(50);
+  c.put("big", value(60));
+  EXPECT_EQ(c.get("big"), nullptr);
+  EXPECT_EQ(c.stats().bytes, 0u);
+}
+
+TEST(LruCache, ReplacingAKeyKeepsTheByteCountRight) {
+  Cache c = make(100);
+  c.put("a", value(10));
+  c.put("a", value(40));
+  EXPECT_EQ(c.stats().bytes, 41u);
+  EXPECT_EQ(*c.get("a"), std::string(40, 'x'));
+}
+
+TEST(LruCache, HitsShareTheValueWithoutCopying) {
+  Cache c = make(100);
+  auto v = value(10);
+  c.put("a", v);
+  EXPECT_EQ(c.get("a").get(), v.get());
+  EXPECT_EQ(c.stats().hits, 1u);
+}
+
+TEST(LruCache, ConcurrentMissesComputeOnce) {
+  Cache c = make(1000);
+  std::atomic<int> computed{0};
+  std::atomic<int> hits{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 16; ++i) {
+    threads.emplace_back([&] {
+      bool hit = false;
+      Result<Cache::Value> r = c.get_or_compute(
+          "k",
+          [&]() -> Result<Cache::Value> {
+            ++computed;
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+            return value(5, 'y');
+          },
+          &hit);
+      ASSERT_TRUE(r.ok());
+      EXPECT_EQ(**r, "yyyyy");
+      if (hit) ++hits;
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(computed.load(), 1);
+  EXPECT_EQ(hits.load(), 15);
+}
+
+TEST(LruCache, ErrorsReachEveryWaiterAndAreNotCached) {
+  Cache c = make(1000);
+  int calls = 0;
+  auto fail = [&]() -> Result<Cache::Value> {
+    ++calls;
+    return Status::Unavailable("busy");
+  };
+  EXPECT_EQ(c.get_or_compute("k", fail).status().code(), StatusCode::kUnavailable);
+  EXPECT_EQ(c.get_or_compute("k", fail).status().code(), StatusCode::kUnavailable);
+  EXPECT_EQ(calls, 2);
+  EXPECT_EQ(c.stats().entries, 0u);
+}
+
+}  // namespace
+}  // namespace blendtile::server

@@ -1,0 +1,121 @@
+// Starts the real blendtile-server binary on port 0 for end-to-end tests, and talks to it.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace blendtile::test {
+
+class ServerProcess {
+ public:
+  // Starts the server with --port 0 and `args`; waits for its "listening on" line.
+  explicit ServerProcess(const std::vector<std::string>& args) { start(args); }
+  ~ServerProcess() { stop(SIGKILL); }
+
+  void start(const std::vector<std::string>& args) {
+    args_ = args;
+    int out[2];
+    EXPECT_EQ(pipe(out), 0);
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(out[1], 1);
+      dup2(out[1], 2);
+      close(out[0]);
+      std::vector<std::string> all = {BLENDTILE_SERVER_PATH, "--port", "0"};
+      all.insert(all.end(), args.begin(), args.end());
+      std::vector<char*> argv;
+      for (auto& a : all) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    close(out[1]);
+    fd_ = out[0];
+    reader_ = std::thread([this] { read_output(); });
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    std::unique_lock lock(mutex_);
+    while (port_ == 0 && !eof_ && std::chrono::steady_clock::now() < deadline) {
+      lock.unlock();
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      lock.lock();
+    }
+    ASSERT_NE(port_, 0) << "the server did not start:\n" << output_;
+  }
+
+  // Sends `signal` and waits for the exit; returns the exit status (128 + signal if killed).
+  int stop(int signal = SIGTERM) {
+    if (pid_ <= 0) return exit_status_;
+    kill(pid_, signal);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    if (reader_.joinable()) reader_.join();
+    close(fd_);
+    exit_status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    return exit_status_;
+  }
+
+  // Kills and starts again with the same arguments (a new port).
+  void restart(int signal = SIGKILL) {
+    stop(signal);
+    {
+      std::lock_guard lock(mutex_);
+      port_ = 0;
+      eof_ = false;
+      output_.clear();
+    }
+    start(args_);
+  }
+
+  int port() const { return port_; }
+  std::string url() const { return "http://127.0.0.1:" + std::to_string(port_); }
+  httplib::Client client() const {
+    httplib::Client c("127.0.0.1", port_);
+    c.set_read_timeout(60);
+    return c;
+  }
+  std::string output() {
+    std::lock_guard lock(mutex_);
+    return output_;
+  }
+
+ private:
+  void read_output() {
+    char buf[4096];
+    for (;;) {
+      const ssize_t n = read(fd_, buf, sizeof buf);
+      std::lock_guard lock(mutex_);
+      if (n <= 0) {
+        eof_ = true;
+        return;
+      }
+      output_.append(buf, static_cast<size_t>(n));
+      static const std::regex listening("listening on http://127\\.0\\.0\\.1:([0-9]+)\n");
+      std::smatch m;
+      if (port_ == 0 && std::regex_search(output_, m, listening)) port_ = std::stoi(m[1]);
+    }
+  }
+
+  std::vector<std::string> args_;
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  int exit_status_ = -1;
+  std::thread reader_;
+  std::mutex mutex_;
+  std::string output_;
+  std::atomic<int> port_{0};
+  bool eof_ = false;
+};
+
+}  // namespace blendtile::test

@@ -1,0 +1,163 @@
+#include "blendtile/server/tile_service.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <latch>
+#include <thread>
+
+#include "test_util.h"
+
+namespace blendtile::server {
+namespace {
+
+api::Recipe perlin_recipe(uint64_t seed) {
+  api::Recipe r = *api::parse_recipe(R"({"source":"perlin","width":64,"height":64,"seed":)" +
+                                     std::to_string(seed) + "}");
+  EXPECT_TRUE(api::resolve(r).ok());
+  return r;
+}
+
+Bytes png_bytes() { return *read_file(test::testdata_dir() + "/gravel.png"); }
+
+class TileServiceTest : public ::testing::Test {
+ protected:
+  MemoryStore store;
+  ServiceOptions options;
+  std::unique_ptr<TileService> service;
+  void SetUp() override { start(); }
+  void start() { service = std::make_unique<TileService>(store, options, nullptr); }
+};
+
+TEST_F(TileServiceTest, TexturesAreStoredOnceUnderTheirHash) {
+  const Bytes png = png_bytes();
+  Result<api::Stored<api::TextureInfo>> first = service->put_texture(png);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  EXPECT_TRUE(first->created);
+  EXPECT_EQ(first->info.id, api::sha256_hex(png));
+  EXPECT_EQ(first->info.header.width, 512);
+  EXPECT_EQ(first->info.bytes, png.size());
+  Result<api::Stored<api::TextureInfo>> again = service->put_texture(png);
+  ASSERT_TRUE(again.ok());
+  EXPECT_FALSE(again->created);
+  EXPECT_EQ(**service->texture_bytes(first->info.id), png);
+  // A fresh service on the same store knows it too.
+  start();
+  EXPECT_EQ(service->texture_info(first->info.id)->header.height, 512);
+}
+
+TEST_F(TileServiceTest, BadTexturesAreRefusedAndNothingIsStored) {
+  const Bytes garbage = {'n', 'o', 'p', 'e'};
+  EXPECT_EQ(service->put_texture(garbage).status().code(), StatusCode::kUnsupported);
+  Bytes truncated = png_bytes();
+  truncated.resize(truncated.size() / 2);
+  EXPECT_EQ(service->put_texture(truncated).status().code(), StatusCode::kCorruptData);
+  EXPECT_FALSE(store.exists("textures", api::sha256_hex(truncated)));
+  options.max_source_pixels = 1000;
+  start();
+  EXPECT_EQ(service->put_texture(png_bytes()).status().code(), StatusCode::kTooLarge);
+}
+
+TEST_F(TileServiceTest, TilesAreMadeOnceAndServedFromTheCache) {
+  const api::Recipe r = perlin_recipe(1);
+  Result<api::Stored<api::TileInfo>> made = service->put_tile(r);
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  EXPECT_TRUE(made->created);
+  EXPECT_EQ(made->info.id, api::recipe_id(r));
+  EXPECT_FALSE(service->put_tile(r)->created);
+  EXPECT_TRUE(service->has_tile(made->info.id));
+
+  int renders = 0;
+  auto renderer = [&](const TileSet& t) {
+    ++renders;
+    return encode_plane(t.variants[0], EncodeOptions{});
+  };
+  Result<api::Rendered> a = service->render("image/x", made->info.id, renderer);
+  Result<api::Rendered> b = service->render("image/x", made->info.id, renderer);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_FALSE(a->cache_hit);
+  EXPECT_TRUE(b->cache_hit);
+  EXPECT_EQ(a->body.get(), b->body.get());  // the same bytes, not a copy
+  EXPECT_EQ(renders, 1);
+  // After a restart (empty caches) the tile is made again from the stored recipe, identically.
+  start();
+  Result<api::Rendered> c = service->render("image/x", made->info.id, renderer);
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(*c->body, *a->body);
+}
+
+TEST_F(TileServiceTest, ConcurrentMissesRenderOnce) {
+  const std::string id = service->put_tile(perlin_recipe(2))->info.id;
+  std::atomic<int> renders{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 8; ++i) {
+    threads.emplace_back([&] {
+      Result<api::Rendered> r = service->render("map/y", id, [&](const TileSet& t) {
+        ++renders;
+        std::this_thread::sleep_for(std::chrono::milliseconds(30));
+        return encode_plane(t.variants[0], EncodeOptions{});
+      });
+      EXPECT_TRUE(r.ok());
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(renders.load(), 1);
+}
+
+TEST_F(TileServiceTest, AFullQueueIsRefusedAtOnceButHitsStillServe) {
+  options.generation_workers = 1;
+  options.generation_queue = 0;
+  start();
+  const std::string id = service->put_tile(perlin_recipe(3))->info.id;
+  auto plain = [](const TileSet& t) { return encode_plane(t.variants[0], EncodeOptions{}); };
+  ASSERT_TRUE(service->render("cached", id, plain).ok());
+
+  std::latch started(1), release(1);
+  std::thread slow([&] {
+    EXPECT_TRUE(service
+                    ->render("slow", id,
+                             [&](const TileSet& t) {
+                               started.count_down();
+                               release.wait();
+                               return encode_plane(t.variants[0], EncodeOptions{});
+                             })
+                    .ok());
+  });
+  started.wait();
+  Result<api::Rendered> refused = service->render("other", id, plain);
+  EXPECT_EQ(refused.status().code(), StatusCode::kUnavailable);
+  Result<api::Rendered> hit = service->render("cached", id, plain);
+  EXPECT_TRUE(hit.ok() && hit->cache_hit);
+  release.count_down();
+  slow.join();
+  EXPECT_NE(service->metrics_text().find("blendtile_generations_rejected_total 1"),
+            std::string::npos);
+}
+
+TEST_F(TileServiceTest, ABrokenStoreIsAnIoError) {
+  store.set_failing(true);
+  EXPECT_EQ(service->put_tile(perlin_recipe(4)).status().code(), StatusCode::kIoError);
+  EXPECT_FALSE(service->ready().ok());
+}
+
+TEST_F(TileServiceTest, CachesStayWithinTheirBounds) {
+  options.response_cache_bytes = 100000;
+  start();
+  const std::string id = service->put_tile(perlin_recipe(5))->info.id;
+  for (int i = 0; i < 40; ++i) {
+    ASSERT_TRUE(service
+                    ->render("k" + std::to_string(i), id,
+                             [](const TileSet& t) {
+                               return encode_plane(
+                                   t.variants[0],
+                                   EncodeOptions{.format = Format::kRaw, .bits = 32});
+                             })
+                    .ok());
+  }
+  const CacheStats s = service->response_stats();
+  EXPECT_LE(s.bytes, 100000u);
+  EXPECT_GT(s.evictions, 0u);
+}
+
+}  // namespace
+}  // namespace blendtile::server
