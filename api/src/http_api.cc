@@ -72,11 +72,26 @@ std::multimap<std::string, std::string> params_of(const Request& req) {
   return {req.params.begin(), req.params.end()};
 }
 
+Status body_too_large(size_t limit) {
+  return Status::TooLarge(
+      "the request body is over the limit of " + std::to_string(limit) + " bytes", "body");
+}
+
+// Why a body could not be read: over the limit (declared or counted), or cut off.
+Status unreadable_body(const Request& req, size_t limit, bool counted_too_large) {
+  if (counted_too_large) return body_too_large(limit);
+  const std::string declared = req.get_header_value("Content-Length");
+  if (!declared.empty() && std::strtoull(declared.c_str(), nullptr, 10) > limit) {
+    return body_too_large(limit);
+  }
+  return Status::Malformed("body", "the request body could not be read whole");
+}
+
 // Reads a whole request body, chunked or not, refusing it past `limit` before it is all read.
-Result<std::string> read_body(const ContentReader& reader, size_t limit) {
+Result<std::string> read_body(const Request& req, const ContentReader& reader, size_t limit) {
   std::string body;
   bool too_large = false;
-  reader([&](const char* data, size_t n) {
+  const bool ok = reader([&](const char* data, size_t n) {
     if (body.size() + n > limit) {
       too_large = true;
       return false;
@@ -84,10 +99,7 @@ Result<std::string> read_body(const ContentReader& reader, size_t limit) {
     body.append(data, n);
     return true;
   });
-  if (too_large) {
-    return Status::TooLarge(
-        "the request body is over the limit of " + std::to_string(limit) + " bytes", "body");
-  }
+  if (!ok || too_large) return unreadable_body(req, limit, too_large);
   return body;
 }
 
@@ -96,12 +108,13 @@ struct Part {
   std::string data;
 };
 
-Result<std::map<std::string, Part>> read_multipart(const ContentReader& reader, size_t limit) {
+Result<std::map<std::string, Part>> read_multipart(const Request& req, const ContentReader& reader,
+                                                   size_t limit) {
   std::map<std::string, Part> parts;
   std::string current;
   size_t total = 0;
   bool too_large = false;
-  reader(
+  const bool ok = reader(
       [&](const httplib::MultipartFormData& file) {
         current = file.name;
         parts[current].content_type = file.content_type;
@@ -223,7 +236,7 @@ class Routes {
                                                 type.substr(0, 80) + "'",
                                             "Content-Type"));
     }
-    Result<std::string> body = read_body(reader, limits_.max_body_bytes);
+    Result<std::string> body = read_body(req, reader, limits_.max_body_bytes);
     if (!body.ok()) return send_status(res, body.status());
     if (body->empty())
       return send_problem(res, make_problem(400, "the request body is empty", "body"));
@@ -261,9 +274,9 @@ class Routes {
     const std::string type = req.get_header_value("Content-Type");
     Result<Recipe> recipe = Status::Malformed("body", "empty");
     if (req.is_multipart_form_data()) {
-      recipe = recipe_from_multipart(reader);
+      recipe = recipe_from_multipart(req, reader);
     } else if (is_json_type(type)) {
-      Result<std::string> body = read_body(reader, limits_.max_body_bytes);
+      Result<std::string> body = read_body(req, reader, limits_.max_body_bytes);
       if (!body.ok()) return send_status(res, body.status());
       recipe = parse_recipe(*body);
     } else {
@@ -427,8 +440,8 @@ class Routes {
     return image;
   }
 
-  Result<Recipe> recipe_from_multipart(const ContentReader& reader) {
-    BLENDTILE_ASSIGN_OR_RETURN(auto parts, read_multipart(reader, limits_.max_body_bytes));
+  Result<Recipe> recipe_from_multipart(const Request& req, const ContentReader& reader) {
+    BLENDTILE_ASSIGN_OR_RETURN(auto parts, read_multipart(req, reader, limits_.max_body_bytes));
     auto image = parts.find("image");
     if (image == parts.end() || image->second.data.empty()) {
       return Status::Malformed("image", "a multipart request needs a non-empty 'image' part");

@@ -5,6 +5,16 @@
 #include <nlohmann/json.hpp>
 
 namespace blendtile::api {
+namespace {
+
+// "'value' is not …", the value cut short: built by appending (GCC 12 misreads the + chain).
+std::string not_a(const std::string& value, const char* what) {
+  std::string m = "'";
+  m.append(value, 0, 40).append("' is not ").append(what);
+  return m;
+}
+
+}  // namespace
 
 Result<Query> Query::from(const std::multimap<std::string, std::string>& params,
                           const std::set<std::string, std::less<>>& allowed) {
@@ -31,7 +41,7 @@ Result<int64_t> Query::integer(std::string_view name, int64_t fallback, int64_t 
   int64_t v = 0;
   auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (s.empty() || ec == std::errc::invalid_argument || end != s.data() + s.size()) {
-    return Status::Malformed(std::string(name), "'" + s.substr(0, 40) + "' is not an integer");
+    return Status::Malformed(std::string(name), not_a(s, "an integer"));
   }
   if (ec == std::errc::result_out_of_range || v < lo || v > hi) {
     return Status::InvalidArgument(
@@ -48,8 +58,7 @@ Result<uint64_t> Query::unsigned_integer(std::string_view name, uint64_t fallbac
   uint64_t v = 0;
   auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (s.empty() || ec == std::errc::invalid_argument || end != s.data() + s.size()) {
-    return Status::Malformed(std::string(name),
-                             "'" + s.substr(0, 40) + "' is not a non-negative integer");
+    return Status::Malformed(std::string(name), not_a(s, "a non-negative integer"));
   }
   if (ec == std::errc::result_out_of_range) {
     return Status::InvalidArgument(std::string(name), "must be below 2^64");
@@ -64,7 +73,7 @@ Result<double> Query::number(std::string_view name, double fallback, double lo, 
   double v = 0;
   auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (s.empty() || ec == std::errc::invalid_argument || end != s.data() + s.size()) {
-    return Status::Malformed(std::string(name), "'" + s.substr(0, 40) + "' is not a number");
+    return Status::Malformed(std::string(name), not_a(s, "a number"));
   }
   if (ec == std::errc::result_out_of_range || !std::isfinite(v) || v < lo || v > hi) {
     return Status::InvalidArgument(
