@@ -1,3 +1,6 @@
 find_package(benchmark REQUIRED)
 add_executable(blendtile_bench core_bench.cc)
 target_link_libraries(blendtile_bench PRIVATE blendtile_core benchmark::benchmark)
+
+add_executable(blendtile_server_bench server_bench.cc)
+target_link_libraries(blendtile_server_bench PRIVATE blendtile_server benchmark::benchmark)

@@ -10,7 +10,7 @@ packages=(
   libopenimageio-dev openimageio-tools libkissfft-dev nlohmann-json3-dev libcli11-dev
   libcpp-httplib-dev libspdlog-dev libssl-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
-  clang-format curl
+  clang-format curl jq
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libvips-tools hyperfine wrk nginx-light libnoise-dev time)

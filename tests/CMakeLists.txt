@@ -27,5 +27,5 @@ gtest_discover_tests(blendtile_tests
 # The README's examples, run as written.
 add_test(NAME readme_examples
   COMMAND ${PROJECT_SOURCE_DIR}/tests/readme_examples.sh ${PROJECT_SOURCE_DIR}/README.md
-          $<TARGET_FILE_DIR:blendtile> ${BLENDTILE_TESTDATA_DIR})
+          $<TARGET_FILE_DIR:blendtile> $<TARGET_FILE:blendtile-server> ${BLENDTILE_TESTDATA_DIR})
 set_tests_properties(readme_examples PROPERTIES FIXTURES_REQUIRED testdata TIMEOUT 300)

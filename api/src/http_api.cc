@@ -68,6 +68,14 @@ void set_cache_headers(Response& res, const std::string& etag) {
   res.set_header("Cache-Control", kImmutable);
 }
 
+// Sets the headers of an immutable response; answers 304 and returns true when the client has it.
+bool answered_not_modified(const Request& req, Response& res, const std::string& etag) {
+  set_cache_headers(res, etag);
+  if (!not_modified(req, etag)) return false;
+  res.status = 304;
+  return true;
+}
+
 std::multimap<std::string, std::string> params_of(const Request& req) {
   return {req.params.begin(), req.params.end()};
 }
@@ -129,10 +137,7 @@ Result<std::map<std::string, Part>> read_multipart(const Request& req, const Con
         parts[current].data.append(data, n);
         return true;
       });
-  if (too_large) {
-    return Status::TooLarge(
-        "the request body is over the limit of " + std::to_string(limit) + " bytes", "body");
-  }
+  if (!ok || too_large) return unreadable_body(req, limit, too_large);
   return parts;
 }
 
@@ -259,12 +264,7 @@ class Routes {
     if (!q.ok()) return send_status(res, q.status());
     Result<TextureInfo> info = backend_.texture_info(id);
     if (!info.ok()) return send_status(res, info.status());
-    const std::string etag = "\"" + id + "\"";
-    set_cache_headers(res, etag);
-    if (not_modified(req, etag)) {
-      res.status = 304;
-      return;
-    }
+    if (answered_not_modified(req, res, "\"" + id + "\"")) return;
     Result<Body> bytes = backend_.texture_bytes(id);
     if (!bytes.ok()) return send_status(res, bytes.status());
     send_body(res, *bytes, mime_of(info->header));
@@ -301,7 +301,7 @@ class Routes {
     if (!q.ok()) return send_status(res, q.status());
     Result<TileInfo> info = backend_.tile_info(id);
     if (!info.ok()) return send_status(res, info.status());
-    set_cache_headers(res, "\"" + id + "\"");
+    if (answered_not_modified(req, res, "\"" + id + "\"")) return;
     send_json(res, 200, tile_json(*info));
   }
 
@@ -393,12 +393,7 @@ class Routes {
     Result<Backend::Renderer> renderer = prepare(*q, *tile, key);
     if (!renderer.ok()) return send_status(res, renderer.status());
     Result<Format> format = format_from_name(q->text("format", "png"));
-    const std::string etag = etag_of(key);
-    set_cache_headers(res, etag);
-    if (not_modified(req, etag)) {
-      res.status = 304;
-      return;
-    }
+    if (answered_not_modified(req, res, etag_of(key))) return;
     Result<Rendered> r = backend_.render(key, id, *renderer);
     if (!r.ok()) {
       res.headers.erase("ETag");

@@ -1,11 +1,15 @@
 #include "blendtile/server/server.h"
 
+#include <fcntl.h>
 #include <httplib.h>
+#include <poll.h>
 #include <pthread.h>
 #include <signal.h>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -23,6 +27,33 @@ using Clock = std::chrono::steady_clock;
 
 // Set by the pre-routing handler; a request is served start to end on one thread.
 thread_local Clock::time_point t_request_start;
+
+// SIGTERM and SIGINT are turned into a byte on this pipe (the only async-signal-safe way out of a
+// handler), which a watcher thread reads to stop the server. Works whichever thread the signal
+// hits.
+int g_signal_pipe[2] = {-1, -1};
+
+extern "C" void on_stop_signal(int signal) {
+  const unsigned char byte = static_cast<unsigned char>(signal);
+  [[maybe_unused]] ssize_t n = ::write(g_signal_pipe[1], &byte, 1);
+}
+
+// Blocks the stop signals in this thread (and so in every thread it starts) and installs the
+// handler; the watcher unblocks them for itself, so the kernel delivers them only there.
+bool install_stop_signals() {
+  if (::pipe2(g_signal_pipe, O_CLOEXEC) != 0) return false;
+  sigset_t stop;
+  sigemptyset(&stop);
+  sigaddset(&stop, SIGTERM);
+  sigaddset(&stop, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop, nullptr);
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  ::signal(SIGPIPE, SIG_IGN);
+  return ::sigaction(SIGTERM, &action, nullptr) == 0 && ::sigaction(SIGINT, &action, nullptr) == 0;
+}
 
 std::shared_ptr<spdlog::logger> make_logger() {
   auto logger = std::make_shared<spdlog::logger>("blendtile",
@@ -97,13 +128,10 @@ class Log {
 int run_server(const ServerConfig& config) {
   Log log(make_logger(), config.log_format == "json");
 
-  // Signals go to one thread that stops the server; every other thread inherits the mask.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-  ::signal(SIGPIPE, SIG_IGN);
+  if (!install_stop_signals()) {
+    log.error("cannot install the signal handlers");
+    return 1;
+  }
 
   FileStore store(config.data_dir);
   static constexpr std::string_view kKinds[] = {"textures", "tiles"};
@@ -166,20 +194,28 @@ int run_server(const ServerConfig& config) {
   }
   log.info("listening on http://" + config.host + ":" + std::to_string(port));
 
-  std::thread signal_thread([&] {
-    int signal = 0;
-    sigwait(&signals, &signal);
-    if (signal == SIGUSR1) return;  // the server ended on its own
+  std::thread watcher([&] {
+    sigset_t stop;
+    sigemptyset(&stop);
+    sigaddset(&stop, SIGTERM);
+    sigaddset(&stop, SIGINT);
+    pthread_sigmask(SIG_UNBLOCK, &stop, nullptr);
+    // poll with a timeout, not a bare read: a runtime that defers signals to the end of a call
+    // (ThreadSanitizer does) still gets to run the handler.
+    unsigned char signal = 0;
+    pollfd pipe_in{g_signal_pipe[0], POLLIN, 0};
+    while (::poll(&pipe_in, 1, 200) <= 0 || ::read(g_signal_pipe[0], &signal, 1) != 1) {
+    }
+    if (signal == 0) return;  // the server ended on its own
     log.info(std::string("received ") + (signal == SIGTERM ? "SIGTERM" : "SIGINT") +
              ", draining in-flight requests");
     http.stop();
   });
-  sigaddset(&signals, SIGUSR1);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  const bool ok = http.listen_after_bind();  // returns once stopped and drained
-  if (http.is_running() || !ok) pthread_kill(signal_thread.native_handle(), SIGUSR1);
-  signal_thread.join();
+  http.listen_after_bind();  // returns once stopped and drained
+  const unsigned char done = 0;
+  [[maybe_unused]] ssize_t n = ::write(g_signal_pipe[1], &done, 1);
+  watcher.join();
   log.info("stopped");
   return 0;
 }

@@ -236,6 +236,8 @@ TEST(BadRequests, EachGetsA4xxProblemAndTheServerStaysHealthy) {
        multipart({{"image", "garbage"}}), "", 415},
       {"multipart bad recipe JSON", "POST", "/v1/tiles", multipart_type,
        multipart({{"image", png}, {"recipe", "{"}}), "", 400},
+      {"broken multipart", "POST", "/v1/tiles", multipart_type, "--XyZ\r\nnot a part header", "",
+       400},
       // Reads.
       {"unknown tile", "GET", unknown_tile, {}, "", "", 404},
       {"unknown tile image", "GET", unknown_tile + "/image", {}, "", "", 404},

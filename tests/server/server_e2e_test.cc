@@ -133,6 +133,8 @@ TEST_F(Server, TilesAndEveryOutput) {
   auto meta = c.Get("/v1/tiles/" + id);
   ASSERT_EQ(meta->status, 200);
   EXPECT_EQ(json::parse(meta->body)["recipe"], tile["recipe"]);
+  EXPECT_EQ(c.Get("/v1/tiles/" + id, {{"If-None-Match", meta->get_header_value("ETag")}})->status,
+            304);
 
   struct Case {
     std::string query;

@@ -20,7 +20,11 @@ namespace blendtile::test {
 class ServerProcess {
  public:
   // Starts the server with --port 0 and `args`; waits for its "listening on" line.
-  explicit ServerProcess(const std::vector<std::string>& args) { start(args); }
+  explicit ServerProcess(const std::vector<std::string>& args) {
+    // A server may close a connection while a client still sends (413 before the whole body).
+    ::signal(SIGPIPE, SIG_IGN);
+    start(args);
+  }
   ~ServerProcess() { stop(SIGKILL); }
 
   void start(const std::vector<std::string>& args) {
