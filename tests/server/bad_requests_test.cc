@@ -317,7 +317,9 @@ TEST(BadRequests, EachGetsA4xxProblemAndTheServerStaysHealthy) {
     EXPECT_FALSE(problem.value("detail", "").empty()) << r.name;
     EXPECT_EQ(problem.value("type", "").rfind("tag:blendtile,2026:", 0), 0u) << r.name;
     EXPECT_EQ(res->body.find(data.path()), std::string::npos) << r.name << " leaks a path";
-    if (res->status == 405) EXPECT_FALSE(res->get_header_value("Allow").empty()) << r.name;
+    if (res->status == 405) {
+      EXPECT_FALSE(res->get_header_value("Allow").empty()) << r.name;
+    }
     httplib::Client fresh = server.client();
     auto health = fresh.Get("/healthz");
     ASSERT_TRUE(health && health->status == 200) << "unhealthy after " << r.name;
