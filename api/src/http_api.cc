@@ -27,6 +27,21 @@ void send_problem(Response& res, const Problem& p) {
 
 void send_status(Response& res, const Status& s) { send_problem(res, problem_from_status(s)); }
 
+// A body refused part-way leaves unread bytes on the connection, so it cannot carry another
+// request. httplib closes a connection when a content provider reports failure; this one writes
+// the whole problem first, then reports it, so the client gets the answer and then the close.
+void send_body_problem(Response& res, const Status& s) {
+  const Problem p = problem_from_status(s);
+  res.status = p.status;
+  res.set_header("Connection", "close");
+  auto body = std::make_shared<const std::string>(problem_json(p));
+  res.set_content_provider(body->size(), "application/problem+json",
+                           [body](size_t offset, size_t length, httplib::DataSink& sink) {
+                             sink.write(body->data() + offset, length);
+                             return false;  // done: close the connection
+                           });
+}
+
 void send_json(Response& res, int status, const json& body) {
   res.status = status;
   res.set_content(body.dump(), "application/json");
@@ -242,7 +257,7 @@ class Routes {
                                             "Content-Type"));
     }
     Result<std::string> body = read_body(req, reader, limits_.max_body_bytes);
-    if (!body.ok()) return send_status(res, body.status());
+    if (!body.ok()) return send_body_problem(res, body.status());
     if (body->empty())
       return send_problem(res, make_problem(400, "the request body is empty", "body"));
     const auto* data = reinterpret_cast<const unsigned char*>(body->data());
@@ -277,7 +292,7 @@ class Routes {
       recipe = recipe_from_multipart(req, reader);
     } else if (is_json_type(type)) {
       Result<std::string> body = read_body(req, reader, limits_.max_body_bytes);
-      if (!body.ok()) return send_status(res, body.status());
+      if (!body.ok()) return send_body_problem(res, body.status());
       recipe = parse_recipe(*body);
     } else {
       return send_problem(res, make_problem(415,

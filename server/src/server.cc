@@ -82,6 +82,8 @@ class Log {
       : logger_(std::move(logger)), json_(json) {}
 
   void info(const std::string& message) { line("info", message); }
+  // A line written as it is in either format: the start-up line that scripts wait for.
+  void plain(const std::string& message) { logger_->info(message); }
   void error(const std::string& message) { line("error", message); }
 
   void access(const httplib::Request& req, const httplib::Response& res, double ms) {
@@ -192,7 +194,7 @@ int run_server(const ServerConfig& config) {
     log.error("cannot listen on " + config.host + ":" + std::to_string(config.port));
     return 1;
   }
-  log.info("listening on http://" + config.host + ":" + std::to_string(port));
+  log.plain("listening on http://" + config.host + ":" + std::to_string(port));
 
   std::thread watcher([&] {
     sigset_t stop;

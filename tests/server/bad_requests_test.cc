@@ -2,9 +2,11 @@
 // problem, and the server must stay healthy after every one.
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "blendtile/api/recipe_codec.h"
 #include "server_process.h"
@@ -42,30 +44,66 @@ std::string multipart(const std::vector<std::pair<std::string, std::string>>& pa
   return body + "--XyZ--\r\n";
 }
 
-httplib::Result send(httplib::Client& c, const BadRequest& r) {
-  if (r.chunked) {
-    size_t sent = 0;
-    return c.Post(
-        r.target, r.headers,
-        [&](size_t, httplib::DataSink& sink) {
-          if (sent >= r.body.size()) {
-            sink.done();
-            return true;
-          }
-          const size_t n = std::min<size_t>(64 * 1024, r.body.size() - sent);
-          sink.write(r.body.data() + sent, n);
-          sent += n;
-          return true;
-        },
-        r.content_type);
+// A chunked POST over a raw socket that stops sending as soon as the server answers: the server
+// refuses an oversized body before reading it all, and closes, which a client that insists on
+// sending everything first would see only as a failed write.
+std::unique_ptr<httplib::Response> raw_chunked_post(int port, const BadRequest& r) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) return nullptr;
+  const std::string head = "POST " + r.target +
+                           " HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: " + r.content_type +
+                           "\r\nTransfer-Encoding: chunked\r\n\r\n";
+  ::send(fd, head.data(), head.size(), MSG_NOSIGNAL);
+  pollfd answer{fd, POLLIN, 0};
+  for (size_t sent = 0; sent < r.body.size() && poll(&answer, 1, 0) == 0;) {
+    const size_t n = std::min<size_t>(16 * 1024, r.body.size() - sent);
+    char size_line[32];
+    std::snprintf(size_line, sizeof size_line, "%zx\r\n", n);
+    const std::string chunk = size_line + r.body.substr(sent, n) + "\r\n";
+    if (::send(fd, chunk.data(), chunk.size(), MSG_NOSIGNAL) < 0) break;
+    sent += n;
   }
+  std::string reply;
+  char buf[4096];
+  while (poll(&answer, 1, 5000) > 0) {
+    const ssize_t n = recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) break;
+    reply.append(buf, static_cast<size_t>(n));
+  }
+  close(fd);
+  if (reply.rfind("HTTP/1.1 ", 0) != 0) return nullptr;
+  auto res = std::make_unique<httplib::Response>();
+  res->status = std::stoi(reply.substr(9, 3));
+  const size_t body_at = reply.find("\r\n\r\n");
+  std::istringstream header_lines(reply.substr(0, body_at));
+  for (std::string line; std::getline(header_lines, line);) {
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    std::string value = line.substr(colon + 1);
+    value.erase(0, value.find_first_not_of(' '));
+    if (!value.empty() && value.back() == '\r') value.pop_back();
+    res->set_header(line.substr(0, colon), value);
+  }
+  res->body = body_at == std::string::npos ? "" : reply.substr(body_at + 4);
+  return res;
+}
+
+// Sends a request as it is, or chunked over a raw socket.
+std::unique_ptr<httplib::Response> send(httplib::Client& c, int port, const BadRequest& r) {
+  if (r.chunked) return raw_chunked_post(port, r);
   httplib::Request req;
   req.method = r.method;
   req.path = r.target;
   req.headers = r.headers;
   req.body = r.body;
   if (!r.content_type.empty()) req.set_header("Content-Type", r.content_type);
-  return c.send(req);
+  httplib::Result res = c.send(req);
+  if (!res) return nullptr;
+  return std::make_unique<httplib::Response>(res.value());
 }
 
 TEST(BadRequests, EachGetsA4xxProblemAndTheServerStaysHealthy) {
@@ -305,8 +343,8 @@ TEST(BadRequests, EachGetsA4xxProblemAndTheServerStaysHealthy) {
   };
   ASSERT_GE(catalogue.size(), 40u);
   for (const BadRequest& r : catalogue) {
-    httplib::Result res = send(c, r);
-    ASSERT_TRUE(res) << r.name << ": no response (" << httplib::to_string(res.error()) << ")";
+    std::unique_ptr<httplib::Response> res = send(c, server.port(), r);
+    ASSERT_TRUE(res) << r.name << ": no response";
     EXPECT_EQ(res->status, r.expected) << r.name << ": " << res->body.substr(0, 300);
     EXPECT_GE(res->status, 400) << r.name;
     EXPECT_LT(res->status, 500) << r.name;

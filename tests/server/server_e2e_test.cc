@@ -274,3 +274,68 @@ TEST_F(Server, SigtermExitsZero) { EXPECT_EQ(server->stop(SIGTERM), 0); }
 
 }  // namespace
 }  // namespace blendtile
+
+namespace blendtile {
+namespace {
+
+TEST(ServerOverload, AFullQueueAnswers503WithRetryAfter) {
+  test::TempDir data;
+  test::ServerProcess server(
+      {"--data-dir", data.path(), "--generation-workers", "1", "--generation-queue", "0"});
+  std::vector<int> statuses(8);
+  std::vector<std::string> retry_after(8);
+  std::vector<std::thread> clients;
+  for (int i = 0; i < 8; ++i) {
+    clients.emplace_back([&, i] {
+      httplib::Client c = server.client();
+      // Large new tiles, so that they overlap on the one worker.
+      auto r = c.Post(
+          "/v1/tiles",
+          R"({"source":"perlin","width":2048,"height":2048,"seed":)" + std::to_string(i) + "}",
+          "application/json");
+      statuses[i] = r ? r->status : -1;
+      if (r) retry_after[i] = r->get_header_value("Retry-After");
+    });
+  }
+  for (auto& t : clients) t.join();
+  int created = 0, refused = 0;
+  for (int i = 0; i < 8; ++i) {
+    if (statuses[i] == 201) ++created;
+    if (statuses[i] == 503) {
+      ++refused;
+      EXPECT_EQ(retry_after[i], "1");
+    }
+  }
+  EXPECT_EQ(created + refused, 8) << "only 201 and 503 are expected";
+  EXPECT_GE(created, 1);
+  EXPECT_GE(refused, 1);
+  httplib::Client c = server.client();
+  EXPECT_EQ(c.Get("/healthz")->status, 200);
+  EXPECT_NE(c.Get("/metrics")
+                ->body.find("blendtile_generations_rejected_total " + std::to_string(refused)),
+            std::string::npos);
+}
+
+TEST(ServerLogs, JsonLinesCarryTheRequest) {
+  test::TempDir data;
+  test::ServerProcess server({"--data-dir", data.path(), "--log-format", "json"});
+  httplib::Client c = server.client();
+  ASSERT_EQ(c.Get("/v1/tiles/" + std::string(32, 'a'))->status, 404);
+  std::string out;
+  for (int i = 0; i < 200 && out.find("\"status\":404") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    out = server.output();
+  }
+  EXPECT_EQ(out.rfind("listening on http://127.0.0.1:", 0), 0u);
+  const std::string line = out.substr(out.find("\n{") + 1);
+  const json access = json::parse(line.substr(0, line.find('\n')), nullptr, false);
+  ASSERT_TRUE(access.is_object()) << out;
+  EXPECT_EQ(access["method"], "GET");
+  EXPECT_EQ(access["status"], 404);
+  EXPECT_EQ(access["cache"], "-");
+  EXPECT_TRUE(access.contains("ms"));
+  EXPECT_TRUE(access.contains("ts"));
+}
+
+}  // namespace
+}  // namespace blendtile
