@@ -134,6 +134,9 @@ Status write_rows(oiio::ImageOutput& out, const std::string& name, int width, in
       break;
   }
   spec.attribute("oiio:UnassociatedAlpha", 1);
+  // No time of writing in the file (TIFF DateTime, EXR capDate): the same image must give the
+  // same bytes whenever it is encoded.
+  spec.attribute("DateTime", "");
   if (!out.open(name, spec))
     return Status::IoError("cannot write the image: " + first_line(out.geterror()));
   std::vector<float> row(static_cast<size_t>(width) * channels);

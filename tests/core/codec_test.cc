@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstring>
+#include <regex>
 
 #include "test_util.h"
 
@@ -58,6 +59,23 @@ TEST(Codec, LosslessFormatsRoundTrip) {
       // ...and encodes to the very same bytes again.
       EXPECT_EQ(*encode_plane(back, o), *bytes) << format_name(c.format) << " " << c.bits;
     }
+  }
+}
+
+TEST(Codec, OutputsCarryNoTimeOfWriting) {
+  // A clock in the file would make the same recipe give other bytes a second later.
+  const std::regex timestamp("[0-9]{4}:[0-9]{2}:[0-9]{2} [0-9]{2}:[0-9]{2}:[0-9]{2}");
+  for (auto [format, bits] : {std::pair{Format::kPng, 8},
+                              {Format::kTiff, 8},
+                              {Format::kTiff, 32},
+                              {Format::kExr, 16},
+                              {Format::kJpeg, 8}}) {
+    EncodeOptions o;
+    o.format = format;
+    o.bits = bits;
+    const Bytes bytes = *encode_plane(quantized_plane(16, 16, 255), o);
+    const std::string text(bytes.begin(), bytes.end());
+    EXPECT_FALSE(std::regex_search(text, timestamp)) << format_name(format);
   }
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "blendtile/variants.h"
+#include "reference.h"
 #include "test_util.h"
 
 namespace blendtile {
@@ -11,7 +12,7 @@ namespace {
 using test::max_abs_diff;
 using test::random_plane;
 
-int wrap(int i, int n) { return ((i % n) + n) % n; }
+using test::wrap;
 
 // The definitions of DESIGN §2.1, written as plainly as possible.
 std::vector<float> plain_down(const std::vector<float>& x) {
@@ -70,20 +71,7 @@ TEST(Filters, DownsampleMatchesNonSeparableDefinition) {
   const Plane d = downsample(x);
   ASSERT_EQ(d.width(), 20);
   ASSERT_EQ(d.height(), 18);
-  double worst = 0;
-  for (int j = 0; j < 18; ++j) {
-    for (int i = 0; i < 20; ++i) {
-      double sum = 0;
-      for (int n = -16; n <= 15; ++n) {
-        for (int m = -16; m <= 15; ++m) {
-          sum += double{kAnalysisTaps[m + 16]} * kAnalysisTaps[n + 16] *
-                 x.at(wrap(2 * i + m, 40), wrap(2 * j + n, 36));
-        }
-      }
-      worst = std::max(worst, std::fabs(sum - d.at(i, j)));
-    }
-  }
-  EXPECT_LT(worst, 1e-5);
+  EXPECT_LT(max_abs_diff(d, test::reference_downsample(x)), 1e-5);
 }
 
 TEST(Filters, UpsampleMatchesNonSeparableDefinition) {
@@ -91,20 +79,7 @@ TEST(Filters, UpsampleMatchesNonSeparableDefinition) {
   const Plane u = upsample(d);
   ASSERT_EQ(u.width(), 20);
   ASSERT_EQ(u.height(), 12);
-  double worst = 0;
-  for (int y = 0; y < 12; ++y) {
-    for (int x = 0; x < 20; ++x) {
-      double sum = 0;
-      for (int l = y / 2; l <= y / 2 + 1; ++l) {
-        for (int k = x / 2; k <= x / 2 + 1; ++k) {
-          sum += double{kRefinementTaps[x - 2 * k + 2]} * kRefinementTaps[y - 2 * l + 2] *
-                 d.at(wrap(k, 10), wrap(l, 6));
-        }
-      }
-      worst = std::max(worst, std::fabs(sum - u.at(x, y)));
-    }
-  }
-  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(max_abs_diff(u, test::reference_upsample(d)), 1e-6);
 }
 
 TEST(Filters, DownOfUpIsNearlyIdentity) {

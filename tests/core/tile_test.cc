@@ -6,6 +6,7 @@
 
 #include "blendtile/metrics.h"
 #include "blendtile/periodic_component.h"
+#include "reference.h"
 #include "test_util.h"
 
 namespace blendtile {
@@ -22,39 +23,9 @@ TileRecipe texture_recipe(int size) {
   return r;
 }
 
-int wrap(int i, int n) { return ((i % n) + n) % n; }
-
-// The paper's method (no periodic component, one level, raw values), written independently:
-// 2-D down and up as double sums over both axes at once, periodic indices.
+// The paper's method (no periodic component, one level, raw values), written independently.
 Plane paper_reference(const Plane& r) {
-  const int w = r.width(), h = r.height();
-  std::vector<double> d(static_cast<size_t>(w / 2) * (h / 2));
-  for (int j = 0; j < h / 2; ++j) {
-    for (int i = 0; i < w / 2; ++i) {
-      double s = 0;
-      for (int n = -16; n <= 15; ++n) {
-        for (int m = -16; m <= 15; ++m) {
-          s += double{kAnalysisTaps[m + 16]} * kAnalysisTaps[n + 16] *
-               r.at(wrap(2 * i + m, w), wrap(2 * j + n, h));
-        }
-      }
-      d[static_cast<size_t>(j) * (w / 2) + i] = s;
-    }
-  }
-  Plane out(w, h);
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      double s = 0;
-      for (int l = y / 2; l <= y / 2 + 1; ++l) {
-        for (int k = x / 2; k <= x / 2 + 1; ++k) {
-          s += double{kRefinementTaps[x - 2 * k + 2]} * kRefinementTaps[y - 2 * l + 2] *
-               d[static_cast<size_t>(wrap(l, h / 2)) * (w / 2) + wrap(k, w / 2)];
-        }
-      }
-      out.at(x, y) = static_cast<float>(s);
-    }
-  }
-  return out;
+  return test::reference_upsample(test::reference_downsample(r));
 }
 
 class RealImage : public ::testing::TestWithParam<std::string> {};
