@@ -30,8 +30,10 @@ scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLENDTILE_SANITI
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   LSAN_OPTIONS=suppressions="$root/tests/lsan.supp" run_ctest build-asan
 
+# Under TSan a SIGTERM now and then never reaches the handler (about 1 run in 30 here; the runtime
+# defers signals), so the signal test runs in the two trees above only.
 echo "== TSan (concurrency)"
 scripts/build.sh build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLENDTILE_SANITIZE=thread \
   -DBLENDTILE_BUILD_BENCH=OFF
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/tsan.supp" \
-  run_ctest build-tsan -R 'Determinism|Filters|Perlin|Map|PeriodicComponent|LruCache|GenerationGate|Store|TileService|Server|BadRequests'
+  run_ctest build-tsan -R 'Determinism|Filters|Perlin|Map|PeriodicComponent|LruCache|GenerationGate|Store|TileService|Server|BadRequests' -E 'SigtermExitsZero'

@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <nlohmann/json.hpp>
@@ -196,6 +197,7 @@ int run_server(const ServerConfig& config) {
   }
   log.plain("listening on http://" + config.host + ":" + std::to_string(port));
 
+  std::atomic<bool> listen_returned{false};
   std::thread watcher([&] {
     sigset_t stop;
     sigemptyset(&stop);
@@ -211,10 +213,16 @@ int run_server(const ServerConfig& config) {
     if (signal == 0) return;  // the server ended on its own
     log.info(std::string("received ") + (signal == SIGTERM ? "SIGTERM" : "SIGINT") +
              ", draining in-flight requests");
+    // stop() does nothing until listen_after_bind() has started: a signal right after start-up
+    // must wait for it, or the server would listen on forever.
+    while (!http.is_running() && !listen_returned.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
     http.stop();
   });
 
   http.listen_after_bind();  // returns once stopped and drained
+  listen_returned = true;
   const unsigned char done = 0;
   [[maybe_unused]] ssize_t n = ::write(g_signal_pipe[1], &done, 1);
   watcher.join();

@@ -81,7 +81,6 @@ TEST_F(Server, StartsWithTheListeningLineAndLogsEachRequest) {
             0u)
       << out;
   EXPECT_NE(out.find("GET /healthz?x=1 200 3 bytes"), std::string::npos) << out;
-  EXPECT_EQ(server->stop(SIGTERM), 0);
 }
 
 TEST_F(Server, TexturesRoundTrip) {
@@ -270,7 +269,12 @@ TEST_F(Server, AcknowledgedDataSurvivesKillNine) {
   }
 }
 
-TEST_F(Server, SigtermExitsZero) { EXPECT_EQ(server->stop(SIGTERM), 0); }
+TEST_F(Server, SigtermExitsZero) {
+  // Right after the listening line: the signal may come before the accept loop has begun.
+  EXPECT_EQ(server->stop(SIGTERM), 0) << server->output();
+  EXPECT_NE(server->output().find("received SIGTERM, draining in-flight requests"),
+            std::string::npos);
+}
 
 }  // namespace
 }  // namespace blendtile

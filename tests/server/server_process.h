@@ -57,16 +57,25 @@ class ServerProcess {
     ASSERT_NE(port_, 0) << "the server did not start:\n" << output_;
   }
 
-  // Sends `signal` and waits for the exit; returns the exit status (128 + signal if killed).
+  // Sends `signal` and waits up to 30 s for the exit; returns the exit status (128 + signal if
+  // killed), or -1 if the server had to be killed because it did not stop.
   int stop(int signal = SIGTERM) {
     if (pid_ <= 0) return exit_status_;
     kill(pid_, signal);
     int status = 0;
-    waitpid(pid_, &status, 0);
+    bool exited = false;
+    for (int i = 0; i < 3000 && !exited; ++i) {
+      exited = waitpid(pid_, &status, WNOHANG) == pid_;
+      if (!exited) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (!exited) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, &status, 0);
+    }
     pid_ = -1;
     if (reader_.joinable()) reader_.join();
     close(fd_);
-    exit_status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    exit_status_ = !exited ? -1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     return exit_status_;
   }
 
