@@ -289,7 +289,10 @@ class Routes {
     const std::string type = req.get_header_value("Content-Type");
     Result<Recipe> recipe = Status::Malformed("body", "empty");
     if (req.is_multipart_form_data()) {
-      recipe = recipe_from_multipart(req, reader);
+      Result<std::map<std::string, Part>> parts =
+          read_multipart(req, reader, limits_.max_body_bytes);
+      if (!parts.ok()) return send_body_problem(res, parts.status());
+      recipe = recipe_from_parts(*parts);
     } else if (is_json_type(type)) {
       Result<std::string> body = read_body(req, reader, limits_.max_body_bytes);
       if (!body.ok()) return send_body_problem(res, body.status());
@@ -450,8 +453,8 @@ class Routes {
     return image;
   }
 
-  Result<Recipe> recipe_from_multipart(const Request& req, const ContentReader& reader) {
-    BLENDTILE_ASSIGN_OR_RETURN(auto parts, read_multipart(req, reader, limits_.max_body_bytes));
+  // Stores the image part as a texture and makes the recipe of a tile of it.
+  Result<Recipe> recipe_from_parts(const std::map<std::string, Part>& parts) {
     auto image = parts.find("image");
     if (image == parts.end() || image->second.data.empty()) {
       return Status::Malformed("image", "a multipart request needs a non-empty 'image' part");

@@ -274,6 +274,8 @@ TEST(BadRequests, EachGetsA4xxProblemAndTheServerStaysHealthy) {
        multipart({{"image", "garbage"}}), "", 415},
       {"multipart bad recipe JSON", "POST", "/v1/tiles", multipart_type,
        multipart({{"image", png}, {"recipe", "{"}}), "", 400},
+      {"multipart over the limit", "POST", "/v1/tiles", multipart_type,
+       multipart({{"image", std::string(1500000, 'x')}}), "", 413},
       {"broken multipart", "POST", "/v1/tiles", multipart_type, "--XyZ\r\nnot a part header", "",
        400},
       // Reads.
