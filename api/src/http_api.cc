@@ -393,6 +393,22 @@ class Routes {
           });
   }
 
+  void get_healthz(const Request&, Response& res) { res.set_content("ok\n", "text/plain"); }
+
+  void get_readyz(const Request&, Response& res) {
+    Status s = backend_.ready();
+    if (!s.ok()) return send_status(res, s);
+    res.set_content("ready\n", "text/plain");
+  }
+
+  void get_metrics(const Request&, Response& res) {
+    res.set_content(backend_.metrics_text(), "text/plain; version=0.0.4");
+  }
+
+  void get_openapi(const Request&, Response& res) {
+    res.set_content(std::string(openapi_yaml()), "application/yaml");
+  }
+
  private:
   using Prepare =
       std::function<Result<Backend::Renderer>(const Query&, const TileInfo&, std::string& key)>;
@@ -513,26 +529,32 @@ class Routes {
   ApiOptions limits_;
 };
 
+using GetHandler = void (Routes::*)(const Request&, Response&);
+using PostHandler = void (Routes::*)(const Request&, Response&, const ContentReader&);
+
+// Every route: its pattern, its label for metrics, the methods it takes (for 405 answers) and its
+// handler. The one place a route is written down.
 struct RouteSpec {
   const char* pattern;
   const char* label;
   const char* allow;
+  GetHandler get = nullptr;
+  PostHandler post = nullptr;
 };
 
-// Every route with the methods it takes, for 405 answers and metric labels.
-constexpr RouteSpec kRoutes[] = {
-    {"/v1/textures", "/v1/textures", "POST"},
-    {"/v1/textures/([^/]*)", "/v1/textures/{id}", "GET, HEAD"},
-    {"/v1/tiles", "/v1/tiles", "POST"},
-    {"/v1/tiles/([^/]*)", "/v1/tiles/{id}", "GET, HEAD"},
-    {"/v1/tiles/([^/]*)/image", "/v1/tiles/{id}/image", "GET, HEAD"},
-    {"/v1/tiles/([^/]*)/source", "/v1/tiles/{id}/source", "GET, HEAD"},
-    {"/v1/tiles/([^/]*)/map", "/v1/tiles/{id}/map", "GET, HEAD"},
-    {"/v1/tiles/([^/]*)/blend", "/v1/tiles/{id}/blend", "GET, HEAD"},
-    {"/healthz", "/healthz", "GET, HEAD"},
-    {"/readyz", "/readyz", "GET, HEAD"},
-    {"/metrics", "/metrics", "GET, HEAD"},
-    {"/openapi.yaml", "/openapi.yaml", "GET, HEAD"},
+const RouteSpec kRoutes[] = {
+    {"/v1/textures", "/v1/textures", "POST", nullptr, &Routes::post_texture},
+    {"/v1/textures/([^/]*)", "/v1/textures/{id}", "GET, HEAD", &Routes::get_texture},
+    {"/v1/tiles", "/v1/tiles", "POST", nullptr, &Routes::post_tile},
+    {"/v1/tiles/([^/]*)", "/v1/tiles/{id}", "GET, HEAD", &Routes::get_tile},
+    {"/v1/tiles/([^/]*)/image", "/v1/tiles/{id}/image", "GET, HEAD", &Routes::get_image},
+    {"/v1/tiles/([^/]*)/source", "/v1/tiles/{id}/source", "GET, HEAD", &Routes::get_source},
+    {"/v1/tiles/([^/]*)/map", "/v1/tiles/{id}/map", "GET, HEAD", &Routes::get_map},
+    {"/v1/tiles/([^/]*)/blend", "/v1/tiles/{id}/blend", "GET, HEAD", &Routes::get_blend},
+    {"/healthz", "/healthz", "GET, HEAD", &Routes::get_healthz},
+    {"/readyz", "/readyz", "GET, HEAD", &Routes::get_readyz},
+    {"/metrics", "/metrics", "GET, HEAD", &Routes::get_metrics},
+    {"/openapi.yaml", "/openapi.yaml", "GET, HEAD", &Routes::get_openapi},
 };
 
 }  // namespace
@@ -553,38 +575,19 @@ void register_routes(httplib::Server& server, Backend& backend, const ApiOptions
   auto routes = std::make_shared<Routes>(backend, limits);
   server.set_payload_max_length(limits.max_body_bytes);
 
-  server.Post("/v1/textures", [routes](const Request& req, Response& res, const ContentReader& r) {
-    routes->post_texture(req, res, r);
-  });
-  server.Get("/v1/textures/([^/]*)",
-             [routes](const Request& req, Response& res) { routes->get_texture(req, res); });
-  server.Post("/v1/tiles", [routes](const Request& req, Response& res, const ContentReader& r) {
-    routes->post_tile(req, res, r);
-  });
-  server.Get("/v1/tiles/([^/]*)",
-             [routes](const Request& req, Response& res) { routes->get_tile(req, res); });
-  server.Get("/v1/tiles/([^/]*)/image",
-             [routes](const Request& req, Response& res) { routes->get_image(req, res); });
-  server.Get("/v1/tiles/([^/]*)/source",
-             [routes](const Request& req, Response& res) { routes->get_source(req, res); });
-  server.Get("/v1/tiles/([^/]*)/map",
-             [routes](const Request& req, Response& res) { routes->get_map(req, res); });
-  server.Get("/v1/tiles/([^/]*)/blend",
-             [routes](const Request& req, Response& res) { routes->get_blend(req, res); });
-
-  server.Get("/healthz",
-             [](const Request&, Response& res) { res.set_content("ok\n", "text/plain"); });
-  server.Get("/readyz", [&backend](const Request&, Response& res) {
-    Status s = backend.ready();
-    if (!s.ok()) return send_status(res, s);
-    res.set_content("ready\n", "text/plain");
-  });
-  server.Get("/metrics", [&backend](const Request&, Response& res) {
-    res.set_content(backend.metrics_text(), "text/plain; version=0.0.4");
-  });
-  server.Get("/openapi.yaml", [](const Request&, Response& res) {
-    res.set_content(std::string(openapi_yaml()), "application/yaml");
-  });
+  for (const RouteSpec& r : kRoutes) {
+    if (r.get) {
+      server.Get(r.pattern, [routes, get = r.get](const Request& req, Response& res) {
+        ((*routes).*get)(req, res);
+      });
+    }
+    if (r.post) {
+      server.Post(r.pattern, [routes, post = r.post](const Request& req, Response& res,
+                                                     const ContentReader& reader) {
+        ((*routes).*post)(req, res, reader);
+      });
+    }
+  }
 
   // 405 with Allow for every other method on a known path.
   for (const RouteSpec& r : kRoutes) {
@@ -597,11 +600,8 @@ void register_routes(httplib::Server& server, Backend& backend, const ApiOptions
       res.set_header("Allow", allow + ", OPTIONS");
       res.status = 204;
     };
-    const bool get = allow.find("GET") != std::string::npos;
-    if (get)
-      server.Post(r.pattern, not_allowed);
-    else
-      server.Get(r.pattern, not_allowed);
+    if (!r.post) server.Post(r.pattern, not_allowed);
+    if (!r.get) server.Get(r.pattern, not_allowed);
     server.Put(r.pattern, not_allowed);
     server.Patch(r.pattern, not_allowed);
     server.Delete(r.pattern, not_allowed);
