@@ -1,13 +1,16 @@
 #include "blendtile/server/store.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <random>
 
 namespace blendtile::server {
 namespace {
@@ -33,6 +36,30 @@ Status check_names(std::string_view kind, std::string_view name) {
 
 Status io_error(const std::string& what) {
   return Status::IoError(what + ": " + std::strerror(errno));
+}
+
+// Temporary names must not collide between replicas sharing the directory; in containers every
+// replica may be pid 1, so the name carries a random token drawn once per process.
+const std::string& process_token() {
+  static const std::string token = [] {
+    std::random_device device;
+    const uint64_t value = (uint64_t{device()} << 32) ^ device();
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(value));
+    return std::string(buf);
+  }();
+  return token;
+}
+
+// A leftover temporary file is one no live writer holds: writers keep an exclusive flock on it
+// until it is renamed or removed, and the kernel drops the lock when a writer dies.
+bool remove_if_abandoned(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool abandoned = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+  if (abandoned) ::unlink(path.c_str());
+  ::close(fd);
+  return abandoned;
 }
 
 Status fsync_path(const std::string& path, int flags) {
@@ -72,8 +99,8 @@ Result<int> FileStore::open(std::span<const std::string_view> kinds) {
     if (ec) return Status::IoError("cannot create " + folder.string() + ": " + ec.message());
     for (const auto& entry : fs::directory_iterator(folder, ec)) {
       const std::string name = entry.path().filename().string();
-      if (name.size() > kTempSuffix.size() && name.ends_with(kTempSuffix)) {
-        fs::remove(entry.path(), ec);
+      if (name.size() > kTempSuffix.size() && name.ends_with(kTempSuffix) &&
+          remove_if_abandoned(entry.path())) {
         ++removed;
       }
     }
@@ -94,10 +121,17 @@ Status FileStore::put(std::string_view kind, std::string_view name,
 
   static std::atomic<uint64_t> counter{0};
   const std::string temp = dir_ + "/" + std::string(kind) + "/." + std::string(name) + "." +
-                           std::to_string(::getpid()) + "." + std::to_string(counter++) +
+                           process_token() + "." + std::to_string(counter++) +
                            std::string(kTempSuffix);
   const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) return io_error("cannot create " + temp);
+  // Held until the file is renamed or removed: another replica starting up leaves it alone.
+  if (::flock(fd, LOCK_EX) != 0) {
+    Status s = io_error("cannot lock " + temp);
+    ::close(fd);
+    ::unlink(temp.c_str());
+    return s;
+  }
   size_t written = 0;
   while (written < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
@@ -116,12 +150,13 @@ Status FileStore::put(std::string_view kind, std::string_view name,
     ::unlink(temp.c_str());
     return s;
   }
-  ::close(fd);
   if (::rename(temp.c_str(), target.c_str()) != 0) {
     Status s = io_error("cannot rename into " + target);
     ::unlink(temp.c_str());
+    ::close(fd);
     return s;
   }
+  ::close(fd);
   // The rename itself must reach the disk before the write is acknowledged.
   return fsync_path(dir_ + "/" + std::string(kind), O_RDONLY | O_DIRECTORY);
 }
@@ -162,8 +197,7 @@ bool FileStore::exists(std::string_view kind, std::string_view name) {
 Status FileStore::check() {
   // A real write and read, the way every upload will go.
   static const unsigned char kProbe[] = {'o', 'k'};
-  const std::string probe =
-      dir_ + "/.ready-probe." + std::to_string(::getpid()) + std::string(kTempSuffix);
+  const std::string probe = dir_ + "/.ready-probe." + process_token() + std::string(kTempSuffix);
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return io_error("data directory not writable");
   const bool ok = ::write(fd, kProbe, sizeof kProbe) == static_cast<ssize_t>(sizeof kProbe);

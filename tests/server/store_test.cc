@@ -1,6 +1,9 @@
 #include "blendtile/server/store.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -62,6 +65,28 @@ TEST(Store, FileStoreRemovesLeftoversOfACrashAtOpen) {
   EXPECT_EQ(*removed, 1);
   EXPECT_FALSE(std::filesystem::exists(dir.file("textures/.abc.123.0.tmp")));
   EXPECT_TRUE(store.exists("textures", "abc"));
+}
+
+// Replicas share a data directory: one starting up must not remove a file another is writing now.
+// A writer holds an flock on its temporary file; a lock taken through another open file description
+// conflicts the same way within one process as across two.
+TEST(Store, FileStoreLeavesATemporaryFileAnotherWriterHolds) {
+  test::TempDir dir;
+  std::filesystem::create_directories(dir.file("textures"));
+  const std::string held = dir.file("textures/.abc.0123456789abcdef.0.tmp");
+  std::ofstream(held) << "being written";
+  std::ofstream(dir.file("textures/.def.fedcba9876543210.0.tmp")) << "abandoned";
+  const int fd = ::open(held.c_str(), O_RDONLY);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+  FileStore store(dir.path());
+  constexpr std::string_view kinds[] = {"textures", "tiles"};
+  Result<int> removed = store.open(kinds);
+  ::close(fd);
+  ASSERT_TRUE(removed.ok());
+  EXPECT_EQ(*removed, 1);
+  EXPECT_TRUE(std::filesystem::exists(held));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("textures/.def.fedcba9876543210.0.tmp")));
 }
 
 TEST(Store, RefusesNamesThatCouldBecomePaths) {

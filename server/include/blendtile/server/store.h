@@ -35,14 +35,15 @@ class Store {
 // True for names the store accepts.
 bool is_store_name(std::string_view name);
 
-// A data directory: DIR/KIND/NAME. Each write goes to a temporary file in the same folder, is
-// fsynced, renamed into place, and the folder fsynced.
+// A data directory: DIR/KIND/NAME. Each write goes to a temporary file in the same folder (named
+// with a per-process random token and held under an flock while written), is fsynced, renamed into
+// place, and the folder fsynced. Several processes may share one directory.
 class FileStore : public Store {
  public:
   explicit FileStore(std::string dir) : dir_(std::move(dir)) {}
 
-  // Creates the folders and removes leftover temporary files of an earlier crash. Returns how many
-  // were removed.
+  // Creates the folders and removes leftover temporary files of an earlier crash: those no live
+  // writer holds (another replica's file in progress stays). Returns how many were removed.
   Result<int> open(std::span<const std::string_view> kinds);
 
   Status put(std::string_view kind, std::string_view name,
