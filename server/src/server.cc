@@ -17,6 +17,7 @@
 
 #include "blendtile/api/http_api.h"
 #include "blendtile/parallel.h"
+#include "blendtile/server/request_id.h"
 #include "blendtile/server/request_metrics.h"
 #include "blendtile/server/store.h"
 #include "blendtile/server/tile_service.h"
@@ -91,6 +92,8 @@ class Log {
     const size_t bytes = res.content_length_ > 0 ? res.content_length_ : res.body.size();
     std::string cache = res.get_header_value("X-Cache");
     if (cache.empty()) cache = "-";
+    std::string id = res.get_header_value("X-Request-Id");
+    if (id.empty()) id = "-";  // refused before routing (414, 431): no id was given
     std::string target = req.target.empty() ? req.path : req.target;
     if (target.size() > 300) target = target.substr(0, 300) + "…";
     if (json_) {
@@ -102,13 +105,14 @@ class Log {
           {"status", res.status},
           {"bytes", bytes},
           {"ms", ms},
-          {"cache",
-           cache}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+          {"cache", cache},
+          {"request_id",
+           id}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     } else {
       char timing[32];
       std::snprintf(timing, sizeof timing, "%.2f", ms);
-      logger_->info("{} {} {} {} bytes {} ms {}", req.method, target, res.status, bytes, timing,
-                    cache);
+      logger_->info("{} {} {} {} bytes {} ms {} {}", req.method, target, res.status, bytes, timing,
+                    cache, id);
     }
   }
 
@@ -168,8 +172,10 @@ int run_server(const ServerConfig& config) {
   http.set_keep_alive_max_count(10000);
   http.set_read_timeout(config.read_timeout_s);
   http.set_write_timeout(config.write_timeout_s);
-  http.set_pre_routing_handler([](const httplib::Request&, httplib::Response&) {
+  http.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
     t_request_start = Clock::now();
+    const std::string given = req.get_header_value("X-Request-Id");
+    res.set_header("X-Request-Id", is_acceptable_request_id(given) ? given : new_request_id());
     return httplib::Server::HandlerResponse::Unhandled;
   });
   http.set_logger([&](const httplib::Request& req, const httplib::Response& res) {

@@ -83,6 +83,20 @@ TEST_F(Server, StartsWithTheListeningLineAndLogsEachRequest) {
   EXPECT_NE(out.find("GET /healthz?x=1 200 3 bytes"), std::string::npos) << out;
 }
 
+TEST_F(Server, EveryResponseCarriesARequestId) {
+  auto c = server->client();
+  auto made = c.Get("/healthz");
+  const std::string id = made->get_header_value("X-Request-Id");
+  EXPECT_EQ(id.size(), 32u) << id;
+  EXPECT_NE(c.Get("/healthz")->get_header_value("X-Request-Id"), id);
+  // Errors carry one too, and an id a proxy passed in is kept, a hostile one replaced.
+  EXPECT_EQ(c.Get("/no/such/route")->get_header_value("X-Request-Id").size(), 32u);
+  auto given = c.Get("/healthz", {{"X-Request-Id", "nginx-0123abcd"}});
+  EXPECT_EQ(given->get_header_value("X-Request-Id"), "nginx-0123abcd");
+  auto hostile = c.Get("/healthz", {{"X-Request-Id", "a b\"c"}});
+  EXPECT_EQ(hostile->get_header_value("X-Request-Id").size(), 32u);
+}
+
 TEST_F(Server, TexturesRoundTrip) {
   const std::string path = test::testdata_dir() + "/coffee.png";
   auto c = server->client();
@@ -324,7 +338,8 @@ TEST(ServerLogs, JsonLinesCarryTheRequest) {
   test::TempDir data;
   test::ServerProcess server({"--data-dir", data.path(), "--log-format", "json"});
   httplib::Client c = server.client();
-  ASSERT_EQ(c.Get("/v1/tiles/" + std::string(32, 'a'))->status, 404);
+  auto missing = c.Get("/v1/tiles/" + std::string(32, 'a'));
+  ASSERT_EQ(missing->status, 404);
   std::string out;
   for (int i = 0; i < 200 && out.find("\"status\":404") == std::string::npos; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -339,6 +354,7 @@ TEST(ServerLogs, JsonLinesCarryTheRequest) {
   EXPECT_EQ(access["cache"], "-");
   EXPECT_TRUE(access.contains("ms"));
   EXPECT_TRUE(access.contains("ts"));
+  EXPECT_EQ(access["request_id"], missing->get_header_value("X-Request-Id"));
 }
 
 }  // namespace
