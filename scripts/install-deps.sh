@@ -1,19 +1,40 @@
 #!/usr/bin/env bash
-# Installs everything blendtile needs to build, test and benchmark, from Debian's packages.
-# Used by the README, .ci/run and docker/Dockerfile. Idempotent; needs root (or sudo).
-#   scripts/install-deps.sh          build + test dependencies
-#   scripts/install-deps.sh --bench  also the tools the benchmarks compare against
+# Installs what blendtile needs, from Debian's packages. Used by the README, .ci/run and
+# docker/Dockerfile (both of its stages). Idempotent; needs root (or sudo).
+#   scripts/install-deps.sh            build + test dependencies (CI, scripts/test.sh)
+#   scripts/install-deps.sh --build    only what building needs (the container's build stage)
+#   scripts/install-deps.sh --bench    also the tools the benchmarks compare against
+#   scripts/install-deps.sh --runtime  only the shared libraries the built binaries load (the
+#                                      container's runtime stage); tests/deploy checks the list
+#   scripts/install-deps.sh MODE --print   print the package list and exit
 set -euo pipefail
 
-packages=(
-  build-essential cmake ninja-build pkg-config git ca-certificates
-  libopenimageio-dev openimageio-tools libkissfft-dev nlohmann-json3-dev libcli11-dev
-  libcpp-httplib-dev libspdlog-dev libssl-dev
-  libgtest-dev libgmock-dev googletest libbenchmark-dev
-  clang-format curl jq
+# curl is for the container's HEALTHCHECK.
+runtime_packages=(
+  libopenimageio2.4 libcpp-httplib0.11 libspdlog1.10 libfmt9 libssl3 ca-certificates curl
 )
-if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(libvips-tools hyperfine wrk nginx-light libnoise-dev time)
+build_packages=(
+  build-essential cmake ninja-build pkg-config git ca-certificates
+  libopenimageio-dev libkissfft-dev nlohmann-json3-dev libcli11-dev
+  libcpp-httplib-dev libspdlog-dev libssl-dev
+)
+test_packages=(
+  openimageio-tools libgtest-dev libgmock-dev googletest libbenchmark-dev clang-format curl jq
+  # Deployment tests: nginx in front of two replicas, promtool on /metrics, the playground in a
+  # headless browser (playwright-core comes from npm, see tests/browser/package.json).
+  nginx-light prometheus chromium nodejs npm
+)
+bench_packages=(libvips-tools hyperfine wrk libnoise-dev time)
+case "${1:-}" in
+  "") packages=("${build_packages[@]}" "${test_packages[@]}") ;;
+  --build) packages=("${build_packages[@]}") ;;
+  --bench) packages=("${build_packages[@]}" "${test_packages[@]}" "${bench_packages[@]}") ;;
+  --runtime) packages=("${runtime_packages[@]}") ;;
+  *) echo "install-deps: unknown option $1" >&2; exit 2 ;;
+esac
+if [[ "${2:-}" == "--print" ]]; then
+  printf '%s\n' "${packages[@]}"
+  exit 0
 fi
 
 sudo=""
@@ -23,6 +44,12 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# A node from elsewhere (nodesource, nvm) is as good as Debian's.
+if command -v node >/dev/null && command -v npm >/dev/null; then
+  kept=()
+  for p in "${missing[@]}"; do [[ $p == nodejs || $p == npm ]] || kept+=("$p"); done
+  missing=("${kept[@]}")
+fi
 if [[ ${#missing[@]} -eq 0 ]]; then
   echo "install-deps: all ${#packages[@]} packages present"
   exit 0

@@ -5,6 +5,6 @@
 # Every flag has a BLENDTILE_* environment variable too (see the README).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-"$root/scripts/install-deps.sh"
+"$root/scripts/install-deps.sh" --build
 "$root/scripts/build.sh" "$root/build" >/dev/null
 exec "$root/build/server/blendtile-server" "$@"
