@@ -196,6 +196,18 @@ paths:
     get:
       summary: This document
       responses: {"200": {description: OK, content: {application/yaml: {schema: {type: string}}}}}
+  /:
+    get:
+      summary: The playground, a page that makes tiles, maps and blends with this API
+      responses: {"200": {description: OK, content: {text/html: {schema: {type: string}}}}}
+  /playground.js:
+    get:
+      summary: The playground's script
+      responses: {"200": {description: OK, content: {text/javascript: {schema: {type: string}}}}}
+  /playground.css:
+    get:
+      summary: The playground's style sheet
+      responses: {"200": {description: OK, content: {text/css: {schema: {type: string}}}}}
 components:
   parameters:
     TileId: {name: id, in: path, required: true, schema: {type: string, pattern: "^[0-9a-f]{32}$"}}

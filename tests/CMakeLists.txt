@@ -29,3 +29,10 @@ add_test(NAME readme_examples
   COMMAND ${PROJECT_SOURCE_DIR}/tests/readme_examples.sh ${PROJECT_SOURCE_DIR}/README.md
           $<TARGET_FILE_DIR:blendtile> $<TARGET_FILE:blendtile-server> ${BLENDTILE_TESTDATA_DIR})
 set_tests_properties(readme_examples PROPERTIES FIXTURES_REQUIRED testdata TIMEOUT 300)
+
+# The playground in headless Chromium; its screenshot is kept in artifacts/ of the build tree.
+add_test(NAME browser_playground
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser/playground_test.sh ${CMAKE_BINARY_DIR}/browser-test
+          $<TARGET_FILE:blendtile-server> ${BLENDTILE_TESTDATA_DIR}
+          ${CMAKE_BINARY_DIR}/artifacts/playground.png)
+set_tests_properties(browser_playground PROPERTIES FIXTURES_REQUIRED testdata TIMEOUT 300)

@@ -5,6 +5,7 @@
 # $BLENDTILE). Fails on the first error.
 #   tests/readme_examples.sh README.md BIN_DIR SERVER_BIN TESTDATA_DIR
 set -euo pipefail
+source "$(dirname "$0")/server_lib.sh"
 readme=$1 bin_dir=$2 server_bin=$3 data=$4
 work=$(mktemp -d)
 server_pid=""
@@ -31,15 +32,8 @@ for b in "${cli_blocks[@]}"; do
   PATH="$bin_dir:$PATH" bash -euo pipefail -x "$b"
 done
 
-"$server_bin" --port 0 --data-dir "$work/data" > "$work/server.log" 2>&1 &
-server_pid=$!
-for _ in $(seq 100); do
-  grep -q '^listening on ' "$work/server.log" && break
-  sleep 0.1
-done
-export BLENDTILE
-BLENDTILE=$(sed -n 's/^listening on //p' "$work/server.log" | head -1)
-[[ -n "$BLENDTILE" ]] || { cat "$work/server.log"; exit 1; }
+start_server "$work/server.log" "$server_bin" --data-dir "$work/data"
+export BLENDTILE=$server_url
 for b in "${server_blocks[@]}"; do
   echo "== $(basename "$b") against $BLENDTILE"
   bash -euo pipefail -x "$b"

@@ -42,6 +42,16 @@ void send_body_problem(Response& res, const Status& s) {
                            });
 }
 
+// A file built into the binary: no copy, and revalidated on every use (it changes with the build).
+void send_static(Response& res, std::string_view text, const char* content_type) {
+  res.set_header("Cache-Control", "no-cache");
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.set_content_provider(text.size(), content_type,
+                           [text](size_t offset, size_t length, httplib::DataSink& sink) {
+                             return sink.write(text.data() + offset, length);
+                           });
+}
+
 void send_json(Response& res, int status, const json& body) {
   res.status = status;
   res.set_content(body.dump(), "application/json");
@@ -409,6 +419,19 @@ class Routes {
     res.set_content(std::string(openapi_yaml()), "application/yaml");
   }
 
+  void get_playground(const Request&, Response& res) {
+    // The page loads only its own script, style and the API's images: nothing from elsewhere.
+    res.set_header("Content-Security-Policy",
+                   "default-src 'self'; img-src 'self' blob: data:; frame-ancestors 'none'");
+    send_static(res, playground_html(), "text/html; charset=utf-8");
+  }
+  void get_playground_js(const Request&, Response& res) {
+    send_static(res, playground_js(), "text/javascript; charset=utf-8");
+  }
+  void get_playground_css(const Request&, Response& res) {
+    send_static(res, playground_css(), "text/css; charset=utf-8");
+  }
+
  private:
   using Prepare =
       std::function<Result<Backend::Renderer>(const Query&, const TileInfo&, std::string& key)>;
@@ -555,6 +578,9 @@ const RouteSpec kRoutes[] = {
     {"/readyz", "/readyz", "GET, HEAD", &Routes::get_readyz},
     {"/metrics", "/metrics", "GET, HEAD", &Routes::get_metrics},
     {"/openapi.yaml", "/openapi.yaml", "GET, HEAD", &Routes::get_openapi},
+    {"/", "/", "GET, HEAD", &Routes::get_playground},
+    {"/playground.js", "/playground.js", "GET, HEAD", &Routes::get_playground_js},
+    {"/playground.css", "/playground.css", "GET, HEAD", &Routes::get_playground_css},
 };
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "blendtile/api/http_api.h"
 #include "blendtile/api/recipe_codec.h"
 #include "blendtile/codec.h"
 #include "server_process.h"
@@ -81,6 +82,28 @@ TEST_F(Server, StartsWithTheListeningLineAndLogsEachRequest) {
             0u)
       << out;
   EXPECT_NE(out.find("GET /healthz?x=1 200 3 bytes"), std::string::npos) << out;
+}
+
+TEST_F(Server, ServesThePlaygroundFromTheBinary) {
+  auto c = server->client();
+  auto page = c.Get("/");
+  ASSERT_EQ(page->status, 200);
+  EXPECT_EQ(page->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_NE(page->get_header_value("Content-Security-Policy").find("default-src 'self'"),
+            std::string::npos);
+  EXPECT_EQ(page->body, std::string(api::playground_html()));
+  auto script = c.Get("/playground.js");
+  ASSERT_EQ(script->status, 200);
+  EXPECT_EQ(script->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(script->body, std::string(api::playground_js()));
+  EXPECT_EQ(c.Get("/playground.css")->get_header_value("Content-Type"), "text/css; charset=utf-8");
+  // Everything the page loads is its own: no address of another host in any of the files.
+  for (const std::string& text : {page->body, script->body, c.Get("/playground.css")->body}) {
+    EXPECT_EQ(text.find("http://"), std::string::npos);
+    EXPECT_EQ(text.find("https://"), std::string::npos);
+    EXPECT_EQ(text.find("//cdn"), std::string::npos);
+  }
+  EXPECT_EQ(c.Post("/", "x", "text/plain")->status, 405);
 }
 
 TEST_F(Server, EveryResponseCarriesARequestId) {

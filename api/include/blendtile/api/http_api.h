@@ -32,7 +32,10 @@ void register_routes(httplib::Server& server, Backend& backend, const ApiOptions
 // metrics and logs.
 std::string route_of(std::string_view path);
 
-// The OpenAPI document, built into the binary.
+// The OpenAPI document and the playground's files (GET /), built into the binary.
 std::string_view openapi_yaml();
+std::string_view playground_html();
+std::string_view playground_js();
+std::string_view playground_css();
 
 }  // namespace blendtile::api

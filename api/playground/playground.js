@@ -1,0 +1,194 @@
+// The playground: every image is a URL of the HTTP API, so the page only composes requests.
+"use strict";
+
+const $ = (id) => document.getElementById(id);
+let tile = null;  // the tile made last: {id, width, height, metrics, recipe}
+
+function setStatus(text, isError) {
+  $("status").textContent = text;
+  $("status").classList.toggle("error", Boolean(isError));
+}
+
+// Throws an Error carrying the problem's detail when the answer is not 2xx.
+async function expectOk(response) {
+  if (response.ok) return response.json();
+  let detail = response.status + " " + response.statusText;
+  try {
+    const problem = await response.json();
+    if (problem.detail) {
+      detail = problem.status + ": " + (problem.field ? problem.field + " " : "") + problem.detail;
+    }
+  } catch (_) { /* not JSON */ }
+  throw new Error(detail);
+}
+
+async function uploadTexture(blob) {
+  const type = blob.type && blob.type.startsWith("image/") ? blob.type : "application/octet-stream";
+  const response = await fetch("/v1/textures", {
+    method: "POST", headers: {"Content-Type": type}, body: blob,
+  });
+  return expectOk(response);
+}
+
+function loadImage(img, url) {
+  return new Promise((resolve, reject) => {
+    img.onload = () => resolve(img);
+    img.onerror = () => reject(new Error("could not load " + url));
+    img.src = url;
+  });
+}
+
+// Draws an image 2×2 so the wrap-around edges meet in the middle, where a seam would show.
+function drawTiled(canvas, img) {
+  canvas.width = img.naturalWidth * 2;
+  canvas.height = img.naturalHeight * 2;
+  const context = canvas.getContext("2d");
+  for (let y = 0; y < 2; ++y) {
+    for (let x = 0; x < 2; ++x) context.drawImage(img, x * img.naturalWidth, y * img.naturalHeight);
+  }
+}
+
+function recipeFromForm() {
+  const size = Number($("size").value);
+  const recipe = {
+    width: size, height: size,
+    variants: Number($("variants").value),
+    levels: Number($("levels").value),
+    basis: $("basis").value,
+    normalize: $("normalize").value,
+  };
+  if (document.querySelector("input[name=source]:checked").value === "perlin") {
+    Object.assign(recipe, {
+      source: "perlin",
+      seed: Number($("seed").value),
+      frequency: Number($("frequency").value),
+      octaves: Number($("octaves").value),
+      gain: Number($("gain").value),
+    });
+  }
+  return recipe;
+}
+
+async function makeTile(event) {
+  event.preventDefault();
+  const recipe = recipeFromForm();
+  setStatus("making the tile…");
+  try {
+    let response;
+    if (recipe.source === "perlin") {
+      response = await fetch("/v1/tiles", {
+        method: "POST", headers: {"Content-Type": "application/json"},
+        body: JSON.stringify(recipe),
+      });
+    } else {
+      const file = $("texture-file").files[0];
+      if (!file) throw new Error("pick a texture file first");
+      const form = new FormData();
+      form.append("image", file);
+      form.append("recipe", JSON.stringify(recipe));
+      response = await fetch("/v1/tiles", {method: "POST", body: form});
+    }
+    tile = await expectOk(response);
+    await showTile();
+    await showMap();
+    setStatus("tile " + tile.id + ": " + tile.width + "×" + tile.height + ", " +
+              tile.recipe.variants + " variant(s)");
+  } catch (error) {
+    setStatus(error.message, true);
+  }
+}
+
+async function showTile() {
+  const base = "/v1/tiles/" + tile.id;
+  const [source, repeatable] = await Promise.all([
+    loadImage($("source-img"), base + "/source"),
+    loadImage($("tile-img"), base + "/image"),
+  ]);
+  drawTiled($("source-2x2"), source);
+  drawTiled($("tile-2x2"), repeatable);
+  $("source-score").textContent = tile.metrics.seam_score_source.toFixed(2);
+  $("tile-score").textContent = tile.metrics.seam_score.toFixed(2);
+  $("source-download").href = base + "/source";
+  $("tile-download").href = base + "/image";
+  $("tile-id").textContent = tile.id;
+  // A blend shown so far belongs to the previous tile.
+  $("blend-img").removeAttribute("src");
+  $("blend-download").removeAttribute("href");
+  for (const id of ["tiles", "map", "blend"]) $(id).hidden = false;
+}
+
+function mapQuery() {
+  return "width=" + Number($("map-width").value) + "&height=" + Number($("map-height").value) +
+         "&seed=" + Number($("map-seed").value);
+}
+
+async function showMap(event) {
+  if (event) event.preventDefault();
+  if (!tile) return;
+  const url = "/v1/tiles/" + tile.id + "/map?" + mapQuery() + "&compression=1";
+  try {
+    await loadImage($("map-img"), url);
+    $("map-download").href = url;
+  } catch (error) {
+    setStatus(error.message, true);
+  }
+}
+
+// A small seeded generator, so the sample textures look the same on every visit.
+function random(seed) {
+  let state = seed >>> 0;
+  return () => {
+    state = (state + 0x6d2b79f5) >>> 0;
+    let t = state;
+    t = Math.imul(t ^ (t >>> 15), t | 1);
+    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+}
+
+// Two sample textures: grey pebbles (A) and green moss (B).
+function sampleTexture(kind) {
+  const canvas = document.createElement("canvas");
+  canvas.width = canvas.height = 256;
+  const context = canvas.getContext("2d");
+  const next = random(kind === "a" ? 11 : 23);
+  context.fillStyle = kind === "a" ? "#6b6660" : "#3f5a2a";
+  context.fillRect(0, 0, 256, 256);
+  for (let i = 0; i < (kind === "a" ? 160 : 900); ++i) {
+    const shade = Math.floor(next() * 60);
+    context.fillStyle = kind === "a"
+        ? "rgb(" + (110 + shade) + "," + (104 + shade) + "," + (96 + shade) + ")"
+        : "rgb(" + (40 + shade) + "," + (80 + shade) + "," + (30 + shade / 2) + ")";
+    context.beginPath();
+    const radius = kind === "a" ? 4 + next() * 12 : 1 + next() * 3;
+    context.arc(next() * 256, next() * 256, radius, 0, 2 * Math.PI);
+    context.fill();
+  }
+  return new Promise((resolve) => canvas.toBlob(resolve, "image/png"));
+}
+
+async function textureFor(input, kind) {
+  const file = input.files[0];
+  return uploadTexture(file || await sampleTexture(kind));
+}
+
+async function showBlend(event) {
+  event.preventDefault();
+  if (!tile) return;
+  setStatus("blending…");
+  try {
+    const [a, b] = await Promise.all([textureFor($("blend-a"), "a"), textureFor($("blend-b"), "b")]);
+    const url = "/v1/tiles/" + tile.id + "/blend?a=" + a.id + "&b=" + b.id + "&" + mapQuery() +
+                "&threshold=" + $("threshold").value + "&softness=" + $("softness").value;
+    await loadImage($("blend-img"), url);
+    $("blend-download").href = url;
+    setStatus("blend of " + a.id.slice(0, 12) + "… and " + b.id.slice(0, 12) + "…");
+  } catch (error) {
+    setStatus(error.message, true);
+  }
+}
+
+$("tile-form").addEventListener("submit", makeTile);
+$("map-form").addEventListener("submit", showMap);
+$("blend-form").addEventListener("submit", showBlend);
+document.documentElement.dataset.ready = "true";
