@@ -45,6 +45,9 @@ add_subdirectory(api)
 add_subdirectory(cli)
 add_subdirectory(server)
 
+include(GNUInstallDirs)
+install(TARGETS blendtile blendtile-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
 if(BLENDTILE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -36,3 +36,11 @@ add_test(NAME browser_playground
           $<TARGET_FILE:blendtile-server> ${BLENDTILE_TESTDATA_DIR}
           ${CMAKE_BINARY_DIR}/artifacts/playground.png)
 set_tests_properties(browser_playground PROPERTIES FIXTURES_REQUIRED testdata TIMEOUT 300)
+
+# Embedding: install into a fresh prefix and build a consumer against it. Sanitizer trees are left
+# out: their library needs the sanitizer runtimes the consumer does not link.
+if(BLENDTILE_SANITIZE STREQUAL "")
+  add_test(NAME install_consumer
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
+endif()
