@@ -30,6 +30,25 @@ add_test(NAME readme_examples
           $<TARGET_FILE_DIR:blendtile> $<TARGET_FILE:blendtile-server> ${BLENDTILE_TESTDATA_DIR})
 set_tests_properties(readme_examples PROPERTIES FIXTURES_REQUIRED testdata TIMEOUT 300)
 
+# Embedding: install into a fresh prefix and build a consumer against it. Sanitizer trees are left
+# out: their binaries need the sanitizer runtimes, which neither a consumer nor the container has.
+if(BLENDTILE_SANITIZE STREQUAL "")
+  add_test(NAME install_consumer
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
+  # The container's runtime stage has every library the (unsanitized) binaries load.
+  add_test(NAME deploy_runtime_libraries
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/runtime_libs_test.sh
+            ${PROJECT_SOURCE_DIR}/scripts/install-deps.sh $<TARGET_FILE:blendtile-server>
+            $<TARGET_FILE:blendtile>)
+endif()
+
+# docker/compose.yaml's topology run natively: nginx in front of two replicas on one data directory.
+add_test(NAME deploy_topology
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/topology_test.sh $<TARGET_FILE:blendtile-server>
+          $<TARGET_FILE:blendtile> ${PROJECT_SOURCE_DIR}/docker/nginx.conf)
+set_tests_properties(deploy_topology PROPERTIES TIMEOUT 300)
+
 # The playground in headless Chromium; its screenshot is kept in artifacts/ of the build tree.
 add_test(NAME browser_playground
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/browser/playground_test.sh ${CMAKE_BINARY_DIR}/browser-test
@@ -37,10 +56,7 @@ add_test(NAME browser_playground
           ${CMAKE_BINARY_DIR}/artifacts/playground.png)
 set_tests_properties(browser_playground PROPERTIES FIXTURES_REQUIRED testdata TIMEOUT 300)
 
-# Embedding: install into a fresh prefix and build a consumer against it. Sanitizer trees are left
-# out: their library needs the sanitizer runtimes the consumer does not link.
-if(BLENDTILE_SANITIZE STREQUAL "")
-  add_test(NAME install_consumer
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})
-  set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
-endif()
+# /metrics passes promtool, and the README lists every metric family.
+add_test(NAME deploy_metrics
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/metrics_test.sh $<TARGET_FILE:blendtile-server>
+          ${PROJECT_SOURCE_DIR}/README.md)
