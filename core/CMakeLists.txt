@@ -1,6 +1,7 @@
 add_library(blendtile_core
   src/blend.cc
   src/codec.cc
+  src/container_check.cc
   src/fft.cc
   src/filters.cc
   src/map.cc

@@ -2,9 +2,12 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <string>
 #include <vector>
@@ -94,6 +97,68 @@ inline Bytes png_declaring(uint32_t w, uint32_t h) {
   put_be32(&png[29], crc32(&png[12], 17));
   return png;
 }
+
+// A valid 8x8 image in `format` (PNG, TIFF, JPEG or EXR) whose header is patched to claim w × h:
+// a decompression bomb of each kind an upload may be. Fails the test if the format's size field
+// is not where it is expected.
+inline Bytes image_declaring(Format format, uint32_t w, uint32_t h) {
+  if (format == Format::kPng) return png_declaring(w, h);
+  EncodeOptions options;
+  options.format = format;
+  options.bits = format == Format::kExr ? 16 : 8;
+  Bytes b = *encode_plane(Plane(8, 8, 0.5f), options);
+  auto put_le = [&](size_t at, uint32_t v, int n) {
+    for (int i = 0; i < n; ++i) b[at + i] = static_cast<unsigned char>(v >> (8 * i));
+  };
+  auto get_le = [&](size_t at, int n) {
+    uint32_t v = 0;
+    for (int i = n - 1; i >= 0; --i) v = v << 8 | b[at + i];
+    return v;
+  };
+  bool patched = false;
+  if (format == Format::kTiff) {  // little-endian TIFF: IFD0's ImageWidth (256), ImageLength (257)
+    EXPECT_TRUE(b[0] == 'I' && b[1] == 'I');
+    const size_t ifd = get_le(4, 4);
+    for (uint32_t e = 0, n = get_le(ifd, 2); e < n; ++e) {
+      const size_t entry = ifd + 2 + 12 * e;
+      const uint32_t tag = get_le(entry, 2), type = get_le(entry + 2, 2);
+      if (tag != 256 && tag != 257) continue;
+      put_le(entry + 8, tag == 256 ? w : h, type == 3 ? 2 : 4);  // SHORT or LONG
+      patched = true;
+    }
+  } else if (format == Format::kJpeg) {  // the frame header: FF C0..C2, length, precision, h, w
+    for (size_t i = 2; i + 9 < b.size(); ++i) {
+      if (b[i] != 0xff || b[i + 1] < 0xc0 || b[i + 1] > 0xc2) continue;
+      b[i + 5] = h >> 8, b[i + 6] = h & 0xff, b[i + 7] = w >> 8, b[i + 8] = w & 0xff;
+      patched = true;
+      break;
+    }
+  } else if (format == Format::kExr) {  // box2i dataWindow and displayWindow: xMin yMin xMax yMax
+    for (const std::string name : {"dataWindow", "displayWindow"}) {
+      const std::string key = name + std::string(1, '\0') + "box2i" + std::string(1, '\0');
+      auto at = std::search(b.begin(), b.end(), key.begin(), key.end());
+      if (at == b.end()) continue;
+      const size_t box = static_cast<size_t>(at - b.begin()) + key.size() + 4;
+      put_le(box + 8, w - 1, 4);
+      put_le(box + 12, h - 1, 4);
+      patched = true;
+    }
+  }
+  EXPECT_TRUE(patched) << "no size field found in the " << format_name(format) << " header";
+  return b;
+}
+
+// Peak resident memory of a process (VmHWM), in bytes; 0 if it cannot be read.
+inline int64_t peak_resident_bytes(pid_t pid = getpid()) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stoll(line.substr(6)) * 1024;
+  }
+  return 0;
+}
+
+// Resets this process's peak resident memory to what it holds now (Linux: clear_refs 5).
+inline void reset_peak_resident() { std::ofstream("/proc/self/clear_refs") << "5"; }
 
 // A fresh temporary folder, removed when the object goes.
 class TempDir {

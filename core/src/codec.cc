@@ -9,6 +9,9 @@
 #include <cstring>
 #include <fstream>
 
+#include "bounded_reader.h"
+#include "container_check.h"
+
 namespace blendtile {
 namespace {
 
@@ -73,12 +76,13 @@ std::string_view oiio_extension(Format f) {
 
 // Opens an OpenImageIO reader on in-memory bytes. The proxy must outlive the reader.
 Result<std::unique_ptr<oiio::ImageInput>> open_reader(std::span<const unsigned char> bytes,
-                                                      oiio::Filesystem::IOMemReader& proxy) {
+                                                      BoundedMemReader& proxy) {
   const std::string ext = sniff_extension(bytes);
   if (ext.empty()) {
     return Status::Unsupported(
         "not an image of a supported format (PNG, JPEG, TIFF, EXR, WebP, GIF, BMP, HDR, PNM)");
   }
+  BLENDTILE_RETURN_IF_ERROR(check_container(bytes, ext));
   oiio::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
   // create() + set_ioproxy() + open(): the static open() of OpenImageIO 2.4 ignores the proxy.
@@ -236,7 +240,7 @@ std::string_view content_type(Format f) {
 }
 
 Result<ImageHeader> read_header(std::span<const unsigned char> bytes) {
-  oiio::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  BoundedMemReader proxy(bytes);
   BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in, open_reader(bytes, proxy));
   const oiio::ImageSpec& spec = in->spec();
   ImageHeader h{spec.width, spec.height, spec.nchannels, static_cast<int>(spec.format.size() * 8),
@@ -246,7 +250,7 @@ Result<ImageHeader> read_header(std::span<const unsigned char> bytes) {
 }
 
 Result<Image> decode_image(std::span<const unsigned char> bytes, const DecodeOptions& options) {
-  oiio::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  BoundedMemReader proxy(bytes);
   BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in, open_reader(bytes, proxy));
   const oiio::ImageSpec& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) {

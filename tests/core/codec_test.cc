@@ -180,6 +180,40 @@ TEST(Codec, RefusesHugeImagesFromTheHeader) {
   EXPECT_EQ(decode_image(test::png_declaring(8, 8), tight).status().code(), StatusCode::kTooLarge);
 }
 
+// What an image's container declares must fit in its bytes, checked before any decoder would
+// allocate for it: a chunk of 1.4 GB in a PNG of 100 bytes, an EXR offset table for 2^30 rows.
+TEST(Codec, DeclaredLengthsMustFitTheBytes) {
+  Bytes png = *encode_plane(quantized_plane(8, 8, 255), EncodeOptions{});
+  const Bytes huge_chunk = {0x57, 0x74, 0x45, 0x58, 'd', 't', 'E', 'X'};
+  png.insert(png.end() - 12, huge_chunk.begin(), huge_chunk.end());  // before IEND, no data
+  const Bytes exr = test::image_declaring(Format::kExr, 8, 1u << 30);
+  test::reset_peak_resident();
+  const int64_t before = test::peak_resident_bytes();
+  for (const Bytes* hostile : std::initializer_list<const Bytes*>{&png, &exr}) {
+    EXPECT_EQ(read_header(*hostile).status().code(), StatusCode::kCorruptData);
+    EXPECT_EQ(decode_image(*hostile).status().code(), StatusCode::kCorruptData);
+  }
+  EXPECT_LT(test::peak_resident_bytes() - before, int64_t{32} << 20);
+  // The same files with the lengths they should have pass.
+  EXPECT_TRUE(decode_image(*encode_plane(quantized_plane(8, 8, 255), EncodeOptions{})).ok());
+  EXPECT_TRUE(decode_image(test::image_declaring(Format::kExr, 8, 8)).ok());
+}
+
+// Inputs fuzz/decode_fuzzer found: an EXR whose offset table points before the file (read out
+// of bounds through OpenImageIO's memory reader), a 324-byte EXR and a 90-byte PNG that made
+// the decoders allocate 2 GB, a PNG whose broken text chunk leaked in OpenImageIO.
+TEST(Codec, FuzzFindingsFailCleanly) {
+  for (const char* name :
+       {"exr-negative-offset", "exr-huge-window", "png-huge-chunk", "png-broken-text-chunk"}) {
+    Result<Bytes> bytes = read_file(std::string(BLENDTILE_FUZZ_CORPUS) + "/decode/" + name);
+    ASSERT_TRUE(bytes.ok()) << name;
+    test::reset_peak_resident();
+    const int64_t before = test::peak_resident_bytes();
+    EXPECT_FALSE(decode_image(*bytes).ok()) << name;
+    EXPECT_LT(test::peak_resident_bytes() - before, int64_t{32} << 20) << name;
+  }
+}
+
 TEST(Codec, ValidatesOptions) {
   EncodeOptions o;
   o.bits = 32;

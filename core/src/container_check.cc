@@ -1,0 +1,167 @@
+#include "container_check.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace blendtile {
+namespace {
+
+uint32_t be32(const unsigned char* p) {
+  return uint32_t{p[0]} << 24 | uint32_t{p[1]} << 16 | uint32_t{p[2]} << 8 | p[3];
+}
+int32_t le32(const unsigned char* p) {
+  return static_cast<int32_t>(uint32_t{p[0]} | uint32_t{p[1]} << 8 | uint32_t{p[2]} << 16 |
+                              uint32_t{p[3]} << 24);
+}
+
+// PNG: the signature, then chunks of length, type, data, CRC, up to IEND; IHDR first.
+Status check_png(std::span<const unsigned char> b) {
+  size_t at = 8;
+  for (bool first = true;; first = false) {
+    if (b.size() - at < 12) return Status::CorruptData("the PNG file ends inside a chunk header");
+    const uint32_t length = be32(&b[at]);
+    const std::string_view type(reinterpret_cast<const char*>(&b[at + 4]), 4);
+    if (length > 0x7fffffffu || length > b.size() - at - 12) {
+      return Status::CorruptData("the PNG " + std::string(type) + " chunk declares " +
+                                 std::to_string(length) + " bytes; the file holds fewer");
+    }
+    if (first && (type != "IHDR" || length != 13)) {
+      return Status::CorruptData("the PNG file does not start with its IHDR chunk");
+    }
+    if (type == "IEND") return Status::Ok();
+    at += 12 + length;
+  }
+}
+
+// OpenEXR: magic, version, then one header (several for a multi-part file) of attributes, then
+// each part's offset table of 8-byte entries.
+struct ExrPart {
+  bool has_window = false;
+  int64_t width = 0;
+  int64_t height = 0;
+  int compression = -1;
+  int64_t tile_x = 0;
+  int64_t tile_y = 0;
+  int64_t chunk_count = -1;  // multi-part files say it
+};
+
+// Scan lines per chunk for each compression (OpenEXR's table); unknown: the largest.
+int64_t lines_per_chunk(int compression) {
+  switch (compression) {
+    case 0:  // none
+    case 1:  // rle
+    case 2:  // zips
+      return 1;
+    case 3:  // zip
+    case 5:  // pxr24
+      return 16;
+    case 4:  // piz
+    case 6:  // b44
+    case 7:  // b44a
+    case 8:  // dwaa
+      return 32;
+    default:  // dwab and anything newer
+      return 256;
+  }
+}
+
+// Reads a NUL-terminated name of at most `limit` characters at `at`.
+bool read_name(std::span<const unsigned char> b, size_t& at, size_t limit, std::string& name) {
+  name.clear();
+  while (at < b.size() && b[at] != 0) {
+    if (name.size() == limit) return false;
+    name.push_back(static_cast<char>(b[at++]));
+  }
+  if (at == b.size()) return false;
+  ++at;  // the NUL
+  return true;
+}
+
+Status check_exr(std::span<const unsigned char> b) {
+  if (b.size() < 8) return Status::CorruptData("the EXR file ends inside its version field");
+  const uint32_t flags = static_cast<uint32_t>(le32(&b[4]));
+  const bool tiled = flags & 0x200, long_names = flags & 0x400, multipart = flags & 0x1000;
+  const size_t name_limit = long_names ? 255 : 31;
+  const Status truncated = Status::CorruptData("the EXR header does not fit in the file");
+  std::vector<ExrPart> parts;
+  size_t at = 8;
+  for (;;) {
+    if (at >= b.size()) return truncated;
+    if (multipart && !parts.empty() && b[at] == 0) {  // the empty header ends the list
+      ++at;
+      break;
+    }
+    ExrPart part;
+    std::string name, type;
+    for (;;) {
+      if (at >= b.size()) return truncated;
+      if (b[at] == 0) {  // the header's end
+        ++at;
+        break;
+      }
+      if (!read_name(b, at, name_limit, name) || !read_name(b, at, name_limit, type) ||
+          b.size() - at < 4) {
+        return truncated;
+      }
+      const int32_t size = le32(&b[at]);
+      at += 4;
+      if (size < 0 || static_cast<size_t>(size) > b.size() - at) {
+        return Status::CorruptData("the EXR attribute " + name.substr(0, 40) + " declares " +
+                                   std::to_string(size) + " bytes; the file holds fewer");
+      }
+      const unsigned char* value = &b[at];
+      if (name == "dataWindow" && type == "box2i" && size == 16) {
+        part.has_window = true;
+        part.width = int64_t{le32(value + 8)} - le32(value) + 1;
+        part.height = int64_t{le32(value + 12)} - le32(value + 4) + 1;
+      } else if (name == "compression" && size == 1) {
+        part.compression = value[0];
+      } else if (name == "tiles" && type == "tiledesc" && size == 9) {
+        part.tile_x = static_cast<uint32_t>(le32(value));
+        part.tile_y = static_cast<uint32_t>(le32(value + 4));
+      } else if (name == "chunkCount" && size == 4) {
+        part.chunk_count = le32(value);
+      }
+      at += static_cast<size_t>(size);
+    }
+    parts.push_back(part);
+    if (!multipart) break;
+  }
+
+  // The offset tables must fit in what is left of the file.
+  int64_t chunks = 0;
+  for (const ExrPart& p : parts) {
+    if (!p.has_window || p.width <= 0 || p.height <= 0) {
+      return Status::CorruptData("the EXR header declares no usable data window");
+    }
+    int64_t n = 0;
+    if (p.chunk_count >= 0) {
+      n = p.chunk_count;
+    } else if (tiled || p.tile_x > 0) {
+      if (p.tile_x <= 0 || p.tile_y <= 0) {
+        return Status::CorruptData("the EXR tile size is not usable");
+      }
+      n = ((p.width + p.tile_x - 1) / p.tile_x) * ((p.height + p.tile_y - 1) / p.tile_y);
+    } else {
+      const int64_t lines = lines_per_chunk(p.compression);
+      n = (p.height + lines - 1) / lines;
+    }
+    chunks += n;
+    if (chunks > static_cast<int64_t>((b.size() - at) / 8)) {
+      return Status::CorruptData("the EXR offset table (" + std::to_string(chunks) +
+                                 " chunks) does not fit in the file");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status check_container(std::span<const unsigned char> bytes, std::string_view format) {
+  if (format == "png") return check_png(bytes);
+  if (format == "exr") return check_exr(bytes);
+  return Status::Ok();
+}
+
+}  // namespace blendtile
