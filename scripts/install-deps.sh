@@ -23,6 +23,8 @@ test_packages=(
   # Deployment tests: nginx in front of two replicas, promtool on /metrics, the playground in a
   # headless browser (playwright-core comes from npm, see tests/browser/package.json).
   nginx-light prometheus chromium nodejs npm
+  # libFuzzer targets (fuzz/, scripts/fuzz.sh).
+  clang libclang-rt-14-dev
 )
 bench_packages=(libvips-tools hyperfine wrk libnoise-dev time)
 case "${1:-}" in

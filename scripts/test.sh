@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # All the tests: installs what is missing, checks formatting, then builds and runs CTest in a
-# Release tree, an ASan+UBSan tree and a TSan tree (the concurrency tests).
+# Release tree, an ASan+UBSan tree and a TSan tree (the concurrency tests), and runs the fuzzers
+# briefly (scripts/fuzz.sh for longer runs).
 #   scripts/test.sh            everything
 #   scripts/test.sh --quick    the Release tree only
 set -euo pipefail
@@ -37,3 +38,7 @@ scripts/build.sh build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLENDTILE_SANITI
   -DBLENDTILE_BUILD_BENCH=OFF
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/tsan.supp" \
   run_ctest build-tsan -R 'Determinism|Filters|Perlin|Map|PeriodicComponent|LruCache|GenerationGate|Store|TileService|Server|BadRequests' -E 'SigtermExitsZero'
+
+echo "== Fuzz (clang, ASan+UBSan): the seed corpora, then 20 s per target"
+scripts/fuzz.sh 20
+run_ctest build-fuzz
