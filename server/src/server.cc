@@ -1,12 +1,15 @@
 #include "blendtile/server/server.h"
 
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <httplib.h>
+#include <netinet/in.h>
 #include <poll.h>
 #include <pthread.h>
 #include <signal.h>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -130,6 +133,29 @@ class Log {
   bool json_;
 };
 
+// cpp-httplib listens with a backlog of 5, compiled into Debian's library: a burst of new
+// connections past that waits for a SYN retransmit (1 s, then 3 s). listen() again on the bound
+// socket raises the backlog; the socket is found as the one listening on `port`.
+void raise_listen_backlog(int port) {
+  for (int fd = 0; fd < 1024; ++fd) {
+    int listening = 0;
+    socklen_t length = sizeof listening;
+    if (::getsockopt(fd, SOL_SOCKET, SO_ACCEPTCONN, &listening, &length) != 0 || !listening) {
+      continue;
+    }
+    sockaddr_storage address{};
+    socklen_t address_length = sizeof address;
+    if (::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &address_length) != 0) continue;
+    int bound = -1;
+    if (address.ss_family == AF_INET) {
+      bound = ntohs(reinterpret_cast<const sockaddr_in*>(&address)->sin_port);
+    } else if (address.ss_family == AF_INET6) {
+      bound = ntohs(reinterpret_cast<const sockaddr_in6*>(&address)->sin6_port);
+    }
+    if (bound == port) ::listen(fd, SOMAXCONN);
+  }
+}
+
 }  // namespace
 
 int run_server(const ServerConfig& config) {
@@ -201,6 +227,7 @@ int run_server(const ServerConfig& config) {
     log.error("cannot listen on " + config.host + ":" + std::to_string(config.port));
     return 1;
   }
+  raise_listen_backlog(port);
   log.plain("listening on http://" + config.host + ":" + std::to_string(port));
 
   std::atomic<bool> listen_returned{false};

@@ -18,7 +18,7 @@ struct ServerConfig {
   int64_t max_map_pixels = 64 << 20;     // --max-map-pixels: maps and blends
   int generation_workers = 0;            // --generation-workers; 0: one per core
   int generation_queue = 64;             // --generation-queue; past it, 503 with Retry-After
-  int http_threads = 64;                 // --http-threads: connections served at once
+  int http_threads = 256;                // --http-threads: connections served at once
   int read_timeout_s = 10;               // --read-timeout
   int write_timeout_s = 10;              // --write-timeout
   int keep_alive_s = 2;                  // --keep-alive-timeout
