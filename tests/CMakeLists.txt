@@ -61,3 +61,8 @@ set_tests_properties(browser_playground PROPERTIES FIXTURES_REQUIRED testdata TI
 add_test(NAME deploy_metrics
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/metrics_test.sh $<TARGET_FILE:blendtile-server>
           ${PROJECT_SOURCE_DIR}/README.md)
+
+# A full and a read-only data directory (a tmpfs in a private mount namespace): 507 and 503.
+add_test(NAME deploy_storage_faults
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/storage_faults_test.sh $<TARGET_FILE:blendtile-server>
+          $<TARGET_FILE:blendtile>)

@@ -25,6 +25,8 @@ std::string kind_of(int status) {
       return "headers-too-large";
     case 503:
       return "unavailable";
+    case 507:
+      return "insufficient-storage";
     default:
       return status >= 500 ? "internal-error" : "client-error";
   }
@@ -54,6 +56,8 @@ std::string reason_phrase(int s) {
       return "Request Header Fields Too Large";
     case 503:
       return "Service Unavailable";
+    case 507:
+      return "Insufficient Storage";
     default:
       return s >= 500 ? "Internal Server Error" : "Client Error";
   }
@@ -87,14 +91,21 @@ Problem problem_from_status(const Status& s) {
     case StatusCode::kIoError:
       http = 503;
       break;
+    case StatusCode::kNoSpace:
+      http = 507;
+      break;
     case StatusCode::kOk:
     case StatusCode::kInternal:
       http = 500;
       break;
   }
   if (http == 500) return make_problem(500, "an internal error occurred; it has been logged");
+  // The store's messages name paths: what went wrong is logged, not sent.
   if (s.code() == StatusCode::kIoError) {
     return make_problem(503, "the data directory cannot be used right now; try again later");
+  }
+  if (s.code() == StatusCode::kNoSpace) {
+    return make_problem(507, "the data directory is full; nothing was stored");
   }
   return make_problem(http, s.message(), s.field());
 }

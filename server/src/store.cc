@@ -34,8 +34,12 @@ Status check_names(std::string_view kind, std::string_view name) {
   return Status::Ok();
 }
 
+// A full disk or quota is its own failure (507): waiting will not help, freeing space will.
 Status io_error(const std::string& what) {
-  return Status::IoError(what + ": " + std::strerror(errno));
+  const int error = errno;
+  std::string message = what + ": " + std::strerror(error);
+  if (error == ENOSPC || error == EDQUOT) return Status::NoSpace(std::move(message));
+  return Status::IoError(std::move(message));
 }
 
 // Temporary names must not collide between replicas sharing the directory; in containers every

@@ -57,6 +57,9 @@ TEST(Problem, MapsEveryStatusCodeInOnePlace) {
   EXPECT_EQ(problem_from_status(Status::IoError("/secret/path: EIO")).status, 503);
   EXPECT_EQ(problem_from_status(Status::IoError("/secret/path: EIO")).detail.find("/secret"),
             std::string::npos);
+  EXPECT_EQ(problem_from_status(Status::NoSpace("/secret/path: ENOSPC")).status, 507);
+  EXPECT_EQ(problem_from_status(Status::NoSpace("/secret/path: ENOSPC")).detail.find("/secret"),
+            std::string::npos);
   const Problem internal = problem_from_status(Status::Internal("std::bad_alloc at foo.cc:12"));
   EXPECT_EQ(internal.status, 500);
   EXPECT_EQ(internal.detail.find("foo.cc"), std::string::npos);  // internals never leak

@@ -18,6 +18,7 @@ enum class StatusCode {
   kCorruptData,      // input that claims a format but cannot be decoded
   kTooLarge,         // over a configured limit (pixels, bytes)
   kIoError,          // the disk or the OS failed
+  kNoSpace,          // the disk or a quota is full: nothing was written
   kUnavailable,      // busy right now (a full queue); the same call may succeed later
   kInternal,         // a bug: an invariant did not hold
 };
@@ -47,6 +48,7 @@ class Status {
     return Status(StatusCode::kTooLarge, std::move(message), std::move(field));
   }
   static Status IoError(std::string message) { return Status(StatusCode::kIoError, message); }
+  static Status NoSpace(std::string message) { return Status(StatusCode::kNoSpace, message); }
   static Status Internal(std::string message) { return Status(StatusCode::kInternal, message); }
 
   bool ok() const { return code_ == StatusCode::kOk; }
