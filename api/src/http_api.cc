@@ -52,6 +52,15 @@ void send_static(Response& res, std::string_view text, const char* content_type)
                            });
 }
 
+// httplib answers 400 by itself both for a request line it cannot parse and for headers it
+// cannot read (a line over its 8 KiB limit, or the connection cut before the blank line). When
+// the request line parsed (its path and version are known) and no body was announced, it was the
+// headers.
+bool headers_were_unreadable(const Request& req) {
+  return !req.path.empty() && (req.version == "HTTP/1.1" || req.version == "HTTP/1.0") &&
+         !req.has_header("Content-Length") && !req.has_header("Transfer-Encoding");
+}
+
 void send_json(Response& res, int status, const json& body) {
   res.status = status;
   res.set_content(body.dump(), "application/json");
@@ -639,7 +648,10 @@ void register_routes(httplib::Server& server, Backend& backend, const ApiOptions
       httplib::Server::HandlerWithResponse([](const Request& req, Response& res) {
         if (!res.body.empty() || res.content_length_ > 0)
           return httplib::Server::HandlerResponse::Unhandled;
+        if (res.status == 400 && headers_were_unreadable(req)) res.status = 431;
         std::string detail = reason_phrase(res.status);
+        if (res.status == 431)
+          detail = "a request header line is over 8 KiB, or the headers were cut off";
         if (res.status == 404)
           detail = "no route for " + req.method + " " + req.path.substr(0, 200);
         if (res.status == 413) detail = "the request body is over the limit";

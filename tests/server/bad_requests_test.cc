@@ -342,6 +342,13 @@ TEST(BadRequests, EachGetsA4xxProblemAndTheServerStaysHealthy) {
       {"GET the upload route", "GET", "/v1/textures", {}, "", "", 405},
       {"PATCH a tile", "PATCH", tile, {}, "{}", json_type, 405},
       {"URI too long", "GET", tile + "/map?x=" + std::string(20000, '1'), {}, "", "", 414},
+      {"header line over 8 KiB",
+       "GET",
+       tile,
+       {{"X-Padding", std::string(20000, 'a')}},
+       "",
+       "",
+       431},
   };
   ASSERT_GE(catalogue.size(), 40u);
   for (const BadRequest& r : catalogue) {

@@ -96,5 +96,28 @@ TEST(HostileClients, StalledConnectionsDoNotStarveOthers) {
   for (int fd : stalled) close(fd);
 }
 
+TEST(HostileClients, AStalledRequestIsCutOffAtTheReadTimeout) {
+  test::TempDir data;
+  test::ServerProcess server({"--data-dir", data.path(), "--read-timeout", "1"});
+  const int fd = connect_to(server.port());
+  ASSERT_GE(fd, 0);
+  const std::string half = "POST /v1/tiles HTTP/1.1\r\nHost: x\r\nContent-Le";
+  ::send(fd, half.data(), half.size(), MSG_NOSIGNAL);
+  const auto start = std::chrono::steady_clock::now();
+  // The server gives up on the request and closes: recv sees the end within a few seconds.
+  char buf[512];
+  timeval wait{10, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &wait, sizeof wait);
+  ssize_t n = 0;
+  while ((n = recv(fd, buf, sizeof buf, 0)) > 0) {
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(n, 0) << "the connection was not closed by the server";
+  EXPECT_LT(seconds, 5.0);
+  std::printf("  a request stalled in its headers was cut off after %.1f s\n", seconds);
+  close(fd);
+}
+
 }  // namespace
 }  // namespace blendtile
