@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "blendtile/api/http_api.h"
+#include "blendtile/api/problem.h"
 #include "blendtile/parallel.h"
 #include "blendtile/server/request_id.h"
 #include "blendtile/server/request_metrics.h"
@@ -198,13 +199,26 @@ int run_server(const ServerConfig& config) {
   http.set_keep_alive_max_count(10000);
   http.set_read_timeout(config.read_timeout_s);
   http.set_write_timeout(config.write_timeout_s);
-  http.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
+  // Requests between routing and their access line, which httplib writes after the body: what a
+  // drain waits for. httplib's own stop() cuts bodies still being sent, so it comes last.
+  std::atomic<int> in_flight{0};
+  std::atomic<bool> draining{false};
+  http.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
     t_request_start = Clock::now();
+    ++in_flight;
     const std::string given = req.get_header_value("X-Request-Id");
     res.set_header("X-Request-Id", is_acceptable_request_id(given) ? given : new_request_id());
-    return httplib::Server::HandlerResponse::Unhandled;
+    if (!draining) return httplib::Server::HandlerResponse::Unhandled;
+    // Shutting down: new requests go elsewhere (a proxy retries them) while in-flight ones end.
+    res.status = 503;
+    res.set_header("Retry-After", "1");
+    res.set_header("Connection", "close");
+    res.set_content(api::problem_json(api::make_problem(503, "the server is shutting down")),
+                    "application/problem+json");
+    return httplib::Server::HandlerResponse::Handled;
   });
   http.set_logger([&](const httplib::Request& req, const httplib::Response& res) {
+    if (res.has_header("X-Request-Id")) --in_flight;  // it was counted at routing
     const double seconds = std::chrono::duration<double>(Clock::now() - t_request_start).count();
     requests.observe(api::route_of(req.path), res.status, seconds);
     log.access(req, res, seconds * 1000.0);
@@ -250,6 +264,16 @@ int run_server(const ServerConfig& config) {
     // must wait for it, or the server would listen on forever.
     while (!http.is_running() && !listen_returned.load()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    draining = true;
+    // A response whose client vanished before its headers went out is never logged, so the wait
+    // has a bound: the write timeout, which such a write would have hit anyway.
+    const auto deadline = Clock::now() + std::chrono::seconds(config.write_timeout_s + 1);
+    while (in_flight.load() > 0 && Clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (in_flight.load() > 0) {
+      log.info(std::to_string(in_flight.load()) + " request(s) still in flight at the deadline");
     }
     http.stop();
   });
