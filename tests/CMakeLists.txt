@@ -66,3 +66,7 @@ add_test(NAME deploy_metrics
 add_test(NAME deploy_storage_faults
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/storage_faults_test.sh $<TARGET_FILE:blendtile-server>
           $<TARGET_FILE:blendtile>)
+
+# What docker/ promises, checked as text (no container engine runs here).
+add_test(NAME deploy_dockerfile
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/dockerfile_test.sh ${PROJECT_SOURCE_DIR})
