@@ -23,10 +23,12 @@ test_packages=(
   # Deployment tests: nginx in front of two replicas, promtool on /metrics, the playground in a
   # headless browser (playwright-core comes from npm, see tests/browser/package.json).
   nginx-light prometheus chromium nodejs npm
+  # The soak test (bench/soak.sh, 60 s in CI) drives load with wrk.
+  wrk
   # libFuzzer targets (fuzz/, scripts/fuzz.sh).
   clang libclang-rt-14-dev
 )
-bench_packages=(libvips-tools hyperfine wrk libnoise-dev time)
+bench_packages=(libvips-tools hyperfine libnoise-dev time)
 case "${1:-}" in
   "") packages=("${build_packages[@]}" "${test_packages[@]}") ;;
   --build) packages=("${build_packages[@]}") ;;

@@ -42,6 +42,12 @@ if(BLENDTILE_SANITIZE STREQUAL "")
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/runtime_libs_test.sh
             ${PROJECT_SOURCE_DIR}/scripts/install-deps.sh $<TARGET_FILE:blendtile-server>
             $<TARGET_FILE:blendtile>)
+  # 60 s of bench/soak.sh's mixed load (the 10-minute run is `bench/soak.sh 600`). Memory
+  # growth means little under a sanitizer's allocator, so the plain tree only.
+  add_test(NAME soak_60s
+    COMMAND ${PROJECT_SOURCE_DIR}/bench/soak.sh 60 $<TARGET_FILE:blendtile-server>
+            $<TARGET_FILE:blendtile>)
+  set_tests_properties(soak_60s PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
 # docker/compose.yaml's topology run natively: nginx in front of two replicas on one data directory.

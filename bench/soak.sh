@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# Soak: bench/soak.lua's mixed load (cached and new maps, new tiles, uploads, blends, bad
+# requests) at 32 connections for SECONDS against one server with a 64 MiB cache. Fails on a
+# 5xx other than 503 shedding, a socket error, a crash, resident memory growing 5% or more over
+# the second half, or a cache over its bound. Prints the figures.
+#   bench/soak.sh [SECONDS] [SERVER_BIN] [CLI_BIN]     default 600 s, the Release build
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+source "$root/tests/server_lib.sh"
+seconds=${1:-600}
+server_bin=${2:-$root/build/server/blendtile-server}
+cli_bin=${3:-$root/build/cli/blendtile}
+command -v wrk >/dev/null || "$root/scripts/install-deps.sh" >/dev/null
+[[ -x "$server_bin" ]] || "$root/scripts/build.sh" "$root/build" >/dev/null
+
+tmp=$(mktemp -d)
+server_pid="" sampler=""
+trap 'stop_pids ${sampler:+"$sampler"} ${server_pid:+"$server_pid"}; rm -rf "$tmp"' EXIT
+start_server "$tmp/server.log" "$server_bin" --data-dir "$tmp/data" --cache-mb 64
+url=$server_url
+
+tiles=()
+for seed in 1 2 3 4; do
+  tiles+=("$(curl -sSf -H 'Content-Type: application/json' \
+    -d "{\"source\":\"perlin\",\"seed\":$seed,\"width\":128,\"height\":128,\"variants\":3}" \
+    "$url/v1/tiles" | jq -r .id)")
+done
+textures=()
+for seed in 5 6; do
+  "$cli_bin" tile --perlin --seed "$seed" --size 128 -o "$tmp/texture$seed.png"
+  textures+=("$(curl -sSf -H 'Content-Type: image/png' --data-binary @"$tmp/texture$seed.png" \
+    "$url/v1/textures" | jq -r .id)")
+done
+
+# Resident memory every second, for the flatness check.
+(while kill -0 "$server_pid" 2>/dev/null; do
+  awk '/^VmRSS:/ { print $2 }' "/proc/$server_pid/status" 2>/dev/null
+  sleep 1
+done) >"$tmp/rss.txt" &
+sampler=$!
+
+echo "soak: ${seconds} s, 32 connections, against $url"
+SOAK_TILES=$(IFS=,; echo "${tiles[*]}") SOAK_TEXTURES=$(IFS=,; echo "${textures[*]}") \
+  SOAK_PNG="$tmp/texture5.png" \
+  wrk -t2 -c32 -d"${seconds}s" --timeout 10s -s "$root/bench/soak.lua" "$url" >"$tmp/wrk.txt"
+curl -sSf -o "$tmp/metrics.txt" "$url/metrics"
+kill -0 "$server_pid" || { echo "FAIL: the server died"; tail -n 30 "$tmp/server.log"; exit 1; }
+stop_pids "$sampler"
+sampler=""
+
+status=0
+fail() { echo "FAIL: $*"; status=1; }
+sed -n 's/^status \([0-9]*\) \([0-9]*\)$/\1 \2/p' "$tmp/wrk.txt" | sort -n >"$tmp/statuses.txt"
+requests=$(sed -n 's/^requests //p' "$tmp/wrk.txt")
+errors=$(sed -n 's/^socket_errors //p' "$tmp/wrk.txt")
+echo "requests $requests ($((requests / seconds))/s), socket errors $errors," \
+  "p50 $(sed -n 's/^latency_p50_ms //p' "$tmp/wrk.txt") ms, p99 $(sed -n 's/^latency_p99_ms //p' "$tmp/wrk.txt") ms"
+echo "statuses: $(tr '\n' ' ' <"$tmp/statuses.txt" | sed 's/\([0-9]*\) \([0-9]*\) /\1×\2  /g')"
+[[ $errors == 0 ]] || fail "$errors socket errors"
+while read -r code count; do
+  if ((code >= 500 && code != 503)); then fail "$count responses with status $code"; fi
+done <"$tmp/statuses.txt"
+for want in 200 201 400 405 422; do
+  grep -q "^$want " "$tmp/statuses.txt" || fail "no $want at all: the mix did not run"
+done
+
+# Memory: the second half's peak against where it stood at half time.
+mapfile -t rss <"$tmp/rss.txt"
+n=${#rss[@]}
+mid=${rss[$((n / 2))]}
+peak=$mid
+for ((i = n / 2; i < n; ++i)); do ((rss[i] > peak)) && peak=${rss[i]}; done
+growth=$(awk -v a="$mid" -v b="$peak" 'BEGIN { printf "%.1f", (b - a) * 100 / a }')
+echo "resident memory: $((rss[0] / 1024)) MiB at start, $((mid / 1024)) MiB at half time, peak $((peak / 1024)) MiB in the second half (+${growth}%)"
+awk -v g="$growth" 'BEGIN { exit !(g < 5) }' || fail "resident memory grew ${growth}% over the second half"
+
+# The caches stayed within their bound.
+while read -r cache bytes; do
+  capacity=$(sed -n "s/^blendtile_cache_capacity_bytes{cache=\"$cache\"} //p" "$tmp/metrics.txt")
+  echo "cache $cache: $((bytes / 1048576)) MiB of $((capacity / 1048576)) MiB"
+  ((bytes <= capacity)) || fail "cache $cache holds $bytes bytes, over its $capacity"
+done < <(sed -n 's/^blendtile_cache_bytes{cache="\([a-z]*\)"} \([0-9]*\)$/\1 \2/p' "$tmp/metrics.txt")
+
+stop_pids "$server_pid"
+wait "$server_pid" 2>/dev/null || true
+server_pid=""
+[[ $status == 0 ]] && echo "soak: passed"
+exit $status
