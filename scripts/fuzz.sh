@@ -25,8 +25,9 @@ for t in "${targets[@]}"; do
   mkdir -p "$work"
   echo "== ${t}_fuzzer for ${seconds} s"
   log="build-fuzz/${t}_fuzzer.log"
+  # A single allocation over 256 MiB is a finding too: at the targets' 1 MP limit nothing needs it.
   (cd build-fuzz && "fuzz/${t}_fuzzer" -max_total_time="$seconds" -print_final_stats=1 \
-    -timeout=10 -rss_limit_mb=2048 -max_len=65536 "corpus/$t" "$root/fuzz/corpus/$t") >"$log" 2>&1 ||
+    -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=256 -max_len=65536 "corpus/$t" "$root/fuzz/corpus/$t") >"$log" 2>&1 ||
     { tail -n 60 "$log"; exit 1; }
   # The last status line gives coverage (cov: edges, ft: features); the stats give executions.
   grep -E '^#[0-9]+.*(DONE|pulse|REDUCE|NEW)' "$log" | tail -n 1

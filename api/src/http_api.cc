@@ -179,12 +179,7 @@ std::string mime_of(const ImageHeader& h) {
   static const std::map<std::string, std::string> kTypes = {{"png", "image/png"},
                                                             {"jpeg", "image/jpeg"},
                                                             {"tiff", "image/tiff"},
-                                                            {"openexr", "image/x-exr"},
-                                                            {"webp", "image/webp"},
-                                                            {"gif", "image/gif"},
-                                                            {"bmp", "image/bmp"},
-                                                            {"hdr", "image/vnd.radiance"},
-                                                            {"pnm", "image/x-portable-anymap"}};
+                                                            {"openexr", "image/x-exr"}};
   auto it = kTypes.find(h.format);
   return it == kTypes.end() ? "application/octet-stream" : it->second;
 }

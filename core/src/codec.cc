@@ -4,6 +4,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -44,11 +45,8 @@ std::string sniff_extension(std::span<const unsigned char> b) {
   if (starts_with(b, std::string_view("II*\0", 4)) || starts_with(b, std::string_view("MM\0*", 4)))
     return "tif";
   if (starts_with(b, "\x76\x2f\x31\x01")) return "exr";
-  if (starts_with(b, "RIFF") && starts_with(b, "WEBP", 8)) return "webp";
-  if (starts_with(b, "GIF87a") || starts_with(b, "GIF89a")) return "gif";
-  if (starts_with(b, "BM")) return "bmp";
-  if (starts_with(b, "#?")) return "hdr";
-  if (b.size() >= 2 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') return "pnm";
+  // Other formats OpenImageIO reads are refused: their readers allocate from the header before
+  // any limit can act (a 23-byte GIF declaring a 20617x18247 screen asked for 1.5 GB at open).
   return "";
 }
 
@@ -74,15 +72,32 @@ std::string_view oiio_extension(Format f) {
   return "";
 }
 
+// The largest image a header may declare where a decoder allocates from the header itself
+// (OpenEXR): set_codec_limits, by default DecodeOptions' default.
+std::atomic<int64_t> g_header_pixel_limit{DecodeOptions{}.max_pixels};
+
+// OpenImageIO's readers may throw from inside (GIF's threw std::length_error on a damaged file,
+// fuzz/corpus/decode/gif-length-error, which would have ended the process). core never throws
+// across its API, so every decode runs under this.
+template <typename F>
+auto without_exceptions(F&& decode) -> decltype(decode()) {
+  try {
+    return decode();
+  } catch (const std::exception&) {
+    return Status::CorruptData("the image is damaged: its decoder failed");
+  } catch (...) {
+    return Status::CorruptData("the image is damaged: its decoder failed");
+  }
+}
+
 // Opens an OpenImageIO reader on in-memory bytes. The proxy must outlive the reader.
 Result<std::unique_ptr<oiio::ImageInput>> open_reader(std::span<const unsigned char> bytes,
                                                       BoundedMemReader& proxy) {
   const std::string ext = sniff_extension(bytes);
   if (ext.empty()) {
-    return Status::Unsupported(
-        "not an image of a supported format (PNG, JPEG, TIFF, EXR, WebP, GIF, BMP, HDR, PNM)");
+    return Status::Unsupported("not an image of a supported format (PNG, JPEG, TIFF or OpenEXR)");
   }
-  BLENDTILE_RETURN_IF_ERROR(check_container(bytes, ext));
+  BLENDTILE_RETURN_IF_ERROR(check_container(bytes, ext, g_header_pixel_limit.load()));
   oiio::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
   // create() + set_ioproxy() + open(): the static open() of OpenImageIO 2.4 ignores the proxy.
@@ -176,6 +191,45 @@ Bytes raw_bytes(int width, int height, int channels, const RowSource& rows) {
   return bytes;
 }
 
+Result<ImageHeader> read_header_of(std::span<const unsigned char> bytes) {
+  BoundedMemReader proxy(bytes);
+  BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in, open_reader(bytes, proxy));
+  const oiio::ImageSpec& spec = in->spec();
+  ImageHeader h{spec.width, spec.height, spec.nchannels, static_cast<int>(spec.format.size() * 8),
+                in->format_name()};
+  in->close();
+  return h;
+}
+
+Result<Image> decode_image_of(std::span<const unsigned char> bytes, const DecodeOptions& options) {
+  BoundedMemReader proxy(bytes);
+  BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in, open_reader(bytes, proxy));
+  const oiio::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) {
+    return Status::CorruptData("the image header declares no usable 2-D size");
+  }
+  const int64_t pixels = static_cast<int64_t>(spec.width) * spec.height;
+  if (pixels > options.max_pixels) {
+    return Status::TooLarge("the image is " + std::to_string(spec.width) + "x" +
+                                std::to_string(spec.height) + " (" + std::to_string(pixels) +
+                                " pixels); the limit is " + std::to_string(options.max_pixels) +
+                                " pixels",
+                            "image");
+  }
+  const int channels = std::min(spec.nchannels, 4);
+  Image image(spec.width, spec.height, channels);
+  const bool ok = in->read_image(0, 0, 0, channels, oiio::TypeDesc::FLOAT, image.data());
+  const std::string error = in->geterror();
+  if (!ok || !error.empty()) {
+    return Status::CorruptData("the " + std::string(in->format_name()) +
+                               " image is damaged or truncated: " + first_line(error));
+  }
+  for (size_t i = 0; i < static_cast<size_t>(pixels) * channels; ++i) {
+    if (!std::isfinite(image.data()[i])) image.data()[i] = 0.0f;
+  }
+  return image;
+}
+
 }  // namespace
 
 Result<Format> format_from_name(std::string_view n) {
@@ -240,42 +294,11 @@ std::string_view content_type(Format f) {
 }
 
 Result<ImageHeader> read_header(std::span<const unsigned char> bytes) {
-  BoundedMemReader proxy(bytes);
-  BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in, open_reader(bytes, proxy));
-  const oiio::ImageSpec& spec = in->spec();
-  ImageHeader h{spec.width, spec.height, spec.nchannels, static_cast<int>(spec.format.size() * 8),
-                in->format_name()};
-  in->close();
-  return h;
+  return without_exceptions([&]() -> Result<ImageHeader> { return read_header_of(bytes); });
 }
 
 Result<Image> decode_image(std::span<const unsigned char> bytes, const DecodeOptions& options) {
-  BoundedMemReader proxy(bytes);
-  BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in, open_reader(bytes, proxy));
-  const oiio::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) {
-    return Status::CorruptData("the image header declares no usable 2-D size");
-  }
-  const int64_t pixels = static_cast<int64_t>(spec.width) * spec.height;
-  if (pixels > options.max_pixels) {
-    return Status::TooLarge("the image is " + std::to_string(spec.width) + "x" +
-                                std::to_string(spec.height) + " (" + std::to_string(pixels) +
-                                " pixels); the limit is " + std::to_string(options.max_pixels) +
-                                " pixels",
-                            "image");
-  }
-  const int channels = std::min(spec.nchannels, 4);
-  Image image(spec.width, spec.height, channels);
-  const bool ok = in->read_image(0, 0, 0, channels, oiio::TypeDesc::FLOAT, image.data());
-  const std::string error = in->geterror();
-  if (!ok || !error.empty()) {
-    return Status::CorruptData("the " + std::string(in->format_name()) +
-                               " image is damaged or truncated: " + first_line(error));
-  }
-  for (size_t i = 0; i < static_cast<size_t>(pixels) * channels; ++i) {
-    if (!std::isfinite(image.data()[i])) image.data()[i] = 0.0f;
-  }
-  return image;
+  return without_exceptions([&]() -> Result<Image> { return decode_image_of(bytes, options); });
 }
 
 Result<Bytes> read_file(const std::string& path) {
@@ -377,6 +400,7 @@ Result<Image> decode_raw(std::span<const unsigned char> bytes, int width, int he
 }
 
 void set_codec_limits(int64_t max_pixels) {
+  g_header_pixel_limit = max_pixels;
   const int64_t mb = std::max<int64_t>(1, (max_pixels * 4 * sizeof(float)) >> 20);
   oiio::attribute("limits:imagesize_MB", static_cast<int>(std::min<int64_t>(mb, 1 << 30)));
 }

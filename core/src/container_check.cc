@@ -1,5 +1,6 @@
 #include "container_check.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -44,7 +45,21 @@ struct ExrPart {
   int64_t tile_x = 0;
   int64_t tile_y = 0;
   int64_t chunk_count = -1;  // multi-part files say it
+  int64_t channels = 0;
 };
+
+// Channels in a chlist value: (name, pixel type, pLinear, reserved, x and y sampling) each, then
+// a NUL.
+int64_t count_channels(const unsigned char* value, size_t size) {
+  int64_t n = 0;
+  size_t at = 0;
+  while (at < size && value[at] != 0) {
+    while (at < size && value[at] != 0) ++at;  // the name
+    at += 1 + 16;
+    ++n;
+  }
+  return n;
+}
 
 // Scan lines per chunk for each compression (OpenEXR's table); unknown: the largest.
 int64_t lines_per_chunk(int compression) {
@@ -78,7 +93,7 @@ bool read_name(std::span<const unsigned char> b, size_t& at, size_t limit, std::
   return true;
 }
 
-Status check_exr(std::span<const unsigned char> b) {
+Status check_exr(std::span<const unsigned char> b, int64_t max_pixels) {
   if (b.size() < 8) return Status::CorruptData("the EXR file ends inside its version field");
   const uint32_t flags = static_cast<uint32_t>(le32(&b[4]));
   const bool tiled = flags & 0x200, long_names = flags & 0x400, multipart = flags & 0x1000;
@@ -120,6 +135,8 @@ Status check_exr(std::span<const unsigned char> b) {
       } else if (name == "tiles" && type == "tiledesc" && size == 9) {
         part.tile_x = static_cast<uint32_t>(le32(value));
         part.tile_y = static_cast<uint32_t>(le32(value + 4));
+      } else if (name == "channels" && type == "chlist") {
+        part.channels = count_channels(value, static_cast<size_t>(size));
       } else if (name == "chunkCount" && size == 4) {
         part.chunk_count = le32(value);
       }
@@ -153,14 +170,27 @@ Status check_exr(std::span<const unsigned char> b) {
                                  " chunks) does not fit in the file");
     }
   }
+  for (const ExrPart& p : parts) {
+    const int64_t lines = p.tile_y > 0 ? p.tile_y : lines_per_chunk(p.compression);
+    const int64_t channels = std::max<int64_t>(1, p.channels);
+    if (p.width > max_pixels / p.height ||
+        p.width > 4 * max_pixels / (channels * std::min<int64_t>(lines, p.height))) {
+      return Status::TooLarge("the EXR image is " + std::to_string(p.width) + "x" +
+                                  std::to_string(p.height) + " with " + std::to_string(channels) +
+                                  " channels; the limit is " + std::to_string(max_pixels) +
+                                  " pixels",
+                              "image");
+    }
+  }
   return Status::Ok();
 }
 
 }  // namespace
 
-Status check_container(std::span<const unsigned char> bytes, std::string_view format) {
+Status check_container(std::span<const unsigned char> bytes, std::string_view format,
+                       int64_t max_pixels) {
   if (format == "png") return check_png(bytes);
-  if (format == "exr") return check_exr(bytes);
+  if (format == "exr") return check_exr(bytes, max_pixels);
   return Status::Ok();
 }
 

@@ -201,10 +201,13 @@ TEST(Codec, DeclaredLengthsMustFitTheBytes) {
 
 // Inputs fuzz/decode_fuzzer found: an EXR whose offset table points before the file (read out
 // of bounds through OpenImageIO's memory reader), a 324-byte EXR and a 90-byte PNG that made
-// the decoders allocate 2 GB, a PNG whose broken text chunk leaked in OpenImageIO.
+// the decoders allocate 2 GB, a PNG whose broken text chunk leaked in OpenImageIO, a GIF whose
+// decoder threw std::length_error through OpenImageIO and one whose screen asked for 1.5 GB
+// (GIF is no longer read at all), an EXR 20 million pixels wide whose decompressor asked for
+// 640 MB at open.
 TEST(Codec, FuzzFindingsFailCleanly) {
-  for (const char* name :
-       {"exr-negative-offset", "exr-huge-window", "png-huge-chunk", "png-broken-text-chunk"}) {
+  for (const char* name : {"exr-negative-offset", "exr-huge-window", "png-huge-chunk",
+                           "png-broken-text-chunk", "gif-length-error", "gif-huge-screen"}) {
     Result<Bytes> bytes = read_file(std::string(BLENDTILE_FUZZ_CORPUS) + "/decode/" + name);
     ASSERT_TRUE(bytes.ok()) << name;
     test::reset_peak_resident();

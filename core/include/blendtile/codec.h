@@ -1,9 +1,10 @@
-// Image codecs, in memory and on disk, through OpenImageIO: decode any format it reads (PNG, JPEG,
-// TIFF, EXR, WebP, …) into float Images scaled to [0, 1] by the format's range; encode PNG 8/16,
-// TIFF 8/16/32f, EXR 16 (half)/32 (float), JPEG 8, and raw little-endian float32 (interleaved,
-// row-major, no header). Encoders take rows from a callback, so a large image never has to exist
-// as a whole. Rules: functions never throw; limits are checked on the header, before any pixel
-// buffer is allocated; thread-safe (each call uses its own OpenImageIO objects).
+// Image codecs, in memory and on disk, through OpenImageIO: decode PNG, JPEG, TIFF and OpenEXR
+// (the readers checked against hostile input) into float Images scaled to [0, 1] by the format's
+// range; encode PNG 8/16, TIFF 8/16/32f, EXR 16 (half)/32 (float), JPEG 8, and raw little-endian
+// float32 (interleaved, row-major, no header). Encoders take rows from a callback, so a large
+// image never has to exist as a whole. Rules: functions never throw; limits are checked on the
+// header, before any pixel buffer is allocated; thread-safe (each call uses its own OpenImageIO
+// objects).
 #pragma once
 
 #include <cstdint>
@@ -81,7 +82,8 @@ Result<Bytes> encode_image(const Image& image, const EncodeOptions& options);
 Result<Image> decode_raw(std::span<const unsigned char> bytes, int width, int height, int channels);
 
 // Lowers OpenImageIO's own decode limit (limits:imagesize_MB) to match max_pixels of 4-channel
-// float images. Process-wide; call once at start-up.
+// float images, and refuses EXR headers over max_pixels (kTooLarge) before OpenEXR sizes its
+// buffers from them; the default is DecodeOptions' default. Process-wide; call once at start-up.
 void set_codec_limits(int64_t max_pixels);
 
 }  // namespace blendtile
