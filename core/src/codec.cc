@@ -209,6 +209,12 @@ Result<Image> decode_image_of(std::span<const unsigned char> bytes, const Decode
     return Status::CorruptData("the image header declares no usable 2-D size");
   }
   const int64_t pixels = static_cast<int64_t>(spec.width) * spec.height;
+  if (spec.width > options.max_side || spec.height > options.max_side) {
+    return Status::TooLarge("the image is " + std::to_string(spec.width) + "x" +
+                                std::to_string(spec.height) + "; no side may be over " +
+                                std::to_string(options.max_side) + " pixels",
+                            "image");
+  }
   if (pixels > options.max_pixels) {
     return Status::TooLarge("the image is " + std::to_string(spec.width) + "x" +
                                 std::to_string(spec.height) + " (" + std::to_string(pixels) +

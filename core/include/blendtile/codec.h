@@ -33,6 +33,9 @@ std::string_view content_type(Format format);
 struct DecodeOptions {
   // Largest width × height accepted, read from the header before decoding. Default 16 MP.
   int64_t max_pixels = int64_t{16} << 20;
+  // Longest side accepted. OpenImageIO reads 64 scan lines at a time whatever the height, so a
+  // 986885x1 EXR asked for 505 MB (fuzz/corpus/decode/exr-one-long-line). Default 65536.
+  int max_side = 65536;
 };
 
 struct ImageHeader {
