@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,9 @@ Status check_exr(std::span<const unsigned char> b, int64_t max_pixels) {
     }
     ExrPart part;
     std::string name, type;
+    // A name given twice is refused: OpenEXR and this check could each take a different one
+    // (fuzz/corpus/decode/exr-two-data-windows).
+    std::set<std::string> seen;
     for (;;) {
       if (at >= b.size()) return truncated;
       if (b[at] == 0) {  // the header's end
@@ -118,6 +122,9 @@ Status check_exr(std::span<const unsigned char> b, int64_t max_pixels) {
       if (!read_name(b, at, name_limit, name) || !read_name(b, at, name_limit, type) ||
           b.size() - at < 4) {
         return truncated;
+      }
+      if (!seen.insert(name).second) {
+        return Status::CorruptData("the EXR header gives " + name.substr(0, 40) + " twice");
       }
       const int32_t size = le32(&b[at]);
       at += 4;

@@ -204,11 +204,12 @@ TEST(Codec, DeclaredLengthsMustFitTheBytes) {
 // the decoders allocate 2 GB, a PNG whose broken text chunk leaked in OpenImageIO, a GIF whose
 // decoder threw std::length_error through OpenImageIO and one whose screen asked for 1.5 GB
 // (GIF is no longer read at all), an EXR 20 million pixels wide whose decompressor asked for
-// 640 MB at open, and one 986885x1 that OpenImageIO read 64 lines at a time (505 MB).
+// 640 MB at open (and again with a second, small data window for this check to see), and one
+// 986885x1 that OpenImageIO read 64 lines at a time (505 MB).
 TEST(Codec, FuzzFindingsFailCleanly) {
-  for (const char* name :
-       {"exr-negative-offset", "exr-huge-window", "png-huge-chunk", "png-broken-text-chunk",
-        "gif-length-error", "gif-huge-screen", "exr-wide-compressor", "exr-one-long-line"}) {
+  for (const char* name : {"exr-negative-offset", "exr-huge-window", "png-huge-chunk",
+                           "png-broken-text-chunk", "gif-length-error", "gif-huge-screen",
+                           "exr-wide-compressor", "exr-one-long-line", "exr-two-data-windows"}) {
     Result<Bytes> bytes = read_file(std::string(BLENDTILE_FUZZ_CORPUS) + "/decode/" + name);
     ASSERT_TRUE(bytes.ok()) << name;
     test::reset_peak_resident();
