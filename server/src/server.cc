@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <httplib.h>
+#include <malloc.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <pthread.h>
@@ -159,7 +160,17 @@ void raise_listen_backlog(int port) {
 
 }  // namespace
 
+// glibc's allocator, tuned for a long-running server of many threads: a fixed mmap threshold, so
+// large buffers (encoded maps, planes) go back to the system when freed instead of raising the
+// threshold and fragmenting the heaps, and a few arenas rather than 8 per core. Under the soak
+// load resident memory kept growing over the second half without this.
+void tune_allocator() {
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024);
+  mallopt(M_ARENA_MAX, 4);
+}
+
 int run_server(const ServerConfig& config) {
+  tune_allocator();
   Log log(make_logger(), config.log_format == "json");
 
   if (!install_stop_signals()) {

@@ -25,6 +25,35 @@ size_t processed_size(const std::variant<TileSet, Image>& v) {
 
 Bytes to_bytes(const std::string& s) { return Bytes(s.begin(), s.end()); }
 
+// Heap bytes of a JSON value's own allocations (std::map nodes, strings), close to what malloc
+// hands out, so that a cache of small records is bounded in memory, not in payload.
+size_t json_heap_bytes(const json& j) {
+  constexpr size_t kNode = 32 + sizeof(std::string) + sizeof(json) + 16;  // rb node + malloc
+  auto string_bytes = [](const std::string& s) { return s.size() < 16 ? 0 : s.capacity() + 17; };
+  switch (j.type()) {
+    case json::value_t::object: {
+      size_t n = 64;  // the map itself
+      for (const auto& [key, value] : j.items()) {
+        n += kNode + string_bytes(key) + json_heap_bytes(value);
+      }
+      return n;
+    }
+    case json::value_t::array: {
+      size_t n = 48 + j.size() * sizeof(json);
+      for (const json& value : j) n += json_heap_bytes(value);
+      return n;
+    }
+    case json::value_t::string:
+      return sizeof(std::string) + 16 + string_bytes(j.get_ref<const std::string&>());
+    default:
+      return 0;
+  }
+}
+
+// What one entry of an LruCache holds beside its value: the list node and the index node, each
+// with a copy of the key, and the value's shared_ptr control block.
+constexpr size_t kCacheEntryBytes = 2 * (sizeof(std::string) + 48) + 128;
+
 Result<json> parse_stored_json(const Bytes& bytes) {
   json j = json::parse(bytes.begin(), bytes.end(), nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) return Status::Internal("a stored record is not JSON");
@@ -46,11 +75,19 @@ TileService::TileService(Store& store, const ServiceOptions& options,
       requests_(requests),
       gate_(options.generation_workers, options.generation_queue),
       processed_(options.processed_cache_bytes, processed_size),
+      // capacity, not size: an encoder's buffer grows by doubling.
       responses_(options.response_cache_bytes,
-                 [](const Bytes& b) { return b.size() + sizeof(Bytes); }),
-      texture_infos_(size_t{4} << 20, [](const api::TextureInfo&) { return size_t{256}; }),
-      tile_infos_(size_t{16} << 20,
-                  [](const api::TileInfo& t) { return t.recipe.dump().size() + 256; }) {}
+                 [](const Bytes& b) { return b.capacity() + sizeof(Bytes) + kCacheEntryBytes; }),
+      texture_infos_(size_t{4} << 20, [](const api::TextureInfo& t) { return cached_bytes(t); }),
+      tile_infos_(size_t{16} << 20, [](const api::TileInfo& t) { return cached_bytes(t); }) {}
+
+size_t cached_bytes(const api::TextureInfo& t) {
+  return sizeof(t) + t.id.capacity() + 17 + t.header.format.capacity() + kCacheEntryBytes;
+}
+
+size_t cached_bytes(const api::TileInfo& t) {
+  return sizeof(t) + t.id.capacity() + 17 + json_heap_bytes(t.recipe) + kCacheEntryBytes;
+}
 
 Status TileService::busy() const {
   return Status::Unavailable(

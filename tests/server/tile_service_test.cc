@@ -1,6 +1,7 @@
 #include "blendtile/server/tile_service.h"
 
 #include <gtest/gtest.h>
+#include <malloc.h>
 
 #include <atomic>
 #include <latch>
@@ -157,6 +158,28 @@ TEST_F(TileServiceTest, CachesStayWithinTheirBounds) {
   const CacheStats s = service->response_stats();
   EXPECT_LE(s.bytes, 100000u);
   EXPECT_GT(s.evictions, 0u);
+}
+
+// The record caches count what their entries really cost: a thousand tile records in an
+// LruCache take no more from malloc than the cache says it holds, nor under half of it.
+TEST(CachedBytes, CoverWhatMallocHandsOut) {
+  LruCache<api::TileInfo> cache(size_t{1} << 30,
+                                [](const api::TileInfo& t) { return cached_bytes(t); });
+  std::vector<api::TileInfo> infos;
+  for (int i = 0; i < 1000; ++i) {
+    const api::Recipe r = perlin_recipe(static_cast<uint64_t>(i));
+    infos.push_back({api::recipe_id(r), api::to_json(r), 64, 64, {}});
+  }
+  const size_t before = mallinfo2().uordblks;
+  for (const api::TileInfo& info : infos) {
+    cache.put(info.id, std::make_shared<const api::TileInfo>(info));
+  }
+  const size_t from_malloc = mallinfo2().uordblks - before;
+  const size_t counted = cache.stats().bytes;
+  std::printf("  1000 tile records: malloc %zu bytes, the cache counts %zu\n", from_malloc,
+              counted);
+  EXPECT_GE(counted, from_malloc);
+  EXPECT_LE(counted, 2 * from_malloc);
 }
 
 }  // namespace

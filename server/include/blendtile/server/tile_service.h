@@ -12,6 +12,11 @@
 
 namespace blendtile::server {
 
+// The memory a cached record holds (its own heap allocations and the cache entry around it), so
+// the record caches are bounded in memory; a test compares it with malloc's own count.
+size_t cached_bytes(const api::TextureInfo& info);
+size_t cached_bytes(const api::TileInfo& info);
+
 struct ServiceOptions {
   size_t processed_cache_bytes = size_t{128} << 20;  // tiles' float planes, decoded textures
   size_t response_cache_bytes = size_t{128} << 20;   // encoded bodies
