@@ -48,12 +48,8 @@ std::string multipart(const std::vector<std::pair<std::string, std::string>>& pa
 // refuses an oversized body before reading it all, and closes, which a client that insists on
 // sending everything first would see only as a failed write.
 std::unique_ptr<httplib::Response> raw_chunked_post(int port, const BadRequest& r) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) return nullptr;
+  const int fd = test::connect_loopback(port);
+  if (fd < 0) return nullptr;
   const std::string head = "POST " + r.target +
                            " HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: " + r.content_type +
                            "\r\nTransfer-Encoding: chunked\r\n\r\n";

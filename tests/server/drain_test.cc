@@ -8,7 +8,6 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <thread>
 #include <vector>
 
@@ -31,15 +30,8 @@ struct RawResponse {
 // One request on its own connection, read to the end: a truncated body is visible as such.
 RawResponse fetch_raw(int port, const std::string& target) {
   RawResponse r;
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    close(fd);
-    return r;
-  }
+  const int fd = test::connect_loopback(port);
+  if (fd < 0) return r;
   const std::string request =
       "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
   r.sent = ::send(fd, request.data(), request.size(), MSG_NOSIGNAL) ==
@@ -67,11 +59,9 @@ TEST(Drain, SigtermCompletesEveryResponseInFlight) {
   test::TempDir data;
   test::ServerProcess server({"--data-dir", data.path()});
   httplib::Client c = server.client();
-  auto made = c.Post("/v1/tiles", R"({"source":"perlin","width":128,"height":128,"variants":3})",
-                     "application/json");
-  ASSERT_EQ(made->status, 201);
   const std::string tile =
-      "/v1/tiles/" + nlohmann::json::parse(made->body)["id"].get<std::string>();
+      test::post_tile(c, R"({"source":"perlin","width":128,"height":128,"variants":3})");
+  ASSERT_FALSE(tile.empty());
   const int port = server.port();
 
   std::mutex mutex;

@@ -15,19 +15,6 @@
 namespace blendtile {
 namespace {
 
-int connect_to(int port) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    close(fd);
-    return -1;
-  }
-  return fd;
-}
-
 TEST(HostileClients, BombsOfEveryFormatAreRefusedBeforeAnyPixelBuffer) {
   test::TempDir data;
   test::ServerProcess server({"--data-dir", data.path()});
@@ -69,7 +56,7 @@ TEST(HostileClients, StalledConnectionsDoNotStarveOthers) {
   std::vector<int> stalled;
   const auto burst = std::chrono::steady_clock::now();
   for (int i = 0; i < 64; ++i) {
-    const int fd = connect_to(server.port());
+    const int fd = test::connect_loopback(server.port());
     ASSERT_GE(fd, 0);
     const std::string half = "GET /v1/tiles/" + std::string(32, 'a') + " HTTP/1.1\r\nHost: x\r\nX-";
     ::send(fd, half.data(), half.size(), MSG_NOSIGNAL);
@@ -99,7 +86,7 @@ TEST(HostileClients, StalledConnectionsDoNotStarveOthers) {
 TEST(HostileClients, AStalledRequestIsCutOffAtTheReadTimeout) {
   test::TempDir data;
   test::ServerProcess server({"--data-dir", data.path(), "--read-timeout", "1"});
-  const int fd = connect_to(server.port());
+  const int fd = test::connect_loopback(server.port());
   ASSERT_GE(fd, 0);
   const std::string half = "POST /v1/tiles HTTP/1.1\r\nHost: x\r\nContent-Le";
   ::send(fd, half.data(), half.size(), MSG_NOSIGNAL);

@@ -6,7 +6,6 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <thread>
 #include <vector>
 
@@ -33,11 +32,9 @@ TEST(Overload, ExcessIsRefusedAtOnceAndHitsStayFast) {
   test::ServerProcess server({"--data-dir", data.path(), "--generation-workers", "1",
                               "--generation-queue", "2", "--cache-mb", "64"});
   httplib::Client c = server.client();
-  auto made = c.Post("/v1/tiles", R"({"source":"perlin","width":128,"height":128,"variants":4})",
-                     "application/json");
-  ASSERT_EQ(made->status, 201);
   const std::string tile =
-      "/v1/tiles/" + nlohmann::json::parse(made->body)["id"].get<std::string>();
+      test::post_tile(c, R"({"source":"perlin","width":128,"height":128,"variants":4})");
+  ASSERT_FALSE(tile.empty());
   const std::string cached = tile + "/map?width=512&height=512";
   ASSERT_EQ(c.Get(cached)->status, 200);
   ASSERT_EQ(c.Get(cached)->get_header_value("X-Cache"), "hit");

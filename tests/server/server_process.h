@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 #include <httplib.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,6 +18,30 @@
 #include <vector>
 
 namespace blendtile::test {
+
+// A TCP connection to 127.0.0.1:port, for tests that speak HTTP by hand; -1 if refused.
+inline int connect_loopback(int port) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// Creates a tile from a JSON recipe; returns its path ("/v1/tiles/ID"), or "" after a failure.
+inline std::string post_tile(httplib::Client& c, const std::string& recipe) {
+  auto made = c.Post("/v1/tiles", recipe, "application/json");
+  const bool ok = made && made->status == 201;
+  EXPECT_TRUE(ok) << (made ? made->body : "no answer");
+  if (!ok) return "";
+  const size_t at = made->body.find("\"id\":\"");
+  return "/v1/tiles/" + made->body.substr(at + 6, 32);
+}
 
 class ServerProcess {
  public:
