@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -50,7 +51,7 @@ struct ExrPart {
 };
 
 // Channels in a chlist value: (name, pixel type, pLinear, reserved, x and y sampling) each, then
-// a NUL.
+// a NUL; -1 unless that ends exactly at the value's end (OpenEXR reads the list, not the size).
 int64_t count_channels(const unsigned char* value, size_t size) {
   int64_t n = 0;
   size_t at = 0;
@@ -59,7 +60,30 @@ int64_t count_channels(const unsigned char* value, size_t size) {
     at += 1 + 16;
     ++n;
   }
-  return n;
+  return at + 1 == size ? n : -1;
+}
+
+// The size a value of a fixed-size attribute type must have; 0 for the others. OpenEXR reads
+// such values by their type, whatever size the file gives, so a wrong one would part its reading
+// of the header from this check's.
+size_t fixed_size_of(const std::string& type) {
+  static const std::map<std::string, size_t> kSizes = {
+      {"box2i", 16}, {"box2f", 16},         {"compression", 1}, {"lineOrder", 1},
+      {"envmap", 1}, {"deepImageState", 1}, {"float", 4},       {"int", 4},
+      {"double", 8}, {"rational", 8},       {"timecode", 8},    {"v2i", 8},
+      {"v2f", 8},    {"v2d", 16},           {"v3i", 12},        {"v3f", 12},
+      {"v3d", 24},   {"m33f", 36},          {"m33d", 72},       {"m44f", 64},
+      {"m44d", 128}, {"tiledesc", 9},       {"keycode", 28},    {"chromaticities", 32}};
+  auto it = kSizes.find(type);
+  return it == kSizes.end() ? 0 : it->second;
+}
+
+// A preview image's value is its width, height and then width × height RGBA bytes; OpenEXR
+// allocates from the two numbers.
+bool preview_fits(const unsigned char* value, size_t size) {
+  if (size < 8) return false;
+  const uint64_t w = static_cast<uint32_t>(le32(value)), h = static_cast<uint32_t>(le32(value + 4));
+  return w * h * 4 == size - 8;
 }
 
 // Scan lines per chunk for each compression (OpenEXR's table); unknown: the largest.
@@ -133,18 +157,25 @@ Status check_exr(std::span<const unsigned char> b, int64_t max_pixels) {
                                    std::to_string(size) + " bytes; the file holds fewer");
       }
       const unsigned char* value = &b[at];
-      if (name == "dataWindow" && type == "box2i" && size == 16) {
+      const size_t fixed = fixed_size_of(type);
+      if ((fixed > 0 && static_cast<size_t>(size) != fixed) ||
+          (type == "chlist" && count_channels(value, static_cast<size_t>(size)) < 0) ||
+          (type == "preview" && !preview_fits(value, static_cast<size_t>(size)))) {
+        return Status::CorruptData("the EXR attribute " + name.substr(0, 40) + " of type " +
+                                   type.substr(0, 40) + " has the wrong size");
+      }
+      if (name == "dataWindow" && type == "box2i") {
         part.has_window = true;
         part.width = int64_t{le32(value + 8)} - le32(value) + 1;
         part.height = int64_t{le32(value + 12)} - le32(value + 4) + 1;
-      } else if (name == "compression" && size == 1) {
+      } else if (name == "compression" && type == "compression") {
         part.compression = value[0];
-      } else if (name == "tiles" && type == "tiledesc" && size == 9) {
+      } else if (name == "tiles" && type == "tiledesc") {
         part.tile_x = static_cast<uint32_t>(le32(value));
         part.tile_y = static_cast<uint32_t>(le32(value + 4));
       } else if (name == "channels" && type == "chlist") {
         part.channels = count_channels(value, static_cast<size_t>(size));
-      } else if (name == "chunkCount" && size == 4) {
+      } else if (name == "chunkCount" && type == "int") {
         part.chunk_count = le32(value);
       }
       at += static_cast<size_t>(size);

@@ -1,10 +1,10 @@
-// Checks of an image file's container before any decoder sees it: every length it declares must
-// fit in the bytes actually given, and an EXR's size must be within the pixel limit, as OpenEXR
-// sizes its decompression buffers from the header when the file is opened (a 622-byte EXR asked
-// for 640 MB). libpng allocates an unknown chunk at its declared length, and
-// OpenEXR its offset table from the declared data window, before either finds the file too short:
-// a 90-byte PNG or a 324-byte EXR made them allocate 2 GB (found by fuzz/decode_fuzzer). Thread-
-// safe: pure functions.
+// Checks of an image file's container before any decoder sees it, each for a way a decoder was
+// made to allocate from a header before finding the file short (found by fuzz/decode_fuzzer):
+// every PNG chunk and EXR attribute must fit in the bytes given; an EXR attribute of a
+// fixed-size type, a channel list and a preview must have exactly their size (OpenEXR reads them
+// by type); an EXR's offset table must fit; and its data window must be within the pixel limit,
+// as OpenEXR sizes its decompression buffers from it when the file is opened. Thread-safe: pure
+// functions.
 #pragma once
 
 #include <span>

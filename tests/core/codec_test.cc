@@ -199,17 +199,14 @@ TEST(Codec, DeclaredLengthsMustFitTheBytes) {
   EXPECT_TRUE(decode_image(test::image_declaring(Format::kExr, 8, 8)).ok());
 }
 
-// Inputs fuzz/decode_fuzzer found: an EXR whose offset table points before the file (read out
-// of bounds through OpenImageIO's memory reader), a 324-byte EXR and a 90-byte PNG that made
-// the decoders allocate 2 GB, a PNG whose broken text chunk leaked in OpenImageIO, a GIF whose
-// decoder threw std::length_error through OpenImageIO and one whose screen asked for 1.5 GB
-// (GIF is no longer read at all), an EXR 20 million pixels wide whose decompressor asked for
-// 640 MB at open (and again with a second, small data window for this check to see), and one
-// 986885x1 that OpenImageIO read 64 lines at a time (505 MB).
+// Inputs fuzz/decode_fuzzer found, each once a crash, a leak or a 0.5-2 GB allocation; what
+// each was is in fuzz/README.md.
 TEST(Codec, FuzzFindingsFailCleanly) {
-  for (const char* name : {"exr-negative-offset", "exr-huge-window", "png-huge-chunk",
-                           "png-broken-text-chunk", "gif-length-error", "gif-huge-screen",
-                           "exr-wide-compressor", "exr-one-long-line", "exr-two-data-windows"}) {
+  const std::vector<std::string> findings = {
+      "exr-negative-offset",  "exr-huge-window", "png-huge-chunk",      "png-broken-text-chunk",
+      "gif-length-error",     "gif-huge-screen", "exr-wide-compressor", "exr-one-long-line",
+      "exr-two-data-windows", "exr-chlist-size"};
+  for (const std::string& name : findings) {
     Result<Bytes> bytes = read_file(std::string(BLENDTILE_FUZZ_CORPUS) + "/decode/" + name);
     ASSERT_TRUE(bytes.ok()) << name;
     test::reset_peak_resident();
