@@ -32,6 +32,13 @@ for seed in 5 6; do
     "$url/v1/textures" | jq -r .id)")
 done
 
+# Warm-up: the same mix over 256 connections, so that every one of the server's 256 HTTP threads
+# has served it. A thread keeps some 30-40 KiB resident (stack, allocator caches) once used; the
+# pool filling up over a long run would look like growth, and is the pool's size instead.
+SOAK_TILES=$(IFS=,; echo "${tiles[*]}") SOAK_TEXTURES=$(IFS=,; echo "${textures[*]}") \
+  SOAK_PNG="$tmp/texture5.png" \
+  wrk -t2 -c256 -d"$((seconds < 120 ? 10 : 30))s" --timeout 10s -s "$root/bench/soak.lua" "$url" >/dev/null
+
 # Resident memory every second, for the flatness check.
 (while kill -0 "$server_pid" 2>/dev/null; do
   awk '/^VmRSS:/ { print $2 }' "/proc/$server_pid/status" 2>/dev/null
