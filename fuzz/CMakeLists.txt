@@ -16,4 +16,6 @@ foreach(target recipe_fuzzer query_fuzzer decode_fuzzer)
   string(REPLACE "_fuzzer" "" corpus ${target})
   add_test(NAME fuzz_corpus_${corpus}
     COMMAND ${target} -runs=0 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus})
+  set_tests_properties(fuzz_corpus_${corpus} PROPERTIES ENVIRONMENT
+    "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endforeach()

@@ -83,7 +83,7 @@ size_t fixed_size_of(const std::string& type) {
 bool preview_fits(const unsigned char* value, size_t size) {
   if (size < 8) return false;
   const uint64_t w = static_cast<uint32_t>(le32(value)), h = static_cast<uint32_t>(le32(value + 4));
-  return w * h * 4 == size - 8;
+  return w <= size && h <= size && w * h * 4 == size - 8;  // w, h ≤ size: no overflow
 }
 
 // Scan lines per chunk for each compression (OpenEXR's table); unknown: the largest.
