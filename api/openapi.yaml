@@ -18,7 +18,7 @@ servers:
 paths:
   /v1/textures:
     post:
-      summary: Upload a texture (raw image bytes)
+      summary: Upload a texture (raw PNG, JPEG, TIFF or OpenEXR bytes; other formats get 415)
       operationId: uploadTexture
       requestBody:
         required: true
