@@ -226,6 +226,13 @@ TEST(BadRequests, EachGetsA4xxProblemAndTheServerStaysHealthy) {
        413},
       // Uploads.
       {"garbage image", "POST", "/v1/textures", {}, "definitely not an image", "image/png", 415},
+      {"GIF (not read: its reader allocates from the header)",
+       "POST",
+       "/v1/textures",
+       {},
+       std::string("GIF89a\x01\x00\x01\x00\x00\x00\x00;", 14),
+       "image/gif",
+       415},
       {"truncated PNG",
        "POST",
        "/v1/textures",
