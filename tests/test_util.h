@@ -148,6 +148,15 @@ inline Bytes image_declaring(Format format, uint32_t w, uint32_t h) {
   return b;
 }
 
+// Whether this build runs under a sanitizer. ASan's shadow memory and quarantine (freed memory
+// kept back) inflate resident memory, and it replaces malloc, so memory bounds are checked in the
+// plain build only.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 // Peak resident memory of a process (VmHWM), in bytes; 0 if it cannot be read.
 inline int64_t peak_resident_bytes(pid_t pid = getpid()) {
   std::ifstream status("/proc/" + std::to_string(pid) + "/status");

@@ -193,7 +193,7 @@ TEST(Codec, DeclaredLengthsMustFitTheBytes) {
     EXPECT_EQ(read_header(*hostile).status().code(), StatusCode::kCorruptData);
     EXPECT_EQ(decode_image(*hostile).status().code(), StatusCode::kCorruptData);
   }
-  EXPECT_LT(test::peak_resident_bytes() - before, int64_t{32} << 20);
+  if (!test::kSanitized) EXPECT_LT(test::peak_resident_bytes() - before, int64_t{32} << 20);
   // The same files with the lengths they should have pass.
   EXPECT_TRUE(decode_image(*encode_plane(quantized_plane(8, 8, 255), EncodeOptions{})).ok());
   EXPECT_TRUE(decode_image(test::image_declaring(Format::kExr, 8, 8)).ok());
@@ -212,7 +212,9 @@ TEST(Codec, FuzzFindingsFailCleanly) {
     test::reset_peak_resident();
     const int64_t before = test::peak_resident_bytes();
     EXPECT_FALSE(decode_image(*bytes).ok()) << name;
-    EXPECT_LT(test::peak_resident_bytes() - before, int64_t{32} << 20) << name;
+    if (!test::kSanitized) {
+      EXPECT_LT(test::peak_resident_bytes() - before, int64_t{32} << 20) << name;
+    }
   }
 }
 

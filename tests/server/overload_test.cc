@@ -98,7 +98,7 @@ TEST(Overload, ExcessIsRefusedAtOnceAndHitsStayFast) {
   EXPECT_GT(hit_latency.size(), 50u);
   EXPECT_LT(hit_p95, 0.25) << "cache hits slowed down under overload";
   // The caches' 64 MiB plus the one worker's map and encoder buffers.
-  EXPECT_LT(growth_mb, 64 + 96);
+  if (!test::kSanitized) EXPECT_LT(growth_mb, 64 + 96);
   EXPECT_EQ(c.Get("/healthz")->status, 200);
 }
 

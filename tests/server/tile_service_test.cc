@@ -163,6 +163,7 @@ TEST_F(TileServiceTest, CachesStayWithinTheirBounds) {
 // The record caches count what their entries really cost: a thousand tile records in an
 // LruCache take no more from malloc than the cache says it holds, nor under half of it.
 TEST(CachedBytes, CoverWhatMallocHandsOut) {
+  if (test::kSanitized) GTEST_SKIP() << "a sanitizer's allocator keeps no mallinfo2 counts";
   LruCache<api::TileInfo> cache(size_t{1} << 30,
                                 [](const api::TileInfo& t) { return cached_bytes(t); });
   std::vector<api::TileInfo> infos;
