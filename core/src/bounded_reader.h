@@ -31,8 +31,9 @@ class BoundedMemReader final : public OIIO::Filesystem::IOMemReader {
     return n;
   }
   size_t pread(void* buf, size_t size, int64_t offset) override {
-    if (offset < 0 || static_cast<uint64_t>(offset) >= m_buf.size()) return 0;
-    const size_t n = std::min(size, m_buf.size() - static_cast<size_t>(offset));
+    const int64_t end = m_buf.size();  // OpenImageIO's span has a signed size
+    if (offset < 0 || offset >= end) return 0;
+    const size_t n = std::min(size, static_cast<size_t>(end - offset));
     std::memcpy(buf, m_buf.data() + offset, n);
     return n;
   }
