@@ -32,12 +32,17 @@ for seed in 5 6; do
     "$url/v1/textures" | jq -r .id)")
 done
 
+# bench/soak.lua's mix over CONNECTIONS for SECONDS, wrk's report on stdout.
+run_mix() {  # CONNECTIONS SECONDS
+  SOAK_TILES=$(IFS=,; echo "${tiles[*]}") SOAK_TEXTURES=$(IFS=,; echo "${textures[*]}") \
+    SOAK_PNG="$tmp/texture5.png" \
+    wrk -t2 -c"$1" -d"$2s" --timeout 10s -s "$root/bench/soak.lua" "$url"
+}
+
 # Warm-up: the same mix over 256 connections, so that every one of the server's 256 HTTP threads
 # has served it. A thread keeps some 30-40 KiB resident (stack, allocator caches) once used; the
 # pool filling up over a long run would look like growth, and is the pool's size instead.
-SOAK_TILES=$(IFS=,; echo "${tiles[*]}") SOAK_TEXTURES=$(IFS=,; echo "${textures[*]}") \
-  SOAK_PNG="$tmp/texture5.png" \
-  wrk -t2 -c256 -d"$((seconds < 120 ? 10 : 30))s" --timeout 10s -s "$root/bench/soak.lua" "$url" >/dev/null
+run_mix 256 "$((seconds < 120 ? 10 : 30))" >/dev/null
 
 # Resident memory every second, for the flatness check.
 (while kill -0 "$server_pid" 2>/dev/null; do
@@ -47,9 +52,7 @@ done) >"$tmp/rss.txt" &
 sampler=$!
 
 echo "soak: ${seconds} s, 32 connections, against $url"
-SOAK_TILES=$(IFS=,; echo "${tiles[*]}") SOAK_TEXTURES=$(IFS=,; echo "${textures[*]}") \
-  SOAK_PNG="$tmp/texture5.png" \
-  wrk -t2 -c32 -d"${seconds}s" --timeout 10s -s "$root/bench/soak.lua" "$url" >"$tmp/wrk.txt"
+run_mix 32 "$seconds" >"$tmp/wrk.txt"
 curl -sSf -o "$tmp/metrics.txt" "$url/metrics"
 kill -0 "$server_pid" || { echo "FAIL: the server died"; tail -n 30 "$tmp/server.log"; exit 1; }
 stop_pids "$sampler"

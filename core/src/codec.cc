@@ -83,8 +83,6 @@ template <typename F>
 auto without_exceptions(F&& decode) -> decltype(decode()) {
   try {
     return decode();
-  } catch (const std::exception&) {
-    return Status::CorruptData("the image is damaged: its decoder failed");
   } catch (...) {
     return Status::CorruptData("the image is damaged: its decoder failed");
   }

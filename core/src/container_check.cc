@@ -158,8 +158,9 @@ Status check_exr(std::span<const unsigned char> b, int64_t max_pixels) {
       }
       const unsigned char* value = &b[at];
       const size_t fixed = fixed_size_of(type);
-      if ((fixed > 0 && static_cast<size_t>(size) != fixed) ||
-          (type == "chlist" && count_channels(value, static_cast<size_t>(size)) < 0) ||
+      const int64_t channels =
+          type == "chlist" ? count_channels(value, static_cast<size_t>(size)) : 0;
+      if ((fixed > 0 && static_cast<size_t>(size) != fixed) || channels < 0 ||
           (type == "preview" && !preview_fits(value, static_cast<size_t>(size)))) {
         return Status::CorruptData("the EXR attribute " + name.substr(0, 40) + " of type " +
                                    type.substr(0, 40) + " has the wrong size");
@@ -174,7 +175,7 @@ Status check_exr(std::span<const unsigned char> b, int64_t max_pixels) {
         part.tile_x = static_cast<uint32_t>(le32(value));
         part.tile_y = static_cast<uint32_t>(le32(value + 4));
       } else if (name == "channels" && type == "chlist") {
-        part.channels = count_channels(value, static_cast<size_t>(size));
+        part.channels = channels;
       } else if (name == "chunkCount" && type == "int") {
         part.chunk_count = le32(value);
       }

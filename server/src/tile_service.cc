@@ -25,16 +25,19 @@ size_t processed_size(const std::variant<TileSet, Image>& v) {
 
 Bytes to_bytes(const std::string& s) { return Bytes(s.begin(), s.end()); }
 
+// Heap bytes of a string's characters: none while they fit in the string itself (libstdc++ keeps
+// up to 15), else the capacity, its NUL and malloc's header.
+size_t string_heap_bytes(const std::string& s) { return s.size() < 16 ? 0 : s.capacity() + 17; }
+
 // Heap bytes of a JSON value's own allocations (std::map nodes, strings), close to what malloc
 // hands out, so that a cache of small records is bounded in memory, not in payload.
 size_t json_heap_bytes(const json& j) {
   constexpr size_t kNode = 32 + sizeof(std::string) + sizeof(json) + 16;  // rb node + malloc
-  auto string_bytes = [](const std::string& s) { return s.size() < 16 ? 0 : s.capacity() + 17; };
   switch (j.type()) {
     case json::value_t::object: {
       size_t n = 64;  // the map itself
       for (const auto& [key, value] : j.items()) {
-        n += kNode + string_bytes(key) + json_heap_bytes(value);
+        n += kNode + string_heap_bytes(key) + json_heap_bytes(value);
       }
       return n;
     }
@@ -44,7 +47,7 @@ size_t json_heap_bytes(const json& j) {
       return n;
     }
     case json::value_t::string:
-      return sizeof(std::string) + 16 + string_bytes(j.get_ref<const std::string&>());
+      return sizeof(std::string) + 16 + string_heap_bytes(j.get_ref<const std::string&>());
     default:
       return 0;
   }
@@ -82,11 +85,12 @@ TileService::TileService(Store& store, const ServiceOptions& options,
       tile_infos_(size_t{16} << 20, [](const api::TileInfo& t) { return cached_bytes(t); }) {}
 
 size_t cached_bytes(const api::TextureInfo& t) {
-  return sizeof(t) + t.id.capacity() + 17 + t.header.format.capacity() + kCacheEntryBytes;
+  return sizeof(t) + string_heap_bytes(t.id) + string_heap_bytes(t.header.format) +
+         kCacheEntryBytes;
 }
 
 size_t cached_bytes(const api::TileInfo& t) {
-  return sizeof(t) + t.id.capacity() + 17 + json_heap_bytes(t.recipe) + kCacheEntryBytes;
+  return sizeof(t) + string_heap_bytes(t.id) + json_heap_bytes(t.recipe) + kCacheEntryBytes;
 }
 
 Status TileService::busy() const {
