@@ -7,9 +7,11 @@ add_library(blendtile_core
   src/map.cc
   src/metrics.cc
   src/normalize.cc
+  src/oiio_loader.cc
   src/parallel.cc
   src/periodic_component.cc
   src/perlin.cc
+  src/png_codec.cc
   src/texture.cc
   src/tile.cc
   src/variants.cc
@@ -18,13 +20,27 @@ add_library(blendtile::core ALIAS blendtile_core)
 target_include_directories(blendtile_core
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${KISSFFT_INCLUDE_DIR})
-target_link_libraries(blendtile_core PUBLIC Threads::Threads PRIVATE PkgConfig::OpenImageIO)
+target_link_libraries(blendtile_core PUBLIC Threads::Threads ${CMAKE_DL_LIBS}
+  PRIVATE PkgConfig::libpng)
+
+# OpenImageIO lives in a module of its own, loaded on first use (src/oiio_backend.h).
+include(GNUInstallDirs)
+set(BLENDTILE_MODULE_DIR ${CMAKE_INSTALL_LIBDIR}/blendtile)
+add_library(blendtile_oiio MODULE src/oiio_module.cc)
+target_include_directories(blendtile_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(blendtile_oiio PRIVATE PkgConfig::OpenImageIO)
+set_target_properties(blendtile_oiio PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/blendtile)
+target_compile_definitions(blendtile_core PRIVATE
+  BLENDTILE_CODEC_MODULE_BUILD="$<TARGET_FILE:blendtile_oiio>"
+  BLENDTILE_CODEC_MODULE_INSTALL="${CMAKE_INSTALL_FULL_LIBDIR}/blendtile/blendtile_oiio.so")
+add_dependencies(blendtile_core blendtile_oiio)
+install(TARGETS blendtile_oiio LIBRARY DESTINATION ${BLENDTILE_MODULE_DIR})
 # Consumers get C++20 with the target; the public headers use std::span.
 target_compile_features(blendtile_core PUBLIC cxx_std_20)
 
 # Installed for embedding: the static library, its headers, a CMake package
 # (find_package(blendtile) → blendtile::core) and a pkg-config file (static: `pkg-config --static`).
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set_target_properties(blendtile_core PROPERTIES EXPORT_NAME core)
 install(TARGETS blendtile_core EXPORT blendtileTargets

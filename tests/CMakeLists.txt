@@ -7,7 +7,7 @@ set(BLENDTILE_TESTDATA_DIR ${CMAKE_BINARY_DIR}/testdata)
 file(GLOB_RECURSE BLENDTILE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 add_executable(blendtile_tests ${BLENDTILE_TEST_SOURCES})
 target_include_directories(blendtile_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(blendtile_tests PRIVATE blendtile_core blendtile_recipe blendtile_server
+target_link_libraries(blendtile_tests PRIVATE blendtile_core blendtile_recipe blendtile_server PkgConfig::libpng
   GTest::gtest_main)
 target_compile_definitions(blendtile_tests PRIVATE
   BLENDTILE_TESTDATA_DEFAULT="${BLENDTILE_TESTDATA_DIR}"
@@ -41,7 +41,7 @@ if(BLENDTILE_SANITIZE STREQUAL "")
   add_test(NAME deploy_runtime_libraries
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/runtime_libs_test.sh
             ${PROJECT_SOURCE_DIR}/scripts/install-deps.sh $<TARGET_FILE:blendtile-server>
-            $<TARGET_FILE:blendtile>)
+            $<TARGET_FILE:blendtile> $<TARGET_FILE:blendtile_oiio>)
   # 60 s of bench/soak.sh's mixed load (the 10-minute run is `bench/soak.sh 600`). Memory
   # growth means little under a sanitizer's allocator, so the plain tree only.
   add_test(NAME soak_60s

@@ -1,43 +1,28 @@
 #include "blendtile/codec.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <atomic>
 #include <bit>
-#include <cmath>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 
-#include "bounded_reader.h"
 #include "container_check.h"
+#include "oiio_backend.h"
+#include "png_codec.h"
 
 namespace blendtile {
 namespace {
 
-namespace oiio = OIIO;
-
 static_assert(std::endian::native == std::endian::little,
               "raw float32 output assumes little-endian");
-
-// blendtile schedules its own threads; OpenImageIO's pool would only add threads that compete
-// with them (and that a thread sanitizer cannot see into). Runs once, before any codec use.
-void configure_oiio_once() {
-  static const bool configured = [] {
-    oiio::attribute("threads", 1);
-    oiio::attribute("exr_threads", 1);
-    return true;
-  }();
-  (void)configured;
-}
 
 bool starts_with(std::span<const unsigned char> b, std::string_view magic, size_t at = 0) {
   return b.size() >= at + magic.size() &&
          std::memcmp(b.data() + at, magic.data(), magic.size()) == 0;
 }
 
-// The OpenImageIO format that the first bytes announce, as a file name extension it maps by;
+// The format that the first bytes announce, as the file name extension OpenImageIO maps by;
 // empty if none. Sniffing keeps the format choice on the bytes, never on a client's file name.
 std::string sniff_extension(std::span<const unsigned char> b) {
   if (starts_with(b, "\x89PNG\r\n\x1a\n")) return "png";
@@ -50,64 +35,18 @@ std::string sniff_extension(std::span<const unsigned char> b) {
   return "";
 }
 
-std::string first_line(std::string s) {
-  s = s.substr(0, s.find('\n'));
-  if (s.size() > 160) s = s.substr(0, 160) + "…";
-  return s;
-}
-
-std::string_view oiio_extension(Format f) {
-  switch (f) {
-    case Format::kPng:
-      return "png";
-    case Format::kTiff:
-      return "tif";
-    case Format::kExr:
-      return "exr";
-    case Format::kJpeg:
-      return "jpg";
-    case Format::kRaw:
-      return "f32";
-  }
-  return "";
-}
-
 // The largest image a header may declare where a decoder allocates from the header itself
 // (OpenEXR): set_codec_limits, by default DecodeOptions' default.
 std::atomic<int64_t> g_header_pixel_limit{DecodeOptions{}.max_pixels};
 
-// OpenImageIO's readers may throw from inside (GIF's threw std::length_error on a damaged file,
-// fuzz/corpus/decode/gif-length-error, which would have ended the process). core never throws
-// across its API, so every decode runs under this.
-template <typename F>
-auto without_exceptions(F&& decode) -> decltype(decode()) {
-  try {
-    return decode();
-  } catch (...) {
-    return Status::CorruptData("the image is damaged: its decoder failed");
-  }
-}
-
-// Opens an OpenImageIO reader on in-memory bytes. The proxy must outlive the reader.
-Result<std::unique_ptr<oiio::ImageInput>> open_reader(std::span<const unsigned char> bytes,
-                                                      BoundedMemReader& proxy) {
-  const std::string ext = sniff_extension(bytes);
+// The sniffed extension of bytes that passed the container check.
+Result<std::string> checked_extension(std::span<const unsigned char> bytes) {
+  std::string ext = sniff_extension(bytes);
   if (ext.empty()) {
     return Status::Unsupported("not an image of a supported format (PNG, JPEG, TIFF or OpenEXR)");
   }
   BLENDTILE_RETURN_IF_ERROR(check_container(bytes, ext, g_header_pixel_limit.load()));
-  oiio::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  // create() + set_ioproxy() + open(): the static open() of OpenImageIO 2.4 ignores the proxy.
-  auto in = oiio::ImageInput::create(ext);
-  if (!in) return Status::Unsupported("no decoder for " + ext + " in this build");
-  oiio::ImageSpec spec;
-  if (!in->set_ioproxy(&proxy) || !in->open("upload." + ext, spec, config)) {
-    std::string reason = in->geterror();
-    if (reason.empty()) reason = oiio::geterror();
-    return Status::CorruptData("the " + ext + " image could not be read: " + first_line(reason));
-  }
-  return in;
+  return ext;
 }
 
 Status check_bits(const EncodeOptions& o, std::initializer_list<int> allowed) {
@@ -118,63 +57,6 @@ Status check_bits(const EncodeOptions& o, std::initializer_list<int> allowed) {
   for (int b : allowed) list += (list.empty() ? "" : ", ") + std::to_string(b);
   return Status::InvalidArgument("bits", std::string(format_name(o.format)) + " takes bits " +
                                              list + ", got " + std::to_string(o.bits));
-}
-
-// Channels actually written: JPEG carries no alpha, so it is dropped there.
-int written_channels(Format f, int channels) {
-  if (f == Format::kJpeg && (channels == 2 || channels == 4)) return channels - 1;
-  return channels;
-}
-
-// Writes all rows through `out`, already created (with its proxy, if any), to `name`.
-Status write_rows(oiio::ImageOutput& out, const std::string& name, int width, int height,
-                  int channels, const RowSource& rows, const EncodeOptions& o) {
-  configure_oiio_once();
-  const int wc = written_channels(o.format, channels);
-  oiio::TypeDesc type = oiio::TypeDesc::UINT8;
-  if (o.bits == 16) type = o.format == Format::kExr ? oiio::TypeDesc::HALF : oiio::TypeDesc::UINT16;
-  if (o.bits == 32) type = oiio::TypeDesc::FLOAT;
-  oiio::ImageSpec spec(width, height, wc, type);
-  if (wc == 2 || wc == 4) spec.alpha_channel = wc - 1;
-  switch (o.format) {
-    case Format::kPng:
-      spec.attribute("png:compressionLevel", o.compression);
-      break;
-    case Format::kJpeg:
-      spec.attribute("Compression", "jpeg:" + std::to_string(o.quality));
-      break;
-    case Format::kTiff:
-    case Format::kExr:
-      spec.attribute("Compression", "zip");
-      break;
-    case Format::kRaw:
-      break;
-  }
-  spec.attribute("oiio:UnassociatedAlpha", 1);
-  // No time of writing in the file (TIFF DateTime, EXR capDate): the same image must give the
-  // same bytes whenever it is encoded.
-  spec.attribute("DateTime", "");
-  if (!out.open(name, spec))
-    return Status::IoError("cannot write the image: " + first_line(out.geterror()));
-  std::vector<float> row(static_cast<size_t>(width) * channels);
-  std::vector<float> packed(wc == channels ? 0 : static_cast<size_t>(width) * wc);
-  for (int y = 0; y < height; ++y) {
-    rows(y, row.data());
-    const float* data = row.data();
-    if (!packed.empty()) {
-      for (int x = 0; x < width; ++x) {
-        std::copy_n(&row[static_cast<size_t>(x) * channels], wc,
-                    &packed[static_cast<size_t>(x) * wc]);
-      }
-      data = packed.data();
-    }
-    if (!out.write_scanline(y, 0, oiio::TypeDesc::FLOAT, data)) {
-      return Status::IoError("cannot write the image: " + first_line(out.geterror()));
-    }
-  }
-  if (!out.close())
-    return Status::IoError("cannot finish the image: " + first_line(out.geterror()));
-  return Status::Ok();
 }
 
 Bytes raw_bytes(int width, int height, int channels, const RowSource& rows) {
@@ -189,49 +71,20 @@ Bytes raw_bytes(int width, int height, int channels, const RowSource& rows) {
   return bytes;
 }
 
-Result<ImageHeader> read_header_of(std::span<const unsigned char> bytes) {
-  BoundedMemReader proxy(bytes);
-  BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in, open_reader(bytes, proxy));
-  const oiio::ImageSpec& spec = in->spec();
-  ImageHeader h{spec.width, spec.height, spec.nchannels, static_cast<int>(spec.format.size() * 8),
-                in->format_name()};
-  in->close();
-  return h;
+// The module, loaded on first use; its decode limit follows set_codec_limits from then on.
+std::atomic<bool> g_backend_ready{false};
+Result<const OiioBackend*> backend() {
+  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, oiio_backend());
+  static std::once_flag once;
+  std::call_once(once, [&] {
+    oiio->set_limits(g_header_pixel_limit.load());
+    g_backend_ready = true;
+  });
+  return oiio;
 }
 
-Result<Image> decode_image_of(std::span<const unsigned char> bytes, const DecodeOptions& options) {
-  BoundedMemReader proxy(bytes);
-  BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in, open_reader(bytes, proxy));
-  const oiio::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) {
-    return Status::CorruptData("the image header declares no usable 2-D size");
-  }
-  const int64_t pixels = static_cast<int64_t>(spec.width) * spec.height;
-  if (spec.width > options.max_side || spec.height > options.max_side) {
-    return Status::TooLarge("the image is " + std::to_string(spec.width) + "x" +
-                                std::to_string(spec.height) + "; no side may be over " +
-                                std::to_string(options.max_side) + " pixels",
-                            "image");
-  }
-  if (pixels > options.max_pixels) {
-    return Status::TooLarge("the image is " + std::to_string(spec.width) + "x" +
-                                std::to_string(spec.height) + " (" + std::to_string(pixels) +
-                                " pixels); the limit is " + std::to_string(options.max_pixels) +
-                                " pixels",
-                            "image");
-  }
-  const int channels = std::min(spec.nchannels, 4);
-  Image image(spec.width, spec.height, channels);
-  const bool ok = in->read_image(0, 0, 0, channels, oiio::TypeDesc::FLOAT, image.data());
-  const std::string error = in->geterror();
-  if (!ok || !error.empty()) {
-    return Status::CorruptData("the " + std::string(in->format_name()) +
-                               " image is damaged or truncated: " + first_line(error));
-  }
-  for (size_t i = 0; i < static_cast<size_t>(pixels) * channels; ++i) {
-    if (!std::isfinite(image.data()[i])) image.data()[i] = 0.0f;
-  }
-  return image;
+bool native_png(const EncodeOptions& o) {
+  return o.format == Format::kPng && !o.png_via_openimageio;
 }
 
 }  // namespace
@@ -298,11 +151,17 @@ std::string_view content_type(Format f) {
 }
 
 Result<ImageHeader> read_header(std::span<const unsigned char> bytes) {
-  return without_exceptions([&]() -> Result<ImageHeader> { return read_header_of(bytes); });
+  BLENDTILE_ASSIGN_OR_RETURN(std::string ext, checked_extension(bytes));
+  if (ext == "png") return png_read_header(bytes);
+  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, backend());
+  return oiio->read_header(bytes, ext);
 }
 
 Result<Image> decode_image(std::span<const unsigned char> bytes, const DecodeOptions& options) {
-  return without_exceptions([&]() -> Result<Image> { return decode_image_of(bytes, options); });
+  BLENDTILE_ASSIGN_OR_RETURN(std::string ext, checked_extension(bytes));
+  if (ext == "png" && !options.png_via_openimageio) return png_decode(bytes, options);
+  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, backend());
+  return oiio->decode(bytes, ext, options);
 }
 
 Result<Bytes> read_file(const std::string& path) {
@@ -356,24 +215,26 @@ Result<Bytes> encode_rows(int width, int height, int channels, const RowSource& 
                           const EncodeOptions& o) {
   BLENDTILE_RETURN_IF_ERROR(validate(o, channels));
   if (o.format == Format::kRaw) return raw_bytes(width, height, channels, rows);
-  Bytes buffer;
-  oiio::Filesystem::IOVecOutput proxy(buffer);
-  const std::string name = "memory." + std::string(oiio_extension(o.format));
-  configure_oiio_once();
-  auto out = oiio::ImageOutput::create(name, &proxy);
-  if (!out) return Status::Unsupported("no encoder for " + std::string(format_name(o.format)));
-  BLENDTILE_RETURN_IF_ERROR(write_rows(*out, name, width, height, channels, rows, o));
-  return buffer;
+  if (native_png(o)) {
+    Bytes buffer;
+    BLENDTILE_RETURN_IF_ERROR(png_encode(width, height, channels, rows, o, append_to(buffer)));
+    return buffer;
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, backend());
+  return oiio->encode(width, height, channels, rows, o);
 }
 
 Status encode_rows_to_file(const std::string& path, int width, int height, int channels,
                            const RowSource& rows, const EncodeOptions& o) {
   BLENDTILE_RETURN_IF_ERROR(validate(o, channels));
   if (o.format == Format::kRaw) return write_file(path, raw_bytes(width, height, channels, rows));
-  configure_oiio_once();
-  auto out = oiio::ImageOutput::create(oiio_extension(o.format));
-  if (!out) return Status::Unsupported("no encoder for " + std::string(format_name(o.format)));
-  return write_rows(*out, path, width, height, channels, rows, o);
+  if (native_png(o)) {
+    return write_streamed(path, [&](const ByteSink& sink) {
+      return png_encode(width, height, channels, rows, o, sink);
+    });
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, backend());
+  return oiio->encode_to_file(path, width, height, channels, rows, o);
 }
 
 Result<Bytes> encode_plane(const Plane& plane, const EncodeOptions& o) {
@@ -405,8 +266,9 @@ Result<Image> decode_raw(std::span<const unsigned char> bytes, int width, int he
 
 void set_codec_limits(int64_t max_pixels) {
   g_header_pixel_limit = max_pixels;
-  const int64_t mb = std::max<int64_t>(1, (max_pixels * 4 * sizeof(float)) >> 20);
-  oiio::attribute("limits:imagesize_MB", static_cast<int>(std::min<int64_t>(mb, 1 << 30)));
+  if (g_backend_ready) (*oiio_backend())->set_limits(max_pixels);
 }
+
+Status load_codec_module() { return backend().status(); }
 
 }  // namespace blendtile

@@ -1,10 +1,9 @@
 #include "blendtile/texture.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-
 #include <algorithm>
 #include <string>
+
+#include "oiio_backend.h"
 
 namespace blendtile {
 
@@ -60,15 +59,9 @@ Result<Plane> fit_to_size(const Plane& plane, int width, int height, Fit fit) {
     }
     return crop(plane, (plane.width() - width) / 2, (plane.height() - height) / 2, width, height);
   }
-  const OIIO::ImageSpec in_spec(plane.width(), plane.height(), 1, OIIO::TypeDesc::FLOAT);
-  const OIIO::ImageBuf src(in_spec, const_cast<float*>(plane.data()));
-  Plane out(width, height);
-  OIIO::ImageBuf dst(OIIO::ImageSpec(width, height, 1, OIIO::TypeDesc::FLOAT), out.data());
-  // One thread: resampling must not depend on the machine's thread count.
-  if (!OIIO::ImageBufAlgo::resize(dst, src, "", 0.0f, OIIO::ROI(), /*nthreads=*/1)) {
-    return Status::Internal("resize failed: " + dst.geterror());
-  }
-  return out;
+  // Resampling is OpenImageIO's (one thread: it must not depend on the machine's thread count).
+  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, oiio_backend());
+  return oiio->resize(plane, width, height);
 }
 
 }  // namespace blendtile

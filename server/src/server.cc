@@ -193,6 +193,11 @@ int run_server(const ServerConfig& config) {
                           ? config.generation_workers
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   set_codec_limits(config.max_source_pixels);
+  // JPEG, TIFF and EXR uploads need OpenImageIO's module: a server without it does not start.
+  if (Status codecs = load_codec_module(); !codecs.ok()) {
+    log.error(codecs.message());
+    return 1;
+  }
   RequestMetrics requests;
   ServiceOptions service_options;
   service_options.processed_cache_bytes = (static_cast<size_t>(config.cache_mb) << 20) / 2;

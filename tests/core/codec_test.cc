@@ -206,6 +206,8 @@ TEST(Codec, FuzzFindingsFailCleanly) {
       "exr-negative-offset",  "exr-huge-window", "png-huge-chunk",      "png-broken-text-chunk",
       "gif-length-error",     "gif-huge-screen", "exr-wide-compressor", "exr-one-long-line",
       "exr-two-data-windows", "exr-chlist-size"};
+  // The OpenImageIO module's libraries are not what is measured.
+  ASSERT_TRUE(load_codec_module().ok());
   for (const std::string& name : findings) {
     Result<Bytes> bytes = read_file(std::string(BLENDTILE_FUZZ_CORPUS) + "/decode/" + name);
     ASSERT_TRUE(bytes.ok()) << name;

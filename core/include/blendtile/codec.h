@@ -1,10 +1,12 @@
-// Image codecs, in memory and on disk, through OpenImageIO: decode PNG, JPEG, TIFF and OpenEXR
-// (the readers checked against hostile input) into float Images scaled to [0, 1] by the format's
-// range; encode PNG 8/16, TIFF 8/16/32f, EXR 16 (half)/32 (float), JPEG 8, and raw little-endian
-// float32 (interleaved, row-major, no header). Encoders take rows from a callback, so a large
-// image never has to exist as a whole. Rules: functions never throw; limits are checked on the
-// header, before any pixel buffer is allocated; thread-safe (each call uses its own OpenImageIO
-// objects).
+// Image codecs, in memory and on disk: decode PNG, JPEG, TIFF and OpenEXR (the readers checked
+// against hostile input) into float Images scaled to [0, 1] by the format's range; encode PNG 8/16,
+// TIFF 8/16/32f, EXR 16 (half)/32 (float), JPEG 8, and raw little-endian float32 (interleaved,
+// row-major, no header). PNG goes through libpng; the other formats through OpenImageIO, in a
+// module loaded on first use (its libraries cost a process 160 ms and 130 MB to load). Encoders
+// take rows from a callback, so a large image never has to exist as a whole. Rules: functions
+// never throw; limits are checked on the header, before any pixel buffer is allocated;
+// thread-safe (each call uses its own decoder objects); a format that needs the OpenImageIO
+// module fails with kUnsupported if the module cannot be loaded.
 #pragma once
 
 #include <cstdint>
@@ -36,6 +38,8 @@ struct DecodeOptions {
   // Longest side accepted. OpenImageIO reads 64 scan lines at a time whatever the height, so a
   // 986885x1 EXR asked for 505 MB (fuzz/corpus/decode/exr-one-long-line). Default 65536.
   int max_side = 65536;
+  // PNG through OpenImageIO's reader instead of libpng's: the same floats, slower to start.
+  bool png_via_openimageio = false;
 };
 
 struct ImageHeader {
@@ -65,6 +69,8 @@ struct EncodeOptions {
   int bits = 8;         // png: 8|16; tiff: 8|16|32 (float); exr: 16 (half)|32; jpeg: 8; raw: 32
   int compression = 6;  // png: zlib level 0–9
   int quality = 92;     // jpeg: 1–100
+  // PNG through OpenImageIO's writer instead of libpng's: the same pixels, other bytes.
+  bool png_via_openimageio = false;
 };
 
 // Ok, or the offending field ("bits", "compression", "quality", "channels") named.
@@ -88,5 +94,8 @@ Result<Image> decode_raw(std::span<const unsigned char> bytes, int width, int he
 // float images, and refuses EXR headers over max_pixels (kTooLarge) before OpenEXR sizes its
 // buffers from them; the default is DecodeOptions' default. Process-wide; call once at start-up.
 void set_codec_limits(int64_t max_pixels);
+
+// Loads the OpenImageIO module now rather than on first use, so that a server finds out at start.
+Status load_codec_module();
 
 }  // namespace blendtile

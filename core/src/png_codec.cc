@@ -1,0 +1,246 @@
+#include "png_codec.h"
+
+#include <png.h>
+
+#include <algorithm>
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "codec_internal.h"
+
+namespace blendtile {
+namespace {
+
+// libpng reports errors by longjmp. Every function below that calls into libpng sets the jump
+// point itself and keeps only trivially destructible locals, so a jump skips no destructor;
+// buffers are made by the callers, outside.
+
+struct ReadState {
+  const unsigned char* data;
+  size_t size;
+  size_t pos;
+  char error[160];
+};
+
+struct WriteState {
+  const ByteSink* sink;
+  Status* status;  // the sink's failure, kept for the caller
+  char error[160];
+};
+
+void record_error(char* out, const char* message) {
+  std::strncpy(out, message != nullptr ? message : "unknown error", 159);
+  out[159] = '\0';
+}
+
+void on_read_error(png_structp png, png_const_charp message) {
+  record_error(static_cast<ReadState*>(png_get_error_ptr(png))->error, message);
+  png_longjmp(png, 1);
+}
+void on_write_error(png_structp png, png_const_charp message) {
+  record_error(static_cast<WriteState*>(png_get_error_ptr(png))->error, message);
+  png_longjmp(png, 1);
+}
+void on_warning(png_structp, png_const_charp) {}
+
+void read_bytes(png_structp png, png_bytep out, size_t n) {
+  auto* s = static_cast<ReadState*>(png_get_io_ptr(png));
+  if (n > s->size - s->pos) png_error(png, "the file is truncated");
+  std::memcpy(out, s->data + s->pos, n);
+  s->pos += n;
+}
+
+void write_bytes(png_structp png, png_bytep data, size_t n) {
+  auto* s = static_cast<WriteState*>(png_get_io_ptr(png));
+  bool ok = true;
+  {
+    Status status = (*s->sink)(std::span<const unsigned char>(data, n));
+    if (!status.ok()) {
+      *s->status = std::move(status);
+      ok = false;
+    }
+  }  // no destructible object is alive past here
+  if (!ok) png_error(png, "the output could not be written");
+}
+void flush_bytes(png_structp) {}
+
+struct Reader {
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  ReadState state{};
+  Reader(std::span<const unsigned char> bytes) {
+    state.data = bytes.data();
+    state.size = bytes.size();
+    png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, on_read_error, on_warning);
+    if (png != nullptr) info = png_create_info_struct(png);
+  }
+  ~Reader() { png_destroy_read_struct(&png, &info, nullptr); }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+};
+
+// Reads the header and sets the transforms that give OpenImageIO's samples.
+bool read_info(Reader& r) {
+  if (setjmp(png_jmpbuf(r.png))) return false;
+  png_set_read_fn(r.png, &r.state, read_bytes);
+  // The container check has bounded every chunk; these bound what libpng itself allocates.
+  png_set_user_limits(r.png, 1 << 24, 1 << 24);
+  png_read_info(r.png, r.info);
+  png_set_expand(r.png);  // palette → RGB, gray < 8 bits → 8, tRNS → alpha
+  if (png_get_bit_depth(r.png, r.info) == 16) png_set_swap(r.png);  // host order
+  png_set_interlace_handling(r.png);
+  png_read_update_info(r.png, r.info);
+  return true;
+}
+
+bool read_rows(Reader& r, png_bytepp rows) {
+  if (setjmp(png_jmpbuf(r.png))) return false;
+  png_read_image(r.png, rows);
+  return true;
+}
+
+Status read_failure(const Reader& r) {
+  return Status::CorruptData(std::string("the png image could not be read: ") + r.state.error);
+}
+
+Result<ImageHeader> header_of(const Reader& r) {
+  const int channels = png_get_channels(r.png, r.info);
+  const int bits = png_get_bit_depth(r.png, r.info);
+  return ImageHeader{static_cast<int>(png_get_image_width(r.png, r.info)),
+                     static_cast<int>(png_get_image_height(r.png, r.info)), channels, bits, "png"};
+}
+
+struct Writer {
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  WriteState state{};
+  Writer(const ByteSink& sink, Status& status) {
+    state.sink = &sink;
+    state.status = &status;
+    png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, on_write_error, on_warning);
+    if (png != nullptr) info = png_create_info_struct(png);
+  }
+  ~Writer() { png_destroy_write_struct(&png, &info); }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+};
+
+constexpr int kColorTypes[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
+                               PNG_COLOR_TYPE_RGB_ALPHA};
+
+// `row` holds one row's samples, quantized, big-endian for 16 bits; `fill` fills it for row y.
+bool write_all(Writer& w, int width, int height, int channels, const EncodeOptions& o,
+               png_bytep row, void (*fill)(void*, int, png_bytep), void* context) {
+  if (setjmp(png_jmpbuf(w.png))) return false;
+  png_set_write_fn(w.png, &w.state, write_bytes, flush_bytes);
+  png_set_IHDR(w.png, w.info, width, height, o.bits, kColorTypes[channels - 1], PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_compression_level(w.png, o.compression);
+  png_write_info(w.png, w.info);
+  for (int y = 0; y < height; ++y) {
+    fill(context, y, row);
+    png_write_row(w.png, row);
+  }
+  png_write_end(w.png, nullptr);
+  return true;
+}
+
+struct FillContext {
+  const RowSource* rows;
+  std::vector<float>* floats;
+  int samples;
+  int bits;
+};
+
+void fill_row(void* context, int y, png_bytep out) {
+  auto* c = static_cast<FillContext*>(context);
+  (*c->rows)(y, c->floats->data());
+  const float* f = c->floats->data();
+  if (c->bits == 8) {
+    for (int i = 0; i < c->samples; ++i) out[i] = quantize_u8(f[i]);
+  } else {
+    for (int i = 0; i < c->samples; ++i) {
+      const uint16_t v = quantize_u16(f[i]);
+      out[2 * i] = static_cast<png_byte>(v >> 8);
+      out[2 * i + 1] = static_cast<png_byte>(v & 0xff);
+    }
+  }
+}
+
+}  // namespace
+
+Result<ImageHeader> png_read_header(std::span<const unsigned char> bytes) {
+  Reader r(bytes);
+  if (r.info == nullptr) return Status::Internal("libpng could not start");
+  if (!read_info(r)) return read_failure(r);
+  return header_of(r);
+}
+
+Result<Image> png_decode(std::span<const unsigned char> bytes, const DecodeOptions& options) {
+  Reader r(bytes);
+  if (r.info == nullptr) return Status::Internal("libpng could not start");
+  if (!read_info(r)) return read_failure(r);
+  BLENDTILE_ASSIGN_OR_RETURN(ImageHeader h, header_of(r));
+  BLENDTILE_RETURN_IF_ERROR(check_decode_size(h.width, h.height, options));
+  const size_t row_bytes = png_get_rowbytes(r.png, r.info);
+  std::vector<png_byte> samples(row_bytes * h.height);
+  std::vector<png_bytep> rows(h.height);
+  for (int y = 0; y < h.height; ++y) rows[y] = samples.data() + y * row_bytes;
+  if (!read_rows(r, rows.data())) {
+    return Status::CorruptData(std::string("the png image is damaged or truncated: ") +
+                               r.state.error);
+  }
+  const int channels = std::min(h.channels, 4);
+  Image image(h.width, h.height, channels);
+  float* out = image.data();
+  const size_t n = static_cast<size_t>(h.width) * h.height * channels;
+  // Multiplying by the reciprocal, as OpenImageIO's conversion does, gives its floats exactly.
+  if (h.bits == 8) {
+    for (size_t i = 0; i < n; ++i) out[i] = samples[i] * (1.0f / 255.0f);
+  } else {
+    const auto* s16 = reinterpret_cast<const uint16_t*>(samples.data());
+    for (size_t i = 0; i < n; ++i) out[i] = s16[i] * (1.0f / 65535.0f);
+  }
+  return image;
+}
+
+Status png_encode(int width, int height, int channels, const RowSource& rows,
+                  const EncodeOptions& o, const ByteSink& sink) {
+  Status sink_status;
+  Writer w(sink, sink_status);
+  if (w.info == nullptr) return Status::Internal("libpng could not start");
+  const int samples = width * channels;
+  std::vector<float> floats(samples);
+  std::vector<png_byte> row(static_cast<size_t>(samples) * (o.bits / 8));
+  FillContext context{&rows, &floats, samples, o.bits};
+  if (!write_all(w, width, height, channels, o, row.data(), fill_row, &context)) {
+    if (!sink_status.ok()) return sink_status;
+    return Status::IoError(std::string("cannot write the png image: ") + w.state.error);
+  }
+  return Status::Ok();
+}
+
+ByteSink append_to(Bytes& out) {
+  return [&out](std::span<const unsigned char> b) {
+    out.insert(out.end(), b.begin(), b.end());
+    return Status::Ok();
+  };
+}
+
+Status write_streamed(const std::string& path,
+                      const std::function<Status(const ByteSink&)>& write) {
+  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "wb"), std::fclose);
+  if (!f) return Status::IoError("cannot write the image: cannot create '" + path + "'");
+  BLENDTILE_RETURN_IF_ERROR(write([&](std::span<const unsigned char> b) {
+    if (std::fwrite(b.data(), 1, b.size(), f.get()) != b.size()) {
+      return Status::IoError("cannot write '" + path + "'");
+    }
+    return Status::Ok();
+  }));
+  if (std::fclose(f.release()) != 0) return Status::IoError("cannot write '" + path + "'");
+  return Status::Ok();
+}
+}  // namespace blendtile

@@ -1,0 +1,42 @@
+// PNG through libpng directly: the codec front's own path for PNG, so PNG work never loads the
+// OpenImageIO module (oiio_backend.h). Decodes as OpenImageIO's PNG reader does: palettes and
+// transparency expanded, gray under 8 bits widened to 8, samples scaled by the stored range, no
+// gamma applied, alpha straight; a test holds the two readers to the same floats. Follows
+// codec.h's rules (never throws; limits checked on the header). Thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+
+#include "blendtile/codec.h"
+#include "blendtile/status.h"
+
+namespace blendtile {
+
+// Where encoded bytes go, in order. A failing sink ends the encode with its status.
+using ByteSink = std::function<Status(std::span<const unsigned char>)>;
+
+// A sink appending to `out`, which must outlive it.
+ByteSink append_to(Bytes& out);
+// Creates (or truncates) `path` and streams into it what `write` sends to its sink.
+Status write_streamed(const std::string& path, const std::function<Status(const ByteSink&)>& write);
+
+// The stored sample nearest to x in [0, 1]; below 0 (and NaN) is 0, above 1 is the maximum.
+inline uint8_t quantize_u8(float x) {
+  return x > 0.0f ? (x < 1.0f ? static_cast<uint8_t>(x * 255.0f + 0.5f) : 255) : 0;
+}
+inline uint16_t quantize_u16(float x) {
+  return x > 0.0f ? (x < 1.0f ? static_cast<uint16_t>(x * 65535.0f + 0.5f) : 65535) : 0;
+}
+
+Result<ImageHeader> png_read_header(std::span<const unsigned char> bytes);
+Result<Image> png_decode(std::span<const unsigned char> bytes, const DecodeOptions& options);
+
+// Encodes rows (codec.h's RowSource) as a PNG of options.bits 8 or 16 at zlib level
+// options.compression, with libpng's adaptive filters.
+Status png_encode(int width, int height, int channels, const RowSource& rows,
+                  const EncodeOptions& options, const ByteSink& sink);
+
+}  // namespace blendtile

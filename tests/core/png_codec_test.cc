@@ -1,0 +1,185 @@
+// libpng's path against OpenImageIO's (DecodeOptions/EncodeOptions::png_via_openimageio): PNGs
+// of every colour type, depth, palette, transparency and interlacing, written here with libpng,
+// must decode to the same floats both ways; and both encoders must store the same samples.
+#include <gtest/gtest.h>
+#include <png.h>
+
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "blendtile/codec.h"
+#include "test_util.h"
+
+namespace blendtile {
+namespace {
+
+struct PngKind {
+  int color_type;
+  int bit_depth;
+  bool trns = false;
+  bool interlaced = false;
+};
+
+int samples_per_pixel(int color_type) {
+  switch (color_type) {
+    case PNG_COLOR_TYPE_GRAY_ALPHA:
+      return 2;
+    case PNG_COLOR_TYPE_RGB:
+      return 3;
+    case PNG_COLOR_TYPE_RGB_ALPHA:
+      return 4;
+    default:
+      return 1;  // gray, palette
+  }
+}
+
+void append(png_structp png, png_bytep data, size_t n) {
+  auto* out = static_cast<Bytes*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + n);
+}
+
+// A w × h PNG of random samples (valid palette indices), written with libpng as a plain writer.
+Bytes write_png(const PngKind& k, int w, int h, uint32_t seed) {
+  Bytes out;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  if (setjmp(png_jmpbuf(png))) {
+    ADD_FAILURE() << "libpng failed writing the test image";
+    png_destroy_write_struct(&png, &info);
+    return {};
+  }
+  png_set_write_fn(png, &out, append, nullptr);
+  png_set_IHDR(png, info, w, h, k.bit_depth, k.color_type,
+               k.interlaced ? PNG_INTERLACE_ADAM7 : PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  std::mt19937 rng(seed);
+  const int colors = 1 << std::min(k.bit_depth, 8);
+  std::vector<png_color> palette(colors);
+  std::vector<png_byte> alphas(colors);
+  for (int i = 0; i < colors; ++i) {
+    palette[i] = {static_cast<png_byte>(rng()), static_cast<png_byte>(rng()),
+                  static_cast<png_byte>(rng())};
+    alphas[i] = static_cast<png_byte>(rng());
+  }
+  if (k.color_type == PNG_COLOR_TYPE_PALETTE) png_set_PLTE(png, info, palette.data(), colors);
+  if (k.trns) {
+    png_color_16 key{};
+    key.gray = key.red = static_cast<png_uint_16>(1);
+    key.green = key.blue = 0;
+    if (k.color_type == PNG_COLOR_TYPE_PALETTE) {
+      png_set_tRNS(png, info, alphas.data(), colors, nullptr);
+    } else {
+      png_set_tRNS(png, info, nullptr, 0, &key);
+    }
+  }
+  png_write_info(png, info);
+  const size_t row_bytes =
+      (static_cast<size_t>(w) * samples_per_pixel(k.color_type) * k.bit_depth + 7) / 8;
+  std::vector<png_byte> image(row_bytes * h);
+  // Small values often, so a tRNS key of 1 (or 0x0100 in 16 bits) is hit.
+  for (png_byte& b : image) b = rng() % 4 == 0 ? static_cast<png_byte>(rng() % 2) : rng();
+  std::vector<png_bytep> rows(h);
+  for (int y = 0; y < h; ++y) rows[y] = image.data() + y * row_bytes;
+  png_write_image(png, rows.data());
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return out;
+}
+
+void expect_same_decode(const Bytes& bytes, const std::string& what) {
+  Result<Image> native = decode_image(bytes);
+  DecodeOptions via;
+  via.png_via_openimageio = true;
+  Result<Image> oiio = decode_image(bytes, via);
+  ASSERT_TRUE(native.ok()) << what << ": " << native.status().ToString();
+  ASSERT_TRUE(oiio.ok()) << what << ": " << oiio.status().ToString();
+  ASSERT_EQ(native->width(), oiio->width()) << what;
+  ASSERT_EQ(native->height(), oiio->height()) << what;
+  ASSERT_EQ(native->channels(), oiio->channels()) << what;
+  const size_t n = static_cast<size_t>(native->width()) * native->height() * native->channels();
+  size_t differing = 0;
+  for (size_t i = 0; i < n; ++i) differing += native->data()[i] != oiio->data()[i];
+  EXPECT_EQ(differing, 0u) << what << ": of " << n << " samples";
+  Result<ImageHeader> header = read_header(bytes);
+  ASSERT_TRUE(header.ok()) << what;
+  EXPECT_EQ(header->channels, native->channels()) << what;
+  EXPECT_EQ(header->format, "png") << what;
+}
+
+TEST(PngCodec, EveryKindDecodesAsOpenImageIODoes) {
+  std::vector<std::pair<PngKind, std::string>> kinds;
+  for (int depth : {1, 2, 4, 8, 16}) {
+    kinds.push_back({{PNG_COLOR_TYPE_GRAY, depth}, "gray" + std::to_string(depth)});
+    kinds.push_back({{PNG_COLOR_TYPE_GRAY, depth, true}, "gray+tRNS" + std::to_string(depth)});
+    if (depth <= 8) {
+      kinds.push_back({{PNG_COLOR_TYPE_PALETTE, depth}, "palette" + std::to_string(depth)});
+      kinds.push_back(
+          {{PNG_COLOR_TYPE_PALETTE, depth, true}, "palette+tRNS" + std::to_string(depth)});
+    }
+    if (depth >= 8) {
+      for (int type : {PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGB_ALPHA}) {
+        kinds.push_back(
+            {{type, depth}, "type" + std::to_string(type) + "/" + std::to_string(depth)});
+      }
+      kinds.push_back({{PNG_COLOR_TYPE_RGB, depth, true}, "rgb+tRNS" + std::to_string(depth)});
+      kinds.push_back(
+          {{PNG_COLOR_TYPE_RGB_ALPHA, depth, false, true}, "rgba adam7 " + std::to_string(depth)});
+    }
+  }
+  kinds.push_back({{PNG_COLOR_TYPE_PALETTE, 4, true, true}, "palette4+tRNS adam7"});
+  uint32_t seed = 1;
+  for (const auto& [kind, name] : kinds) {
+    // Odd sizes, so rows end inside a byte and Adam7 passes are uneven.
+    expect_same_decode(write_png(kind, 37, 23, seed++), name);
+  }
+}
+
+TEST(PngCodec, RealImagesDecodeAsOpenImageIODoes) {
+  for (const char* name : {"astronaut.png", "camera.png", "brick.png", "gravel.png"}) {
+    Result<Bytes> bytes = read_file(test::testdata_dir() + "/" + name);
+    ASSERT_TRUE(bytes.ok()) << name;
+    expect_same_decode(*bytes, name);
+  }
+}
+
+TEST(PngCodec, BothEncodersStoreTheSameSamples) {
+  for (int channels = 1; channels <= 4; ++channels) {
+    for (int bits : {8, 16}) {
+      const int w = 61, h = 17;
+      std::mt19937 rng(channels * 100 + bits);
+      // Out-of-range values too: both writers must clamp.
+      std::uniform_real_distribution<float> dist(-0.1f, 1.1f);
+      Image image(w, h, channels);
+      for (size_t i = 0; i < static_cast<size_t>(w) * h * channels; ++i) {
+        image.data()[i] = dist(rng);
+      }
+      EncodeOptions native;
+      native.bits = bits;
+      EncodeOptions via = native;
+      via.png_via_openimageio = true;
+      Result<Bytes> a = encode_image(image, native), b = encode_image(image, via);
+      ASSERT_TRUE(a.ok() && b.ok()) << channels << " " << bits;
+      Result<Image> da = decode_image(*a), db = decode_image(*b);
+      ASSERT_TRUE(da.ok() && db.ok());
+      ASSERT_EQ(da->channels(), channels);
+      EXPECT_EQ(std::memcmp(da->data(), db->data(), sizeof(float) * w * h * channels), 0)
+          << channels << " channels, " << bits << " bits";
+    }
+  }
+}
+
+TEST(PngCodec, TruncatedAndDamagedFilesFailCleanly) {
+  const Bytes good = write_png({PNG_COLOR_TYPE_RGB, 8}, 64, 64, 7);
+  for (size_t cut : {size_t{8}, size_t{30}, good.size() / 2, good.size() - 13}) {
+    const Bytes truncated(good.begin(), good.begin() + cut);
+    Result<Image> r = decode_image(truncated);
+    EXPECT_FALSE(r.ok()) << "cut at " << cut;
+  }
+  Bytes damaged = good;
+  damaged[damaged.size() / 2] ^= 0xff;  // inside IDAT: the chunk's CRC no longer matches
+  EXPECT_EQ(decode_image(damaged).status().code(), StatusCode::kCorruptData);
+}
+
+}  // namespace
+}  // namespace blendtile
