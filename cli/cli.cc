@@ -12,6 +12,7 @@
 #include "blendtile/blend.h"
 #include "blendtile/codec.h"
 #include "blendtile/map.h"
+#include "blendtile/map_encode.h"
 #include "blendtile/metrics.h"
 #include "blendtile/parallel.h"
 #include "blendtile/texture.h"
@@ -244,9 +245,7 @@ Status run_map(const TileFlags& f, const OutputFlags& o, const MapFlags& m) {
   BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
   BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
   BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
-  BLENDTILE_RETURN_IF_ERROR(encode_rows_to_file(
-      o.out, opts.width, opts.height, 1,
-      [&](int y, float* row) { render_map_row(set.variants, opts, y, row); }, e));
+  BLENDTILE_RETURN_IF_ERROR(encode_map_to_file(o.out, set.variants, opts, e));
   if (o.json) {
     std::cout << json{{"id", src.id}, {"width", opts.width}, {"height", opts.height},
                       {"x", opts.x},  {"y", opts.y},         {"output", o.out}}

@@ -4,7 +4,9 @@ add_library(blendtile_core
   src/container_check.cc
   src/fft.cc
   src/filters.cc
+  src/hinted_deflate.cc
   src/map.cc
+  src/map_encode.cc
   src/metrics.cc
   src/normalize.cc
   src/oiio_loader.cc
@@ -21,7 +23,7 @@ target_include_directories(blendtile_core
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${KISSFFT_INCLUDE_DIR})
 target_link_libraries(blendtile_core PUBLIC Threads::Threads ${CMAKE_DL_LIBS}
-  PRIVATE PkgConfig::libpng)
+  PRIVATE PkgConfig::libpng ZLIB::ZLIB)
 
 # OpenImageIO lives in a module of its own, loaded on first use (src/oiio_backend.h).
 include(GNUInstallDirs)

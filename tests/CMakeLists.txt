@@ -6,8 +6,9 @@ set(BLENDTILE_TESTDATA_DIR ${CMAKE_BINARY_DIR}/testdata)
 # One test binary for everything, as the suites share helpers and a main.
 file(GLOB_RECURSE BLENDTILE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 add_executable(blendtile_tests ${BLENDTILE_TEST_SOURCES})
-target_include_directories(blendtile_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(blendtile_tests PRIVATE blendtile_core blendtile_recipe blendtile_server PkgConfig::libpng
+# core/src too: some tests check internal parts (the deflater) against plain references.
+target_include_directories(blendtile_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/core/src)
+target_link_libraries(blendtile_tests PRIVATE blendtile_core blendtile_recipe blendtile_server PkgConfig::libpng ZLIB::ZLIB ZLIB::ZLIB
   GTest::gtest_main)
 target_compile_definitions(blendtile_tests PRIVATE
   BLENDTILE_TESTDATA_DEFAULT="${BLENDTILE_TESTDATA_DIR}"

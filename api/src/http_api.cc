@@ -8,6 +8,7 @@
 #include "blendtile/api/query.h"
 #include "blendtile/blend.h"
 #include "blendtile/map.h"
+#include "blendtile/map_encode.h"
 
 namespace blendtile::api {
 namespace {
@@ -369,11 +370,8 @@ class Routes {
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
             key += "&" + out.key;
-            return Backend::Renderer([map, out](const TileSet& t) {
-              return encode_rows(
-                  map.width, map.height, 1,
-                  [&](int y, float* row) { render_map_row(t.variants, map, y, row); }, out.encode);
-            });
+            return Backend::Renderer(
+                [map, out](const TileSet& t) { return encode_map(t.variants, map, out.encode); });
           });
   }
 

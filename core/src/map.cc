@@ -4,7 +4,7 @@
 
 #include "blendtile/hash.h"
 #include "blendtile/parallel.h"
-#include "blendtile/periodic.h"
+#include "map_layout.h"
 
 namespace blendtile {
 
@@ -39,22 +39,11 @@ int cell_variant(uint64_t seed, int64_t cx, int64_t cy, int variants) {
 
 void render_map_row(std::span<const Plane> variants, const MapOptions& o, int row, float* out) {
   const int tw = variants[0].width(), th = variants[0].height();
-  const int k = static_cast<int>(variants.size());
-  const int64_t gy = o.y + row;
-  const int64_t cy = period_of(gy, th);
-  const int ty = periodic_index(gy, th);
-  int64_t gx = o.x;
-  int i = 0;
-  while (i < o.width) {
-    // One run per cell: copy the span of the variant's row that falls inside this map row.
-    const int64_t cx = period_of(gx, tw);
-    const int tx = periodic_index(gx, tw);
-    const int run = std::min(tw - tx, o.width - i);
-    const float* src = variants[cell_variant(o.seed, cx, cy, k)].row(ty) + tx;
-    std::copy_n(src, run, out + i);
-    i += run;
-    gx += run;
-  }
+  const int ty = map_tile_row(o, th, row);
+  for_each_cell_run(o, tw, th, static_cast<int>(variants.size()), row,
+                    [&](int variant, int tx, int length, int x) {
+                      std::copy_n(variants[variant].row(ty) + tx, length, out + x);
+                    });
 }
 
 Plane render_map(std::span<const Plane> variants, const MapOptions& o) {

@@ -1,0 +1,31 @@
+// Encoding a blend map (map.h) straight from its tiles. A map is its tiles' rows over and over,
+// and the layout says where each repeat is; a generic encoder searches for what is known. For PNG
+// at zlib levels 1–9 the fast path quantizes each variant once, builds each row by copying tile
+// rows (Paeth-filtered), and deflates it with matches at the distances the cells give, each checked
+// byte for byte (hinted_deflate.h): its cost follows the tile's pixels more than the map's. Other
+// formats, level 0, maps narrower than two tiles and tiles wider than deflate's window take the
+// plain path, encode_rows over render_map_row, which a test holds the fast path to (the same
+// decoded pixels). Rules as codec.h; thread-safe.
+#pragma once
+
+#include <span>
+#include <string>
+
+#include "blendtile/codec.h"
+#include "blendtile/map.h"
+#include "blendtile/plane.h"
+#include "blendtile/status.h"
+
+namespace blendtile {
+
+// The map of `variants` (≥ 1, one size) that `map` describes, encoded as `options` say.
+Result<Bytes> encode_map(std::span<const Plane> variants, const MapOptions& map,
+                         const EncodeOptions& options);
+Status encode_map_to_file(const std::string& path, std::span<const Plane> variants,
+                          const MapOptions& map, const EncodeOptions& options);
+
+// Whether encode_map takes the fast path for these arguments.
+bool map_fast_path_applies(std::span<const Plane> variants, const MapOptions& map,
+                           const EncodeOptions& options);
+
+}  // namespace blendtile

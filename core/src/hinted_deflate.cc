@@ -1,0 +1,312 @@
+#include "hinted_deflate.h"
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+
+namespace blendtile {
+namespace {
+
+constexpr uint32_t kWindow = 32768;
+constexpr uint32_t kMaxMatch = 258;
+constexpr uint32_t kMinMatch = 3;
+constexpr size_t kBlockTokens = 1 << 16;
+constexpr uint32_t kMatchFlag = 1u << 31;
+
+constexpr std::array<uint16_t, 29> kLengthBase = {3,  4,  5,  6,   7,   8,   9,   10,  11, 13,
+                                                  15, 17, 19, 23,  27,  31,  35,  43,  51, 59,
+                                                  67, 83, 99, 115, 131, 163, 195, 227, 258};
+constexpr std::array<uint8_t, 29> kLengthExtra = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
+                                                  2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
+constexpr std::array<uint16_t, 30> kDistanceBase = {
+    1,   2,   3,   4,   5,   7,    9,    13,   17,   25,   33,   49,   65,    97,    129,
+    193, 257, 385, 513, 769, 1025, 1537, 2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577};
+constexpr std::array<uint8_t, 30> kDistanceExtra = {0, 0, 0,  0,  1,  1,  2,  2,  3,  3,
+                                                    4, 4, 5,  5,  6,  6,  7,  7,  8,  8,
+                                                    9, 9, 10, 10, 11, 11, 12, 12, 13, 13};
+// The order in which the code-length code's lengths are sent (RFC 1951 §3.2.7).
+constexpr std::array<uint8_t, 19> kCodeLengthOrder = {16, 17, 18, 0, 8,  7, 9,  6, 10, 5,
+                                                      11, 4,  12, 3, 13, 2, 14, 1, 15};
+
+struct Tables {
+  std::array<uint8_t, kMaxMatch + 1> length_code{};  // index into kLengthBase
+  std::array<uint8_t, kWindow + 1> distance_code{};  // index into kDistanceBase
+  Tables() {
+    for (uint32_t len = kMinMatch; len <= kMaxMatch; ++len) {
+      int c = 0;
+      while (c + 1 < 29 && kLengthBase[c + 1] <= len) ++c;
+      length_code[len] = static_cast<uint8_t>(c);
+    }
+    for (uint32_t d = 1; d <= kWindow; ++d) {
+      int c = 0;
+      while (c + 1 < 30 && kDistanceBase[c + 1] <= d) ++c;
+      distance_code[d] = static_cast<uint8_t>(c);
+    }
+  }
+};
+const Tables& tables() {
+  static const Tables t;
+  return t;
+}
+
+// Code lengths of an optimal prefix code for `freq`, none longer than max_bits (the two-queue
+// Huffman construction, then lengths over the limit folded back as zlib and miniz do).
+// Deterministic: ties are broken by symbol.
+std::vector<uint8_t> huffman_lengths(std::span<const uint32_t> freq, int max_bits) {
+  std::vector<uint8_t> lengths(freq.size(), 0);
+  std::vector<int> symbols;
+  for (size_t i = 0; i < freq.size(); ++i) {
+    if (freq[i] != 0) symbols.push_back(static_cast<int>(i));
+  }
+  if (symbols.empty()) return lengths;
+  if (symbols.size() == 1) {
+    lengths[symbols[0]] = 1;
+    return lengths;
+  }
+  std::stable_sort(symbols.begin(), symbols.end(), [&](int a, int b) { return freq[a] < freq[b]; });
+  const int m = static_cast<int>(symbols.size());
+  std::vector<uint64_t> weight(2 * m - 1);
+  std::vector<int> parent(2 * m - 1, -1);
+  for (int k = 0; k < m; ++k) weight[k] = freq[symbols[k]];
+  int leaf = 0, inner = m;
+  for (int next = m; next < 2 * m - 1; ++next) {
+    auto pick = [&] {
+      if (leaf < m && (inner >= next || weight[leaf] <= weight[inner])) return leaf++;
+      return inner++;
+    };
+    const int a = pick(), b = pick();
+    weight[next] = weight[a] + weight[b];
+    parent[a] = parent[b] = next;
+  }
+  std::vector<int> depth(2 * m - 1, 0);
+  for (int k = 2 * m - 3; k >= 0; --k) depth[k] = depth[parent[k]] + 1;
+  std::vector<int> count(m + 1, 0);
+  int longest = 0;
+  for (int k = 0; k < m; ++k) {
+    ++count[depth[k]];
+    longest = std::max(longest, depth[k]);
+  }
+  if (longest > max_bits) {
+    for (int l = max_bits + 1; l <= longest; ++l) {
+      count[max_bits] += count[l];
+      count[l] = 0;
+    }
+    uint32_t kraft = 0;
+    for (int l = 1; l <= max_bits; ++l) kraft += static_cast<uint32_t>(count[l]) << (max_bits - l);
+    while (kraft != (1u << max_bits)) {
+      --count[max_bits];
+      for (int l = max_bits - 1; l > 0; --l) {
+        if (count[l] != 0) {
+          --count[l];
+          count[l + 1] += 2;
+          break;
+        }
+      }
+      --kraft;
+    }
+    longest = max_bits;
+  }
+  // The least frequent symbols (first in `symbols`) take the longest codes.
+  int k = 0;
+  for (int l = longest; l >= 1; --l) {
+    for (int c = 0; c < count[l]; ++c) lengths[symbols[k++]] = static_cast<uint8_t>(l);
+  }
+  return lengths;
+}
+
+// Canonical codes for `lengths` (RFC 1951 §3.2.2), bit-reversed for deflate's LSB-first order.
+std::vector<uint16_t> canonical_codes(const std::vector<uint8_t>& lengths) {
+  std::array<uint16_t, 16> count{}, next{};
+  for (uint8_t l : lengths) ++count[l];
+  count[0] = 0;
+  uint16_t code = 0;
+  for (int bits = 1; bits < 16; ++bits) {
+    code = static_cast<uint16_t>((code + count[bits - 1]) << 1);
+    next[bits] = code;
+  }
+  std::vector<uint16_t> codes(lengths.size(), 0);
+  for (size_t i = 0; i < lengths.size(); ++i) {
+    const int l = lengths[i];
+    if (l == 0) continue;
+    uint16_t c = next[l]++, reversed = 0;
+    for (int b = 0; b < l; ++b) reversed |= static_cast<uint16_t>(((c >> b) & 1) << (l - 1 - b));
+    codes[i] = reversed;
+  }
+  return codes;
+}
+
+// How many of the first `limit` bytes at `a` and `b` agree, eight at a time.
+uint32_t common_length(const unsigned char* a, const unsigned char* b, uint32_t limit) {
+  uint32_t k = 0;
+  while (k + 8 <= limit) {
+    uint64_t x, y;
+    std::memcpy(&x, a + k, 8);
+    std::memcpy(&y, b + k, 8);
+    if (x != y) return k + static_cast<uint32_t>(__builtin_ctzll(x ^ y) / 8);
+    k += 8;
+  }
+  while (k < limit && a[k] == b[k]) ++k;
+  return k;
+}
+
+struct CodeLengthSymbol {
+  uint8_t symbol;  // 0–15 a length, 16 repeat the previous, 17/18 runs of zeros
+  uint8_t extra;   // the repeat count's extra bits' value
+};
+
+// The run-length coding of a block's code lengths (RFC 1951 §3.2.7).
+std::vector<CodeLengthSymbol> run_length_code(const std::vector<uint8_t>& lengths) {
+  std::vector<CodeLengthSymbol> out;
+  for (size_t i = 0; i < lengths.size();) {
+    const uint8_t l = lengths[i];
+    size_t run = 1;
+    while (i + run < lengths.size() && lengths[i + run] == l) ++run;
+    i += run;
+    if (l == 0) {
+      while (run >= 11) {
+        const size_t r = std::min<size_t>(run, 138);
+        out.push_back({18, static_cast<uint8_t>(r - 11)});
+        run -= r;
+      }
+      if (run >= 3) {
+        out.push_back({17, static_cast<uint8_t>(run - 3)});
+        run = 0;
+      }
+    } else {
+      out.push_back({l, 0});
+      --run;
+      while (run >= 3) {
+        const size_t r = std::min<size_t>(run, 6);
+        out.push_back({16, static_cast<uint8_t>(r - 3)});
+        run -= r;
+      }
+    }
+    for (; run > 0; --run) out.push_back({l, 0});
+  }
+  return out;
+}
+
+}  // namespace
+
+HintedDeflater::HintedDeflater() { tables(); }
+
+void HintedDeflater::put_bits(uint64_t bits, int count) {
+  bit_buffer_ |= bits << bit_count_;
+  bit_count_ += count;
+  while (bit_count_ >= 8) {
+    out_.push_back(static_cast<unsigned char>(bit_buffer_));
+    bit_buffer_ >>= 8;
+    bit_count_ -= 8;
+  }
+}
+
+void HintedDeflater::emit_literal(unsigned char c) { tokens_.push_back(c); }
+
+void HintedDeflater::emit_match(uint32_t length, uint32_t distance) {
+  tokens_.push_back(kMatchFlag | ((length - kMinMatch) << 16) | (distance - 1));
+}
+
+void HintedDeflater::add(std::span<const unsigned char> data, std::span<const DeflateHint> hints) {
+  const size_t base = window_.size();
+  window_.insert(window_.end(), data.begin(), data.end());
+  const unsigned char* stream = window_.data();
+  const uint32_t n = static_cast<uint32_t>(data.size());
+  size_t h = 0;
+  uint32_t i = 0;
+  while (i < n) {
+    while (h < hints.size() && hints[h].end <= i) ++h;
+    if (h == hints.size() || hints[h].begin > i) {
+      const uint32_t next = h < hints.size() ? hints[h].begin : n;
+      for (; i < next; ++i) emit_literal(data[i]);
+      continue;
+    }
+    const uint32_t d = hints[h].distance;
+    if (d >= 1 && d <= kWindow && d <= base + i) {
+      const unsigned char* at = stream + base + i;
+      // A match may run past its hint's range: the bytes are checked, not assumed.
+      const uint32_t length = common_length(at, at - d, std::min(kMaxMatch, n - i));
+      if (length >= kMinMatch) {
+        emit_match(length, d);
+        i += length;
+        continue;
+      }
+    }
+    emit_literal(data[i++]);
+  }
+  if (window_.size() > 4 * kWindow) {
+    window_.erase(window_.begin(), window_.end() - kWindow);
+  }
+  if (tokens_.size() >= kBlockTokens) flush_block(false);
+}
+
+void HintedDeflater::finish() {
+  flush_block(true);
+  if (bit_count_ > 0) put_bits(0, 8 - bit_count_);
+}
+
+void HintedDeflater::flush_block(bool final) {
+  const Tables& t = tables();
+  std::vector<uint32_t> lit_freq(286, 0), dist_freq(30, 0);
+  for (uint32_t token : tokens_) {
+    if ((token & kMatchFlag) == 0) {
+      ++lit_freq[token];
+    } else {
+      ++lit_freq[257 + t.length_code[((token >> 16) & 0xff) + kMinMatch]];
+      ++dist_freq[t.distance_code[(token & 0xffff) + 1]];
+    }
+  }
+  lit_freq[256] = 1;
+  // Decoders want complete codes of at least two symbols, or one distance code.
+  if (tokens_.empty()) lit_freq[0] = 1;
+  if (std::all_of(dist_freq.begin(), dist_freq.end(), [](uint32_t f) { return f == 0; })) {
+    dist_freq[0] = 1;
+  }
+  std::vector<uint8_t> lit_len = huffman_lengths(lit_freq, 15);
+  std::vector<uint8_t> dist_len = huffman_lengths(dist_freq, 15);
+  const std::vector<uint16_t> lit_code = canonical_codes(lit_len);
+  const std::vector<uint16_t> dist_code = canonical_codes(dist_len);
+  int hlit = 286, hdist = 30;
+  while (hlit > 257 && lit_len[hlit - 1] == 0) --hlit;
+  while (hdist > 1 && dist_len[hdist - 1] == 0) --hdist;
+
+  std::vector<uint8_t> all(lit_len.begin(), lit_len.begin() + hlit);
+  all.insert(all.end(), dist_len.begin(), dist_len.begin() + hdist);
+  const std::vector<CodeLengthSymbol> rle = run_length_code(all);
+  std::vector<uint32_t> cl_freq(19, 0);
+  for (const CodeLengthSymbol& s : rle) ++cl_freq[s.symbol];
+  const std::vector<uint8_t> cl_len = huffman_lengths(cl_freq, 7);
+  const std::vector<uint16_t> cl_code = canonical_codes(cl_len);
+  int hclen = 19;
+  while (hclen > 4 && cl_len[kCodeLengthOrder[hclen - 1]] == 0) --hclen;
+
+  put_bits(final ? 1 : 0, 1);
+  put_bits(2, 2);  // dynamic Huffman codes
+  put_bits(hlit - 257, 5);
+  put_bits(hdist - 1, 5);
+  put_bits(hclen - 4, 4);
+  for (int i = 0; i < hclen; ++i) put_bits(cl_len[kCodeLengthOrder[i]], 3);
+  for (const CodeLengthSymbol& s : rle) {
+    put_bits(cl_code[s.symbol], cl_len[s.symbol]);
+    if (s.symbol == 16) put_bits(s.extra, 2);
+    if (s.symbol == 17) put_bits(s.extra, 3);
+    if (s.symbol == 18) put_bits(s.extra, 7);
+  }
+  for (uint32_t token : tokens_) {
+    if ((token & kMatchFlag) == 0) {
+      put_bits(lit_code[token], lit_len[token]);
+      continue;
+    }
+    const uint32_t length = ((token >> 16) & 0xff) + kMinMatch;
+    const uint32_t distance = (token & 0xffff) + 1;
+    const int lc = t.length_code[length];
+    put_bits(lit_code[257 + lc], lit_len[257 + lc]);
+    put_bits(length - kLengthBase[lc], kLengthExtra[lc]);
+    const int dc = t.distance_code[distance];
+    put_bits(dist_code[dc], dist_len[dc]);
+    put_bits(distance - kDistanceBase[dc], kDistanceExtra[dc]);
+  }
+  put_bits(lit_code[256], lit_len[256]);
+  tokens_.clear();
+}
+
+}  // namespace blendtile

@@ -1,0 +1,45 @@
+// A deflate (RFC 1951) encoder for data whose repeats the caller already knows: instead of
+// searching for matches, it is told, for ranges of each chunk, how far back the same bytes are
+// expected, checks that they are, and emits a match wherever they are (literals elsewhere), with a
+// dynamic Huffman code per block. A wrong hint costs compression, never correctness. Used for
+// maps, whose cells repeat at distances the layout gives (map_encode.h). Not thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace blendtile {
+
+struct DeflateHint {
+  uint32_t begin = 0;  // bytes [begin, end) of the chunk passed to add()
+  uint32_t end = 0;
+  uint32_t distance = 0;  // how far back in the stream the same bytes are expected, 1 … 32768
+};
+
+class HintedDeflater {
+ public:
+  HintedDeflater();
+
+  // Appends `data` to the stream. `hints` are sorted by begin and do not overlap.
+  void add(std::span<const unsigned char> data, std::span<const DeflateHint> hints);
+  // Ends the stream (the final block); add() may not be called after.
+  void finish();
+
+  // Compressed bytes produced so far; the caller may take them and clear() the vector.
+  std::vector<unsigned char>& output() { return out_; }
+
+ private:
+  void emit_literal(unsigned char c);
+  void emit_match(uint32_t length, uint32_t distance);
+  void flush_block(bool final);
+  void put_bits(uint64_t bits, int count);
+
+  std::vector<unsigned char> window_;  // the stream's last bytes, at least 32 KiB when available
+  std::vector<uint32_t> tokens_;       // the current block: literals, and matches (flag bit 31)
+  std::vector<unsigned char> out_;
+  uint64_t bit_buffer_ = 0;
+  int bit_count_ = 0;
+};
+
+}  // namespace blendtile

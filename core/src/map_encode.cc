@@ -1,0 +1,219 @@
+#include "blendtile/map_encode.h"
+
+#include <zlib.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "hinted_deflate.h"
+#include "map_layout.h"
+#include "png_codec.h"
+
+namespace blendtile {
+namespace {
+
+constexpr uint32_t kWindow = 32768;
+constexpr size_t kChunkBytes = 256 << 10;  // IDAT chunks of about this size
+
+// PNG's Paeth filter (filter type 4) of bytes [begin, end) of a row, `above` the row above (none
+// at the image's top); `pixel` bytes per pixel.
+void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t end, size_t pixel,
+                  uint8_t* out) {
+  for (size_t i = begin; i < end; ++i) {
+    const int a = i >= pixel ? row[i - pixel] : 0;
+    const int b = above != nullptr ? above[i] : 0;
+    const int c = above != nullptr && i >= pixel ? above[i - pixel] : 0;
+    const int p = a + b - c;
+    const int pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+    const int predicted = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+    out[i] = static_cast<uint8_t>(row[i] - predicted);
+  }
+}
+
+// Each variant's samples as PNG stores them (big-endian for 16 bits), and the same rows
+// Paeth-filtered within the tile: right for every pixel whose neighbours are in its own cell.
+struct StoredTiles {
+  size_t pixel_bytes = 1;
+  size_t row_bytes = 0;
+  std::vector<std::vector<uint8_t>> raw, filtered;
+};
+
+StoredTiles store_tiles(std::span<const Plane> variants, int bits) {
+  StoredTiles t;
+  t.pixel_bytes = static_cast<size_t>(bits / 8);
+  const int tw = variants[0].width(), th = variants[0].height();
+  t.row_bytes = static_cast<size_t>(tw) * t.pixel_bytes;
+  for (const Plane& v : variants) {
+    std::vector<uint8_t> raw(t.row_bytes * th), filtered(raw.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (bits == 8) {
+        raw[i] = quantize_u8(v.data()[i]);
+      } else {
+        const uint16_t q = quantize_u16(v.data()[i]);
+        raw[2 * i] = static_cast<uint8_t>(q >> 8);
+        raw[2 * i + 1] = static_cast<uint8_t>(q & 0xff);
+      }
+    }
+    for (int y = 0; y < th; ++y) {
+      const uint8_t* r = raw.data() + y * t.row_bytes;
+      paeth_filter(r, y > 0 ? r - t.row_bytes : nullptr, 0, t.row_bytes, t.pixel_bytes,
+                   filtered.data() + y * t.row_bytes);
+    }
+    t.raw.push_back(std::move(raw));
+    t.filtered.push_back(std::move(filtered));
+  }
+  return t;
+}
+
+void put_u32(std::vector<unsigned char>& out, uint32_t v) {
+  for (int shift = 24; shift >= 0; shift -= 8)
+    out.push_back(static_cast<unsigned char>(v >> shift));
+}
+
+Status write_chunk(const ByteSink& sink, const char* type, std::span<const unsigned char> data) {
+  std::vector<unsigned char> head;
+  put_u32(head, static_cast<uint32_t>(data.size()));
+  head.insert(head.end(), type, type + 4);
+  uLong crc = crc32(0, reinterpret_cast<const Bytef*>(type), 4);
+  crc = crc32(crc, data.data(), static_cast<uInt>(data.size()));
+  std::vector<unsigned char> tail;
+  put_u32(tail, static_cast<uint32_t>(crc));
+  BLENDTILE_RETURN_IF_ERROR(sink(head));
+  BLENDTILE_RETURN_IF_ERROR(sink(data));
+  return sink(tail);
+}
+
+// Where a variant's tile row last appeared in the current map row: the stream position of its
+// byte 0, and which of its bytes [lo, hi) were there.
+struct Seen {
+  int64_t origin = 0;
+  size_t lo = 0, hi = 0;
+  bool valid = false;
+};
+
+Status encode_fast(std::span<const Plane> variants, const MapOptions& o, const EncodeOptions& e,
+                   const ByteSink& sink) {
+  const int tw = variants[0].width(), th = variants[0].height();
+  const int k = static_cast<int>(variants.size());
+  const StoredTiles tiles = store_tiles(variants, e.bits);
+  const size_t px = static_cast<size_t>(tiles.pixel_bytes);
+
+  static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  BLENDTILE_RETURN_IF_ERROR(sink(kSignature));
+  std::vector<unsigned char> ihdr;
+  put_u32(ihdr, static_cast<uint32_t>(o.width));
+  put_u32(ihdr, static_cast<uint32_t>(o.height));
+  ihdr.insert(ihdr.end(), {static_cast<unsigned char>(e.bits), 0 /* gray */, 0, 0, 0});
+  BLENDTILE_RETURN_IF_ERROR(write_chunk(sink, "IHDR", ihdr));
+
+  HintedDeflater deflater;
+  std::vector<unsigned char> idat = {0x78, 0x01};  // zlib header: deflate, 32 KiB window
+  uLong adler = adler32(0, nullptr, 0);
+  const size_t line = 1 + o.width * px;  // a filtered row: the filter type, then the row
+  std::vector<unsigned char> row(line);
+  std::vector<uint8_t> raw(o.width * px), above(o.width * px);
+  std::vector<DeflateHint> hints;
+  std::vector<Seen> seen(k);
+  // Rows a tile height apart repeat when their cells' variants do; deflate can reach back that far
+  // when a tile height of rows fits its window.
+  const bool vertical = static_cast<int64_t>(th) * static_cast<int64_t>(line) <= kWindow;
+  std::vector<std::vector<int>> row_variants(vertical ? th : 0);
+  std::vector<int> variants_now;
+  int64_t stream_pos = 0;
+  for (int y = 0; y < o.height; ++y) {
+    const int ty = map_tile_row(o, th, y);
+    const size_t tile_row = static_cast<size_t>(ty) * tiles.row_bytes;
+    uint8_t* filtered = row.data() + 1;
+    row[0] = 4;  // PNG filter type Paeth
+    hints.clear();
+    variants_now.clear();
+    std::fill(seen.begin(), seen.end(), Seen{});
+    for_each_cell_run(o, tw, th, k, y, [&](int v, int tx, int length, int x) {
+      const size_t a = tx * px, b = (tx + length) * px, at_row = x * px;
+      std::memcpy(raw.data() + at_row, tiles.raw[v].data() + tile_row + a, b - a);
+      std::memcpy(filtered + at_row, tiles.filtered[v].data() + tile_row + a, b - a);
+      variants_now.push_back(v);
+      const int64_t at = stream_pos + 1 + static_cast<int64_t>(at_row);
+      Seen& s = seen[v];
+      if (s.valid && s.lo <= a && b <= s.hi) {
+        const int64_t distance = at - (s.origin + static_cast<int64_t>(a));
+        if (distance <= kWindow) {
+          hints.push_back({static_cast<uint32_t>(1 + at_row),
+                           static_cast<uint32_t>(1 + at_row + b - a),
+                           static_cast<uint32_t>(distance)});
+        }
+      }
+      if (!s.valid || (a <= s.lo && s.hi <= b)) s = {at - static_cast<int64_t>(a), a, b, true};
+    });
+    // Pixels whose neighbours lie in another cell, or outside the map, are filtered here.
+    const uint8_t* up = y > 0 ? above.data() : nullptr;
+    if (ty == 0 || y == 0) {
+      paeth_filter(raw.data(), up, 0, raw.size(), px, filtered);
+    } else {
+      for_each_cell_run(o, tw, th, k, y, [&](int, int, int, int x) {
+        paeth_filter(raw.data(), up, x * px, (x + 1) * px, px, filtered);
+      });
+    }
+    if (vertical) {
+      std::vector<int>& earlier = row_variants[ty];
+      if (y >= th && earlier == variants_now) {
+        hints.assign(1, {0, static_cast<uint32_t>(line), static_cast<uint32_t>(th * line)});
+      }
+      earlier = variants_now;
+    }
+    adler = adler32(adler, row.data(), static_cast<uInt>(row.size()));
+    deflater.add(row, hints);
+    stream_pos += static_cast<int64_t>(row.size());
+    std::swap(raw, above);
+    std::vector<unsigned char>& out = deflater.output();
+    idat.insert(idat.end(), out.begin(), out.end());
+    out.clear();
+    if (idat.size() >= kChunkBytes) {
+      BLENDTILE_RETURN_IF_ERROR(write_chunk(sink, "IDAT", idat));
+      idat.clear();
+    }
+  }
+  deflater.finish();
+  idat.insert(idat.end(), deflater.output().begin(), deflater.output().end());
+  put_u32(idat, static_cast<uint32_t>(adler));
+  BLENDTILE_RETURN_IF_ERROR(write_chunk(sink, "IDAT", idat));
+  return write_chunk(sink, "IEND", {});
+}
+
+RowSource map_rows(std::span<const Plane> variants, const MapOptions& map) {
+  return [variants, map](int y, float* row) { render_map_row(variants, map, y, row); };
+}
+
+}  // namespace
+
+bool map_fast_path_applies(std::span<const Plane> variants, const MapOptions& map,
+                           const EncodeOptions& e) {
+  if (e.format != Format::kPng || e.png_via_openimageio || e.compression < 1) return false;
+  if (variants.empty() || (e.bits != 8 && e.bits != 16)) return false;
+  const int tw = variants[0].width();
+  return static_cast<int64_t>(tw) * (e.bits / 8) <= kWindow && map.width >= 2 * tw;
+}
+
+Result<Bytes> encode_map(std::span<const Plane> variants, const MapOptions& map,
+                         const EncodeOptions& e) {
+  if (!map_fast_path_applies(variants, map, e)) {
+    return encode_rows(map.width, map.height, 1, map_rows(variants, map), e);
+  }
+  BLENDTILE_RETURN_IF_ERROR(validate(e, 1));
+  Bytes out;
+  BLENDTILE_RETURN_IF_ERROR(encode_fast(variants, map, e, append_to(out)));
+  return out;
+}
+
+Status encode_map_to_file(const std::string& path, std::span<const Plane> variants,
+                          const MapOptions& map, const EncodeOptions& e) {
+  if (!map_fast_path_applies(variants, map, e)) {
+    return encode_rows_to_file(path, map.width, map.height, 1, map_rows(variants, map), e);
+  }
+  BLENDTILE_RETURN_IF_ERROR(validate(e, 1));
+  return write_streamed(path,
+                        [&](const ByteSink& sink) { return encode_fast(variants, map, e, sink); });
+}
+
+}  // namespace blendtile

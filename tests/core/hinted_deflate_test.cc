@@ -1,0 +1,105 @@
+// HintedDeflater against zlib's inflate: whatever the hints, the stream must inflate to the data.
+#include "hinted_deflate.h"
+
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <random>
+#include <vector>
+
+namespace blendtile {
+namespace {
+
+using ByteVector = std::vector<unsigned char>;
+
+// Raw-deflate decoding by zlib, the plain reference.
+ByteVector inflate_raw(const ByteVector& compressed, size_t expected) {
+  ByteVector out(expected + 1);
+  z_stream z{};
+  EXPECT_EQ(inflateInit2(&z, -15), Z_OK);
+  z.next_in = const_cast<Bytef*>(compressed.data());
+  z.avail_in = static_cast<uInt>(compressed.size());
+  z.next_out = out.data();
+  z.avail_out = static_cast<uInt>(out.size());
+  EXPECT_EQ(inflate(&z, Z_FINISH), Z_STREAM_END) << (z.msg ? z.msg : "");
+  out.resize(z.total_out);
+  inflateEnd(&z);
+  return out;
+}
+
+ByteVector deflate_chunks(const std::vector<ByteVector>& chunks,
+                          const std::vector<std::vector<DeflateHint>>& hints) {
+  HintedDeflater d;
+  for (size_t i = 0; i < chunks.size(); ++i) d.add(chunks[i], hints[i]);
+  d.finish();
+  return d.output();
+}
+
+TEST(HintedDeflate, PeriodicRowsWithTrueHintsShrinkAndInflateBack) {
+  std::mt19937 rng(3);
+  ByteVector period(100);
+  for (auto& b : period) b = static_cast<unsigned char>(rng());
+  std::vector<ByteVector> chunks;
+  std::vector<std::vector<DeflateHint>> hints;
+  ByteVector all;
+  for (int r = 0; r < 200; ++r) {
+    ByteVector row;
+    for (int c = 0; c < 30; ++c) row.insert(row.end(), period.begin(), period.end());
+    all.insert(all.end(), row.begin(), row.end());
+    chunks.push_back(row);
+    hints.push_back({{100, static_cast<uint32_t>(row.size()), 100}});
+  }
+  const ByteVector z = deflate_chunks(chunks, hints);
+  EXPECT_EQ(inflate_raw(z, all.size()), all);
+  EXPECT_LT(z.size(), all.size() / 20) << "the hinted matches were not used";
+}
+
+TEST(HintedDeflate, WrongHintsCostOnlySize) {
+  std::mt19937 rng(4);
+  std::vector<ByteVector> chunks;
+  std::vector<std::vector<DeflateHint>> hints;
+  ByteVector all;
+  for (int r = 0; r < 50; ++r) {
+    ByteVector row(3000);
+    // Runs of a few values, so some wrong hints still find short matches.
+    for (auto& b : row) b = static_cast<unsigned char>(rng() % 3);
+    all.insert(all.end(), row.begin(), row.end());
+    std::vector<DeflateHint> h;
+    for (uint32_t at = 0; at + 100 <= row.size(); at += 150) {
+      h.push_back({at, at + 100, 1 + static_cast<uint32_t>(rng() % 40000)});  // some > window
+    }
+    chunks.push_back(row);
+    hints.push_back(h);
+  }
+  EXPECT_EQ(inflate_raw(deflate_chunks(chunks, hints), all.size()), all);
+}
+
+TEST(HintedDeflate, SkewedFrequenciesKeepCodesWithinFifteenBits) {
+  // Symbol i appears fib(i) times: an unlimited Huffman code would be 25 bits deep.
+  ByteVector data;
+  uint64_t a = 1, b = 1;
+  for (int symbol = 0; symbol < 26; ++symbol) {
+    data.insert(data.end(), a, static_cast<unsigned char>(symbol * 7));
+    const uint64_t next = a + b;
+    a = b;
+    b = next;
+  }
+  std::shuffle(data.begin(), data.end(), std::mt19937(5));
+  // In chunks, so that several blocks are written (a block holds 65536 tokens).
+  std::vector<ByteVector> chunks;
+  std::vector<std::vector<DeflateHint>> hints;
+  for (size_t at = 0; at < data.size(); at += 40000) {
+    chunks.emplace_back(data.begin() + at, data.begin() + std::min(data.size(), at + 40000));
+    hints.emplace_back();
+  }
+  EXPECT_EQ(inflate_raw(deflate_chunks(chunks, hints), data.size()), data);
+}
+
+TEST(HintedDeflate, EmptyStreamIsValid) {
+  HintedDeflater d;
+  d.finish();
+  EXPECT_TRUE(inflate_raw(d.output(), 0).empty());
+}
+
+}  // namespace
+}  // namespace blendtile

@@ -1,0 +1,96 @@
+// The map encoder's fast path against the plain one (encode_rows over render_map_row): the same
+// decoded pixels for every layout, read by libpng and by OpenImageIO's reader.
+#include "blendtile/map_encode.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "blendtile/tile.h"
+#include "test_util.h"
+
+namespace blendtile {
+namespace {
+
+Image decoded(const Bytes& png, bool via_openimageio) {
+  DecodeOptions o;
+  o.png_via_openimageio = via_openimageio;
+  Result<Image> img = decode_image(png, o);
+  EXPECT_TRUE(img.ok()) << img.status().ToString();
+  return img.ok() ? *img : Image();
+}
+
+bool same_pixels(const Image& a, const Image& b) {
+  return a.width() == b.width() && a.height() == b.height() && a.channels() == b.channels() &&
+         std::memcmp(a.data(), b.data(), sizeof(float) * a.width() * a.height() * a.channels()) ==
+             0;
+}
+
+struct Layout {
+  int tile, variants, width, height;
+  int64_t x, y;
+  int bits, compression;
+};
+
+TEST(MapEncode, FastPathDecodesToThePlainPathsPixels) {
+  for (const Layout& l :
+       {Layout{32, 1, 256, 64, 0, 0, 8, 1}, Layout{32, 4, 300, 77, -45, 13, 8, 1},
+        Layout{64, 3, 1000, 130, 1 << 20, -(1 << 20) - 7, 16, 6}, Layout{16, 2, 32, 40, 5, 5, 8, 9},
+        Layout{128, 4, 2048, 300, 77, 0, 8, 1}}) {
+    TileRecipe r;
+    r.width = r.height = l.tile;
+    r.variants = l.variants;
+    r.border = std::max(1, l.tile / 8);
+    Result<TileSet> set = make_tiles(r, nullptr);
+    ASSERT_TRUE(set.ok()) << set.status().ToString();
+    const MapOptions map{l.width, l.height, l.x, l.y, 9};
+    EncodeOptions e;
+    e.bits = l.bits;
+    e.compression = l.compression;
+    ASSERT_TRUE(map_fast_path_applies(set->variants, map, e)) << l.width;
+    Result<Bytes> fast = encode_map(set->variants, map, e);
+    Result<Bytes> plain = encode_rows(
+        map.width, map.height, 1,
+        [&](int y, float* row) { render_map_row(set->variants, map, y, row); }, e);
+    ASSERT_TRUE(fast.ok() && plain.ok());
+    const Image reference = decoded(*plain, false);
+    EXPECT_TRUE(same_pixels(decoded(*fast, false), reference)) << "libpng, width " << l.width;
+    EXPECT_TRUE(same_pixels(decoded(*fast, true), reference)) << "OpenImageIO, width " << l.width;
+    std::printf("  %dx%d of %d² x%d, %d bits: fast %zu bytes, plain %zu bytes\n", l.width, l.height,
+                l.tile, l.variants, l.bits, fast->size(), plain->size());
+  }
+}
+
+TEST(MapEncode, OtherCasesTakeThePlainPath) {
+  TileRecipe r;
+  r.width = r.height = 64;
+  const TileSet set = *make_tiles(r, nullptr);
+  EncodeOptions png;
+  EXPECT_TRUE(map_fast_path_applies(set.variants, {128, 8, 0, 0, 0}, png));
+  EXPECT_FALSE(map_fast_path_applies(set.variants, {127, 8, 0, 0, 0}, png));  // under two tiles
+  EncodeOptions stored = png;
+  stored.compression = 0;
+  EXPECT_FALSE(map_fast_path_applies(set.variants, {128, 8, 0, 0, 0}, stored));
+  EncodeOptions tiff = png;
+  tiff.format = Format::kTiff;
+  EXPECT_FALSE(map_fast_path_applies(set.variants, {128, 8, 0, 0, 0}, tiff));
+  // The plain path still gives the map.
+  Result<Bytes> t = encode_map(set.variants, {128, 8, 0, 0, 0}, tiff);
+  ASSERT_TRUE(t.ok());
+  EXPECT_EQ(decoded(*t, false).width(), 128);
+}
+
+TEST(MapEncode, BadOptionsAreRefusedOnBothPaths) {
+  TileRecipe r;
+  r.width = r.height = 32;
+  const TileSet set = *make_tiles(r, nullptr);
+  EncodeOptions e;
+  e.bits = 12;
+  EXPECT_EQ(encode_map(set.variants, {256, 8, 0, 0, 0}, e).status().field(), "bits");
+  e.bits = 8;
+  e.compression = 11;
+  EXPECT_EQ(encode_map(set.variants, {256, 8, 0, 0, 0}, e).status().field(), "compression");
+}
+
+}  // namespace
+}  // namespace blendtile
