@@ -12,9 +12,10 @@ using cpx = std::complex<double>;
 // Transforms every row of the grid in place, then every column.
 void transform_2d(Spectrum& s, bool inverse) {
   const int w = s.width, h = s.height;
-  const kissfft<double> row_fft(w, inverse);
-  const kissfft<double> col_fft(h, inverse);
+  // One kissfft per task: its generic (prime-radix) butterfly writes to a scratch buffer inside,
+  // so a shared one raced for sizes with a prime factor over 5.
   parallel_for(h, 16, [&](int begin, int end) {
+    const kissfft<double> row_fft(w, inverse);
     std::vector<cpx> out(w);
     for (int y = begin; y < end; ++y) {
       cpx* line = &s.bins[static_cast<size_t>(y) * w];
@@ -23,6 +24,7 @@ void transform_2d(Spectrum& s, bool inverse) {
     }
   });
   parallel_for(w, 16, [&](int begin, int end) {
+    const kissfft<double> col_fft(h, inverse);
     std::vector<cpx> in(h), out(h);
     for (int x = begin; x < end; ++x) {
       for (int y = 0; y < h; ++y) in[y] = s.bins[static_cast<size_t>(y) * w + x];

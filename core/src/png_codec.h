@@ -35,7 +35,7 @@ Result<ImageHeader> png_read_header(std::span<const unsigned char> bytes);
 Result<Image> png_decode(std::span<const unsigned char> bytes, const DecodeOptions& options);
 
 // Encodes rows (codec.h's RowSource) as a PNG of options.bits 8 or 16 at zlib level
-// options.compression, with libpng's adaptive filters.
+// options.compression, with libpng's adaptive filters; levels 1–6 match runs only (Z_RLE).
 Status png_encode(int width, int height, int channels, const RowSource& rows,
                   const EncodeOptions& options, const ByteSink& sink);
 

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
+
 #include "blendtile/metrics.h"
+#include "fft.h"
 #include "test_util.h"
 
 namespace blendtile {
@@ -40,6 +44,28 @@ TEST(PeriodicComponent, BoundaryImageIsTheEdgeMismatch) {
   EXPECT_FLOAT_EQ(v.at(2, 3), r.at(2, 0) - r.at(2, 3));
   EXPECT_FLOAT_EQ(v.at(0, 0), (r.at(5, 0) - r.at(0, 0)) + (r.at(0, 3) - r.at(0, 0)));
   EXPECT_EQ(v.at(2, 1), 0.0f);
+}
+
+// The smooth component as the formula reads: the 2-D DFT of the boundary image, divided, inverted.
+Plane plain_smooth_component(const Plane& r) {
+  internal::Spectrum s = internal::forward_dft(boundary_image(r));
+  for (int k = 0; k < r.height(); ++k) {
+    for (int q = 0; q < r.width(); ++q) {
+      const double den = 2.0 * std::cos(2.0 * std::numbers::pi * q / r.width()) +
+                         2.0 * std::cos(2.0 * std::numbers::pi * k / r.height()) - 4.0;
+      s.at(q, k) = q == 0 && k == 0 ? 0.0 : s.at(q, k) / den;
+    }
+  }
+  return internal::inverse_dft_real(std::move(s));
+}
+
+TEST(PeriodicComponent, FastSmoothPartMatchesTheFormula) {
+  // Even and odd sizes: the fast path's column mirroring and row pairing differ for each. 31x50
+  // takes kissfft's generic butterfly on several threads (a shared kissfft raced there).
+  for (auto [w, h] : {std::pair{64, 48}, {31, 50}, {30, 17}, {2, 8}, {1, 5}, {7, 1}, {256, 256}}) {
+    const Plane r = random_plane(w, h, w * 31 + h);
+    EXPECT_LT(max_abs_diff(smooth_component(r), plain_smooth_component(r)), 1e-6) << w << "x" << h;
+  }
 }
 
 TEST(PeriodicComponent, SmoothPartSolvesThePoissonEquation) {
