@@ -1,6 +1,15 @@
 find_package(benchmark REQUIRED)
 add_executable(blendtile_bench core_bench.cc)
 target_link_libraries(blendtile_bench PRIVATE blendtile_core benchmark::benchmark)
+# libnoise (Debian's libnoise-dev, installed by `scripts/install-deps.sh --bench`) is what the
+# Perlin benchmark is measured beside; without it that one comparison is left out.
+find_library(LIBNOISE_LIBRARY noise)
+find_path(LIBNOISE_INCLUDE_DIR libnoise/noise.h)
+if(LIBNOISE_LIBRARY AND LIBNOISE_INCLUDE_DIR)
+  target_compile_definitions(blendtile_bench PRIVATE BLENDTILE_HAVE_LIBNOISE)
+  target_include_directories(blendtile_bench PRIVATE ${LIBNOISE_INCLUDE_DIR})
+  target_link_libraries(blendtile_bench PRIVATE ${LIBNOISE_LIBRARY})
+endif()
 
 add_executable(blendtile_server_bench server_bench.cc)
 target_link_libraries(blendtile_server_bench PRIVATE blendtile_server benchmark::benchmark)

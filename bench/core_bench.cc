@@ -1,14 +1,20 @@
 // Google Benchmark programs for the core's hot paths. Run: build/bench/blendtile_bench
-// (--benchmark_repetitions=5 --benchmark_report_aggregates_only=true for medians).
+// (--benchmark_repetitions=5 --benchmark_report_aggregates_only=true for medians);
+// bench/run.sh runs them with the other tools and prints the ratios.
 #include <benchmark/benchmark.h>
 
 #include <random>
 
 #include "blendtile/codec.h"
 #include "blendtile/map.h"
+#include "blendtile/map_encode.h"
 #include "blendtile/parallel.h"
 #include "blendtile/perlin.h"
 #include "blendtile/tile.h"
+
+#ifdef BLENDTILE_HAVE_LIBNOISE
+#include <libnoise/noise.h>
+#endif
 
 namespace blendtile {
 namespace {
@@ -21,7 +27,8 @@ Image random_texture(int size) {
   return img;
 }
 
-// The default pipeline on a texture: periodic component, one B-spline level, range.
+// The default pipeline on a texture: periodic component, one B-spline level, range. Sizes 256
+// to 2048 show how its cost grows (bench/run.sh divides by N² log N).
 void BM_TilePipeline(benchmark::State& state) {
   const int size = static_cast<int>(state.range(0));
   const Image texture = random_texture(size);
@@ -31,7 +38,11 @@ void BM_TilePipeline(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(make_tiles(r, &texture));
   state.SetItemsProcessed(state.iterations() * size * size);
 }
-BENCHMARK(BM_TilePipeline)->Arg(128)->Arg(1024)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TilePipeline)
+    ->RangeMultiplier(2)
+    ->Range(256, 2048)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // Periodic Perlin fBm, 5 octaves, one thread: items/s is pixels/s.
 void BM_PerlinFbm(benchmark::State& state) {
@@ -44,28 +55,74 @@ void BM_PerlinFbm(benchmark::State& state) {
 }
 BENCHMARK(BM_PerlinFbm)->Arg(1024)->Unit(benchmark::kMillisecond);
 
-// A 4096² map of a 128² tile with 4 variants, rendered row by row into an 8-bit PNG at zlib 1.
-void BM_MapRenderEncode(benchmark::State& state) {
+#ifdef BLENDTILE_HAVE_LIBNOISE
+// libnoise's Perlin module (not tileable), 5 octaves, sampled on the same grid of 4 cells across,
+// into the same float plane, one thread.
+void BM_LibnoisePerlin(benchmark::State& state) {
   const int size = static_cast<int>(state.range(0));
+  noise::module::Perlin perlin;
+  perlin.SetOctaveCount(5);
+  perlin.SetFrequency(1.0);
+  Plane out(size, size);
+  for (auto _ : state) {
+    for (int y = 0; y < size; ++y) {
+      float* row = out.row(y);
+      const double v = (y + 0.5) * 4.0 / size;
+      for (int x = 0; x < size; ++x) {
+        row[x] = static_cast<float>(perlin.GetValue((x + 0.5) * 4.0 / size, v, 0.0));
+      }
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * size * size);
+}
+BENCHMARK(BM_LibnoisePerlin)->Arg(1024)->Unit(benchmark::kMillisecond);
+#endif
+
+TileSet map_tiles(int size, int variants) {
   TileRecipe r;
-  r.width = r.height = 128;
-  r.variants = 4;
-  r.border = 16;
-  const TileSet set = *make_tiles(r, nullptr);
+  r.width = r.height = size;
+  r.variants = variants;
+  return *make_tiles(r, nullptr);
+}
+
+// A size² map of a 128² tile, encoded as an 8-bit PNG at zlib level 1 by encode_map (the fast
+// path): items/s is pixels/s, flat from 1024² to 16384² if the cost per pixel is.
+void BM_MapEncode(benchmark::State& state) {
+  const int size = static_cast<int>(state.range(0));
+  const TileSet set = map_tiles(128, 1);
   const MapOptions m{size, size, 0, 0, 0};
   EncodeOptions e;
   e.compression = 1;
   size_t bytes = 0;
   for (auto _ : state) {
-    Result<Bytes> png = encode_rows(
-        size, size, 1, [&](int y, float* row) { render_map_row(set.variants, m, y, row); }, e);
+    Result<Bytes> png = encode_map(set.variants, m, e);
     bytes = png->size();
     benchmark::DoNotOptimize(png);
   }
   state.SetItemsProcessed(state.iterations() * int64_t{size} * size);
   state.counters["png_bytes"] = static_cast<double>(bytes);
 }
-BENCHMARK(BM_MapRenderEncode)->Arg(4096)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MapEncode)
+    ->RangeMultiplier(4)
+    ->Range(1024, 16384)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The same 4096² map through the plain path (render_map_row into libpng), for the ratio.
+void BM_MapEncodePlain(benchmark::State& state) {
+  const int size = static_cast<int>(state.range(0));
+  const TileSet set = map_tiles(128, 1);
+  const MapOptions m{size, size, 0, 0, 0};
+  EncodeOptions e;
+  e.compression = 1;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(encode_rows(
+        size, size, 1, [&](int y, float* row) { render_map_row(set.variants, m, y, row); }, e));
+  }
+  state.SetItemsProcessed(state.iterations() * int64_t{size} * size);
+}
+BENCHMARK(BM_MapEncodePlain)->Arg(4096)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace blendtile

@@ -60,6 +60,21 @@ void BM_MapRequestCold(benchmark::State& state) {
 }
 BENCHMARK(BM_MapRequestCold)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The map request alone, of a tile posted just before (outside the timing): its tiles made, or
+// loaded, and its map rendered and encoded.
+void BM_MapRequestNewTile(benchmark::State& state) {
+  httplib::Client c("127.0.0.1", server().port);
+  static uint64_t seed = 500000;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const std::string id = new_tile(c, seed++);
+    state.ResumeTiming();
+    auto r = c.Get("/v1/tiles/" + id + kMap);
+    if (!r || r->status != 200) state.SkipWithError("map request failed");
+  }
+}
+BENCHMARK(BM_MapRequestNewTile)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_MapRequestCached(benchmark::State& state) {
   httplib::Client c("127.0.0.1", server().port);
   const std::string path = "/v1/tiles/" + new_tile(c, 1) + kMap;

@@ -190,13 +190,16 @@ std::vector<CodeLengthSymbol> run_length_code(const std::vector<uint8_t>& length
 
 HintedDeflater::HintedDeflater() { tables(); }
 
+// count ≤ 16, so the buffer (under 32 bits between calls) never overflows.
 void HintedDeflater::put_bits(uint64_t bits, int count) {
   bit_buffer_ |= bits << bit_count_;
   bit_count_ += count;
-  while (bit_count_ >= 8) {
-    out_.push_back(static_cast<unsigned char>(bit_buffer_));
-    bit_buffer_ >>= 8;
-    bit_count_ -= 8;
+  if (bit_count_ >= 32) {
+    unsigned char bytes[4];
+    for (int i = 0; i < 4; ++i) bytes[i] = static_cast<unsigned char>(bit_buffer_ >> (8 * i));
+    out_.insert(out_.end(), bytes, bytes + 4);
+    bit_buffer_ >>= 32;
+    bit_count_ -= 32;
   }
 }
 
@@ -241,7 +244,11 @@ void HintedDeflater::add(std::span<const unsigned char> data, std::span<const De
 
 void HintedDeflater::finish() {
   flush_block(true);
-  if (bit_count_ > 0) put_bits(0, 8 - bit_count_);
+  for (; bit_count_ > 0; bit_count_ -= 8) {
+    out_.push_back(static_cast<unsigned char>(bit_buffer_));
+    bit_buffer_ >>= 8;
+  }
+  bit_count_ = 0;
 }
 
 void HintedDeflater::flush_block(bool final) {

@@ -61,6 +61,28 @@ inline double pixel_to_lattice(int i, int cells, int n) {
   return (i + 0.5) * static_cast<double>(cells) / n;
 }
 
+// line[x] += amp · mix_corners(g00, g10, g01, g11, tx[x], cy.t, fx[x], cy.faded) for x in
+// [begin, end): the same products and sums in the same order as mix_corners, with the terms
+// constant over the span taken out of the loop, so the floats are mix_corners' exactly.
+void mix_span(const Gradient& g00, const Gradient& g10, const Gradient& g01, const Gradient& g11,
+              const LatticeCoord& cy, float amp, const float* __restrict tx,
+              const float* __restrict fx, int begin, int end, float* __restrict line) {
+  const float ty = cy.t, fy = cy.faded;
+  const float c00 = g00.y * ty, c10 = g10.y * ty;
+  const float c01 = g01.y * (ty - 1.0f), c11 = g11.y * (ty - 1.0f);
+  const float a00 = g00.x, a10 = g10.x, a01 = g01.x, a11 = g11.x;
+  for (int x = begin; x < end; ++x) {
+    const float t = tx[x], f = fx[x];
+    const float n00 = a00 * t + c00;
+    const float n10 = a10 * (t - 1.0f) + c10;
+    const float n01 = a01 * t + c01;
+    const float n11 = a11 * (t - 1.0f) + c11;
+    const float nx0 = n00 + f * (n10 - n00);
+    const float nx1 = n01 + f * (n11 - n01);
+    line[x] += amp * (nx0 + fy * (nx1 - nx0));
+  }
+}
+
 }  // namespace
 
 Status validate(const PerlinOptions& o) {
@@ -128,9 +150,21 @@ Result<Plane> perlin_fbm(const PerlinOptions& o, int width, int height) {
     const float amp = static_cast<float>(amplitude);
 
     // Per-column and per-row lattice coordinates: the grid is regular, so compute them once.
-    std::vector<LatticeCoord> xs(width), ys(height);
-    for (int x = 0; x < width; ++x)
-      xs[x] = lattice_coord(pixel_to_lattice(x, cells_x, width), cells_x);
+    // Columns are kept as arrays of t and fade(t), and as spans of pixels sharing a cell, so the
+    // inner loop runs over a span with its four gradients fixed and vectorizes.
+    std::vector<float> tx(width), fx(width);
+    struct Span {
+      int cell, begin, end;
+    };
+    std::vector<Span> spans;
+    for (int x = 0; x < width; ++x) {
+      const LatticeCoord c = lattice_coord(pixel_to_lattice(x, cells_x, width), cells_x);
+      tx[x] = c.t;
+      fx[x] = c.faded;
+      if (spans.empty() || spans.back().cell != c.cell) spans.push_back({c.cell, x, x});
+      spans.back().end = x + 1;
+    }
+    std::vector<LatticeCoord> ys(height);
     for (int y = 0; y < height; ++y)
       ys[y] = lattice_coord(pixel_to_lattice(y, cells_y, height), cells_y);
 
@@ -149,11 +183,10 @@ Result<Plane> perlin_fbm(const PerlinOptions& o, int width, int height) {
           cached_cell = cy.cell;
         }
         float* line = out.row(y);
-        for (int x = 0; x < width; ++x) {
-          const LatticeCoord& cx = xs[x];
-          const int x1 = cx.cell + 1 == cells_x ? 0 : cx.cell + 1;
-          line[x] += amp * mix_corners(row0[cx.cell], row0[x1], row1[cx.cell], row1[x1], cx.t, cy.t,
-                                       cx.faded, cy.faded);
+        for (const Span& span : spans) {
+          const int x1 = span.cell + 1 == cells_x ? 0 : span.cell + 1;
+          mix_span(row0[span.cell], row0[x1], row1[span.cell], row1[x1], cy, amp, tx.data(),
+                   fx.data(), span.begin, span.end, line);
         }
       }
     });
