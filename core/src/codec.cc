@@ -271,4 +271,6 @@ void set_codec_limits(int64_t max_pixels) {
 
 Status load_codec_module() { return backend().status(); }
 
+Status find_codec_module() { return oiio_module_path().status(); }
+
 }  // namespace blendtile

@@ -49,4 +49,8 @@ namespace blendtile {
 // the install prefix. Fails with kUnsupported, naming what was tried, when none loads.
 Result<const OiioBackend*> oiio_backend();
 
+// The path oiio_backend() would load from first, without loading it: the first candidate that
+// exists. kUnsupported, naming the places looked at, if none does.
+Result<std::string> oiio_module_path();
+
 }  // namespace blendtile

@@ -55,6 +55,16 @@ Result<const OiioBackend*> load() {
 
 }  // namespace
 
+Result<std::string> oiio_module_path() {
+  std::string looked;
+  for (const std::string& path : candidates()) {
+    if (access(path.c_str(), R_OK) == 0) return path;
+    looked += " " + path;
+  }
+  return Status::Unsupported("the OpenImageIO codec module (" + std::string(kModuleName) +
+                             ") is in none of:" + looked);
+}
+
 Result<const OiioBackend*> oiio_backend() {
   static const Result<const OiioBackend*> loaded = load();
   return loaded;

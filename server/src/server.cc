@@ -194,7 +194,8 @@ int run_server(const ServerConfig& config) {
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   set_codec_limits(config.max_source_pixels);
   // JPEG, TIFF and EXR uploads need OpenImageIO's module: a server without it does not start.
-  if (Status codecs = load_codec_module(); !codecs.ok()) {
+  // It is loaded on the first such upload, so a server of PNG alone never pays for its libraries.
+  if (Status codecs = find_codec_module(); !codecs.ok()) {
     log.error(codecs.message());
     return 1;
   }

@@ -20,6 +20,11 @@ TEST(HostileClients, BombsOfEveryFormatAreRefusedBeforeAnyPixelBuffer) {
   test::ServerProcess server({"--data-dir", data.path()});
   httplib::Client c = server.client();
   ASSERT_EQ(c.Get("/healthz")->status, 200);
+  // A real JPEG first: it loads the OpenImageIO module, whose libraries are not what is measured.
+  const Result<Bytes> jpeg = read_file(test::testdata_dir() + "/rocket.jpg");
+  ASSERT_TRUE(jpeg.ok());
+  ASSERT_EQ(c.Post("/v1/textures", std::string(jpeg->begin(), jpeg->end()), "image/jpeg")->status,
+            201);
   const int64_t before = test::peak_resident_bytes(server.pid());
   struct Kind {
     Format format;

@@ -95,7 +95,10 @@ Result<Image> decode_raw(std::span<const unsigned char> bytes, int width, int he
 // buffers from them; the default is DecodeOptions' default. Process-wide; call once at start-up.
 void set_codec_limits(int64_t max_pixels);
 
-// Loads the OpenImageIO module now rather than on first use, so that a server finds out at start.
+// Loads the OpenImageIO module now rather than on first use.
 Status load_codec_module();
+// Ok if the OpenImageIO module is where it would be loaded from, without loading it (its
+// libraries cost some 120 MB of resident memory, which a server of PNG alone need not pay).
+Status find_codec_module();
 
 }  // namespace blendtile
