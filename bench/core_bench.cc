@@ -109,6 +109,15 @@ BENCHMARK(BM_MapEncode)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// What a server's cold map request encodes: a 512² map of a default (256²) tile, at level 6.
+void BM_MapEncodeServerDefault(benchmark::State& state) {
+  const TileSet set = map_tiles(256, 1);
+  const MapOptions m{512, 512, 0, 0, 0};
+  for (auto _ : state) benchmark::DoNotOptimize(encode_map(set.variants, m, EncodeOptions{}));
+  state.SetItemsProcessed(state.iterations() * 512 * 512);
+}
+BENCHMARK(BM_MapEncodeServerDefault)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
 // The same 4096² map through the plain path (render_map_row into libpng), for the ratio.
 void BM_MapEncodePlain(benchmark::State& state) {
   const int size = static_cast<int>(state.range(0));

@@ -190,14 +190,15 @@ std::vector<CodeLengthSymbol> run_length_code(const std::vector<uint8_t>& length
 
 HintedDeflater::HintedDeflater() { tables(); }
 
-// count ≤ 16, so the buffer (under 32 bits between calls) never overflows.
+// count ≤ 32, so the buffer (under 32 bits between calls) never overflows.
 void HintedDeflater::put_bits(uint64_t bits, int count) {
   bit_buffer_ |= bits << bit_count_;
   bit_count_ += count;
   if (bit_count_ >= 32) {
-    unsigned char bytes[4];
-    for (int i = 0; i < 4; ++i) bytes[i] = static_cast<unsigned char>(bit_buffer_ >> (8 * i));
-    out_.insert(out_.end(), bytes, bytes + 4);
+    const size_t n = out_.size();
+    out_.resize(n + 4);
+    const uint32_t word = static_cast<uint32_t>(bit_buffer_);
+    std::memcpy(out_.data() + n, &word, 4);  // little-endian: deflate's bit order
     bit_buffer_ >>= 32;
     bit_count_ -= 32;
   }
@@ -298,21 +299,42 @@ void HintedDeflater::flush_block(bool final) {
     if (s.symbol == 17) put_bits(s.extra, 3);
     if (s.symbol == 18) put_bits(s.extra, 7);
   }
+  // The tokens, through a local bit buffer into space reserved up front (a token takes at most
+  // 48 bits): the hot loop of the encoder.
+  size_t n = out_.size();
+  out_.resize(n + tokens_.size() * 6 + 16);
+  unsigned char* out = out_.data();
+  uint64_t buffer = bit_buffer_;
+  int count = bit_count_;
+  auto put = [&](uint64_t bits, int bit_count) {  // bit_count ≤ 32
+    buffer |= bits << count;
+    count += bit_count;
+    if (count >= 32) {
+      const uint32_t word = static_cast<uint32_t>(buffer);
+      std::memcpy(out + n, &word, 4);
+      n += 4;
+      buffer >>= 32;
+      count -= 32;
+    }
+  };
   for (uint32_t token : tokens_) {
     if ((token & kMatchFlag) == 0) {
-      put_bits(lit_code[token], lit_len[token]);
+      put(lit_code[token], lit_len[token]);
       continue;
     }
     const uint32_t length = ((token >> 16) & 0xff) + kMinMatch;
     const uint32_t distance = (token & 0xffff) + 1;
     const int lc = t.length_code[length];
-    put_bits(lit_code[257 + lc], lit_len[257 + lc]);
-    put_bits(length - kLengthBase[lc], kLengthExtra[lc]);
+    put(lit_code[257 + lc] | (uint64_t{length - kLengthBase[lc]} << lit_len[257 + lc]),
+        lit_len[257 + lc] + kLengthExtra[lc]);
     const int dc = t.distance_code[distance];
-    put_bits(dist_code[dc], dist_len[dc]);
-    put_bits(distance - kDistanceBase[dc], kDistanceExtra[dc]);
+    put(dist_code[dc] | (uint64_t{distance - kDistanceBase[dc]} << dist_len[dc]),
+        dist_len[dc] + kDistanceExtra[dc]);
   }
-  put_bits(lit_code[256], lit_len[256]);
+  put(lit_code[256], lit_len[256]);
+  out_.resize(n);
+  bit_buffer_ = buffer;
+  bit_count_ = count;
   tokens_.clear();
 }
 

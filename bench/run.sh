@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Every performance target of the project measured beside the tool it is compared with, in one
+# run: installs vips, nginx, wrk, hyperfine and libnoise (scripts/install-deps.sh --bench), builds
+# the Release tree, and prints each figure with its ratio. The machine is shared and noisy: every
+# figure is a median of several runs.
+#   bench/run.sh
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+"$root/scripts/install-deps.sh" --bench >/dev/null
+"$root/scripts/build.sh" "$root/build" >/dev/null
+echo "blendtile benchmarks on $(nproc) cores, $(date -u +%Y-%m-%d)"
+"$root/bench/map_vs_vips.sh" 10
+"$root/bench/serve_vs_nginx.sh" 5 5 | tail -4
+"$root/bench/core_ratios.sh" 5
+"$root/bench/tile_vs_convsep.sh" 10
