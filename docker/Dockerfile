@@ -16,6 +16,8 @@ FROM debian:bookworm-slim
 COPY scripts/install-deps.sh /usr/local/share/blendtile/
 RUN /usr/local/share/blendtile/install-deps.sh --runtime && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/blendtile/bin/ /usr/local/bin/
+# The OpenImageIO codec module, where the binaries look for it (../lib/blendtile/).
+COPY --from=build /opt/blendtile/lib/blendtile/ /usr/local/lib/blendtile/
 # The data directory belongs to an unprivileged user; a new named volume takes its owner.
 RUN useradd --system --uid 10001 --user-group --home-dir /data --no-create-home blendtile \
  && mkdir /data && chown blendtile:blendtile /data

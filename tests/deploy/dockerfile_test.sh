@@ -26,6 +26,8 @@ require "$dockerfile" 'scripts/build\.sh' "the build stage does not use scripts/
 user=$(sed -n 's/^USER \([^:]*\).*/\1/p' "$dockerfile" | tail -1)
 [[ -n $user && $user != root && $user != 0 ]] || fail "the final stage runs as '${user:-root}'"
 require "$joined" '^HEALTHCHECK .*CMD .*/healthz' "no HEALTHCHECK on /healthz"
+require "$dockerfile" '^COPY --from=build /opt/blendtile/lib/blendtile/ /usr/local/lib/blendtile/' \
+  "the runtime stage lacks the OpenImageIO codec module beside the binaries (../lib/blendtile/)"
 require "$dockerfile" '^VOLUME /data' "no /data volume"
 require "$dockerfile" 'BLENDTILE_DATA_DIR=/data' "the data directory is not the volume"
 require "$dockerfile" 'BLENDTILE_HOST=0\.0\.0\.0' "the server would listen on loopback only"

@@ -10,7 +10,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
 cmake --install "$build" --prefix "$tmp/prefix" >"$tmp/install.log"
-for f in lib/libblendtile_core.a include/blendtile/tile.h lib/cmake/blendtile/blendtileConfig.cmake \
+for f in lib/libblendtile_core.a lib/blendtile/blendtile_oiio.so include/blendtile/tile.h lib/cmake/blendtile/blendtileConfig.cmake \
   lib/pkgconfig/blendtile.pc bin/blendtile bin/blendtile-server; do
   [[ -e "$tmp/prefix/$f" ]] || { echo "not installed: $f"; ls -R "$tmp/prefix"; exit 1; }
 done
@@ -39,6 +39,13 @@ c++ -O2 -o "$tmp/pc-consumer" "$here/consumer/consumer.cc" $(pkg-config --static
 "$tmp/pc-consumer" "$tmp/pkgconfig.png"
 
 "$tmp/prefix/bin/blendtile" tile --perlin -o "$tmp/cli.png"
+# JPEG needs the OpenImageIO module: the installed binary must load the prefix's own.
+LD_DEBUG=files "$tmp/prefix/bin/blendtile" tile --perlin --size 64 -o "$tmp/cli.jpg" 2>"$tmp/ld.log"
+grep -q "$tmp/prefix/bin/../lib/blendtile/blendtile_oiio.so" "$tmp/ld.log" || {
+  echo "the installed blendtile did not load $tmp/prefix/lib/blendtile/blendtile_oiio.so"
+  grep blendtile_oiio "$tmp/ld.log" | head -3
+  exit 1
+}
 cmp "$tmp/cmake.png" "$tmp/cli.png"
 cmp "$tmp/pkgconfig.png" "$tmp/cli.png"
 echo "install test: both consumers wrote the CLI's bytes ($(stat -c %s "$tmp/cli.png") bytes)"
