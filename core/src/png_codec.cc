@@ -83,7 +83,8 @@ struct Reader {
   Reader& operator=(const Reader&) = delete;
 };
 
-// Reads the header and sets the transforms that give OpenImageIO's samples.
+// Reads the header and sets the transforms that give OpenImageIO's samples. Allocates nothing
+// from the header's size: libpng sizes its row buffers in start_rows, after the size checks.
 bool read_info(Reader& r) {
   if (setjmp(png_jmpbuf(r.png))) return false;
   png_set_read_fn(r.png, &r.state, read_bytes);
@@ -93,6 +94,11 @@ bool read_info(Reader& r) {
   png_set_expand(r.png);  // palette → RGB, gray < 8 bits → 8, tRNS → alpha
   if (png_get_bit_depth(r.png, r.info) == 16) png_set_swap(r.png);  // host order
   png_set_interlace_handling(r.png);
+  return true;
+}
+
+bool start_rows(Reader& r) {
+  if (setjmp(png_jmpbuf(r.png))) return false;
   png_read_update_info(r.png, r.info);
   return true;
 }
@@ -107,9 +113,16 @@ Status read_failure(const Reader& r) {
   return Status::CorruptData(std::string("the png image could not be read: ") + r.state.error);
 }
 
+// The header as decoded, from IHDR and tRNS (read_info's transforms applied).
 Result<ImageHeader> header_of(const Reader& r) {
-  const int channels = png_get_channels(r.png, r.info);
-  const int bits = png_get_bit_depth(r.png, r.info);
+  const int type = png_get_color_type(r.png, r.info);
+  const bool trns = png_get_valid(r.png, r.info, PNG_INFO_tRNS) != 0;
+  int channels = type == PNG_COLOR_TYPE_GRAY         ? 1
+                 : type == PNG_COLOR_TYPE_GRAY_ALPHA ? 2
+                 : type == PNG_COLOR_TYPE_RGB_ALPHA  ? 4
+                                                     : 3;  // RGB, palette
+  if (trns && (channels == 1 || channels == 3)) ++channels;
+  const int bits = png_get_bit_depth(r.png, r.info) == 16 ? 16 : 8;
   return ImageHeader{static_cast<int>(png_get_image_width(r.png, r.info)),
                      static_cast<int>(png_get_image_height(r.png, r.info)), channels, bits, "png"};
 }
@@ -190,7 +203,12 @@ Result<Image> png_decode(std::span<const unsigned char> bytes, const DecodeOptio
   if (!read_info(r)) return read_failure(r);
   BLENDTILE_ASSIGN_OR_RETURN(ImageHeader h, header_of(r));
   BLENDTILE_RETURN_IF_ERROR(check_decode_size(h.width, h.height, options));
+  if (!start_rows(r)) return read_failure(r);
   const size_t row_bytes = png_get_rowbytes(r.png, r.info);
+  if (png_get_channels(r.png, r.info) != h.channels ||
+      row_bytes != static_cast<size_t>(h.width) * h.channels * (h.bits / 8)) {
+    return Status::Internal("libpng's rows are not the header's");
+  }
   std::vector<png_byte> samples(row_bytes * h.height);
   std::vector<png_bytep> rows(h.height);
   for (int y = 0; y < h.height; ++y) rows[y] = samples.data() + y * row_bytes;

@@ -3,6 +3,7 @@
 // must decode to the same floats both ways; and both encoders must store the same samples.
 #include <gtest/gtest.h>
 #include <png.h>
+#include <zlib.h>
 
 #include <cstring>
 #include <random>
@@ -179,6 +180,32 @@ TEST(PngCodec, TruncatedAndDamagedFilesFailCleanly) {
   Bytes damaged = good;
   damaged[damaged.size() / 2] ^= 0xff;  // inside IDAT: the chunk's CRC no longer matches
   EXPECT_EQ(decode_image(damaged).status().code(), StatusCode::kCorruptData);
+}
+
+// A header declaring 16,000,000 × 1 RGBA16: libpng would size a 128 MB row buffer for it.
+TEST(PngCodec, AWideHeaderIsRefusedBeforeLibpngSizesItsRows) {
+  auto chunk = [](Bytes& out, const char* type, const Bytes& data) {
+    for (int shift = 24; shift >= 0; shift -= 8) out.push_back((data.size() >> shift) & 0xff);
+    Bytes typed(type, type + 4);
+    typed.insert(typed.end(), data.begin(), data.end());
+    out.insert(out.end(), typed.begin(), typed.end());
+    const uLong crc = crc32(0, typed.data(), static_cast<uInt>(typed.size()));
+    for (int shift = 24; shift >= 0; shift -= 8) out.push_back((crc >> shift) & 0xff);
+  };
+  Bytes png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  chunk(png, "IHDR", {0x00, 0xf4, 0x24, 0x00, 0, 0, 0, 1, 16, 6, 0, 0, 0});
+  chunk(png, "IDAT", {0x78, 0x01, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01});
+  chunk(png, "IEND", {});
+  test::reset_peak_resident();
+  const int64_t before = test::peak_resident_bytes();
+  Result<Image> r = decode_image(png);
+  EXPECT_EQ(r.status().code(), StatusCode::kTooLarge) << r.status().ToString();
+  Result<ImageHeader> h = read_header(png);
+  ASSERT_TRUE(h.ok()) << h.status().ToString();
+  EXPECT_EQ(h->width, 16000000);
+  EXPECT_EQ(h->channels, 4);
+  EXPECT_EQ(h->bits, 16);
+  if (!test::kSanitized) EXPECT_LT(test::peak_resident_bytes() - before, int64_t{32} << 20);
 }
 
 }  // namespace
