@@ -13,3 +13,6 @@ endif()
 
 add_executable(blendtile_server_bench server_bench.cc)
 target_link_libraries(blendtile_server_bench PRIVATE blendtile_server benchmark::benchmark)
+
+add_executable(blendtile_httplib_floor httplib_floor.cc)
+target_link_libraries(blendtile_httplib_floor PRIVATE PkgConfig::httplib Threads::Threads)

@@ -2,7 +2,10 @@
 # Cached serving (issue targets 3 and 7): one 512² PNG map served by blendtile-server from its
 # response cache and the same bytes served by nginx from disk, each driven by `wrk -t1 -c16` in
 # the same run, alternating, RUNS times; prints the medians of requests/s and of p99 latency and
-# their ratios, and the server's resident memory under that load against its cache bound.
+# their ratios, and the server's resident memory under that load against its cache bound. nginx
+# runs twice: tuned (no access log, unlimited keep-alive) and with Debian's default settings
+# (access log, keepalive_requests 1000); and cpp-httplib's floor (bench/httplib_floor.cc, a
+# server that only answers with the bytes) shows how much of the gap is the library's.
 #   bench/serve_vs_nginx.sh [RUNS] [SECONDS]       default 5 runs of 5 s
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -14,8 +17,14 @@ cache_mb=64
 
 tmp=$(mktemp -d)
 chmod 755 "$tmp"  # nginx's workers run as another user
-server_pid="" nginx_pid=""
-trap 'stop_pids ${server_pid:+"$server_pid"}; [[ -n "$nginx_pid" ]] && kill "$nginx_pid" 2>/dev/null; rm -rf "$tmp"' EXIT
+floor_bin=${FLOOR_BIN:-$root/build/bench/blendtile_httplib_floor}
+server_pid="" nginx_pids=() floor_pid=""
+cleanup() {
+  stop_pids ${server_pid:+"$server_pid"} ${floor_pid:+"$floor_pid"}
+  for p in "${nginx_pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
 start_server "$tmp/server.log" "$server_bin" --data-dir "$tmp/data" --cache-mb "$cache_mb"
 id=$(curl -sSf -H 'Content-Type: application/json' -d '{"source":"perlin","seed":7}' \
   "$server_url/v1/tiles" | jq -r .id)
@@ -26,17 +35,18 @@ curl -sSf -o "$tmp/www/map.png" "$server_url$path"
   echo "serve_vs_nginx: the map is not served from the cache"; exit 1; }
 bytes=$(stat -c %s "$tmp/www/map.png")
 
-port=$((20000 + RANDOM % 20000))
-cat >"$tmp/nginx.conf" <<NGINX
+base_port=$((20000 + RANDOM % 20000))
+# start_nginx NAME PORT SETTINGS: nginx serving $tmp/www on PORT with SETTINGS in its http block.
+start_nginx() {
+  cat >"$tmp/nginx-$1.conf" <<NGINX
 worker_processes auto;
-pid $tmp/nginx.pid;
-error_log $tmp/nginx-error.log;
-events { worker_connections 1024; }
+pid $tmp/nginx-$1.pid;
+error_log $tmp/nginx-$1-error.log;
+events { worker_connections 768; }
 http {
-  access_log off;
   sendfile on;
   tcp_nopush on;
-  keepalive_requests 100000;
+  $3
   types { image/png png; }
   client_body_temp_path $tmp/nginx-body;
   proxy_temp_path $tmp/nginx-proxy;
@@ -44,15 +54,26 @@ http {
   uwsgi_temp_path $tmp/nginx-uwsgi;
   scgi_temp_path $tmp/nginx-scgi;
   server {
-    listen 127.0.0.1:$port;
+    listen 127.0.0.1:$2;
     location / { root $tmp/www; }
   }
 }
 NGINX
-nginx -c "$tmp/nginx.conf" -g 'daemon off;' &
-nginx_pid=$!
-for _ in $(seq 50); do curl -sf -o /dev/null "http://127.0.0.1:$port/map.png" && break; sleep 0.1; done
-cmp <(curl -sSf "http://127.0.0.1:$port/map.png") "$tmp/www/map.png"
+  nginx -c "$tmp/nginx-$1.conf" -g 'daemon off;' &
+  nginx_pids+=($!)
+}
+touch "$tmp/access.log" && chmod 666 "$tmp/access.log"
+start_nginx tuned "$base_port" "access_log off; keepalive_requests 100000;"
+start_nginx default "$((base_port + 1))" "access_log $tmp/access.log;"
+"$floor_bin" "$tmp/www/map.png" "$((base_port + 2))" &
+floor_pid=$!
+tuned="http://127.0.0.1:$base_port/map.png"
+default="http://127.0.0.1:$((base_port + 1))/map.png"
+floor="http://127.0.0.1:$((base_port + 2))/map.png"
+for u in "$tuned" "$default" "$floor"; do
+  for _ in $(seq 50); do curl -sf -o /dev/null "$u" && break; sleep 0.1; done
+  cmp <(curl -sSf "$u") "$tmp/www/map.png"
+done
 
 # wrk's requests/s and p99 (ms) for URL.
 measure() {
@@ -71,19 +92,24 @@ peak_rss=0
 for run in $(seq "$runs"); do
   read -r b_rps b_p99 < <(measure "$server_url$path")
   r=$(rss_kib); ((r > peak_rss)) && peak_rss=$r
-  read -r n_rps n_p99 < <(measure "http://127.0.0.1:$port/map.png")
-  echo "$b_rps $b_p99 $n_rps $n_p99" >>"$tmp/results"
-  echo "  run $run: blendtile $b_rps req/s p99 ${b_p99} ms; nginx $n_rps req/s p99 ${n_p99} ms"
+  read -r t_rps t_p99 < <(measure "$tuned")
+  read -r d_rps d_p99 < <(measure "$default")
+  read -r f_rps f_p99 < <(measure "$floor")
+  echo "$b_rps $b_p99 $t_rps $t_p99 $d_rps $d_p99 $f_rps $f_p99" >>"$tmp/results"
+  echo "  run $run: blendtile $b_rps req/s (p99 $b_p99 ms); nginx tuned $t_rps ($t_p99);" \
+    "nginx default $d_rps ($d_p99); httplib floor $f_rps ($f_p99)"
 done
 python3 - "$tmp/results" "$bytes" "$peak_rss" "$cache_mb" <<'PY'
 import statistics, sys
 rows = [list(map(float, l.split())) for l in open(sys.argv[1])]
 bytes_, peak_kib, cache_mb = int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
-med = [statistics.median(r[i] for r in rows) for i in range(4)]
-print(f"cached {bytes_}-byte 512x512 PNG map, wrk -t1 -c16, medians of {len(rows)} runs:")
-print(f"  blendtile {med[0]:.0f} req/s, p99 {med[1]:.2f} ms; nginx {med[2]:.0f} req/s, p99 {med[3]:.2f} ms")
-print(f"  ratio requests/s blendtile/nginx = {med[0]/med[2]:.2f}   (target >= 0.8)")
-print(f"  ratio p99 blendtile/nginx = {med[1]/med[3]:.2f}   (target <= 2)")
-print(f"  server resident memory under this load: {peak_kib/1024:.0f} MiB; cache bound {cache_mb} MiB"
+m = [statistics.median(r[i] for r in rows) for i in range(8)]
+print(f"3. cached {bytes_}-byte 512x512 PNG map, wrk -t1 -c16, medians of {len(rows)} runs (req/s, p99 ms):")
+print(f"   blendtile {m[0]:.0f}, {m[1]:.2f}; nginx tuned {m[2]:.0f}, {m[3]:.2f}; "
+      f"nginx default settings {m[4]:.0f}, {m[5]:.2f}; cpp-httplib floor {m[6]:.0f}, {m[7]:.2f}")
+print(f"   ratio req/s blendtile/nginx: tuned {m[0]/m[2]:.2f}, default settings {m[0]/m[4]:.2f}"
+      f" (target >= 0.8); p99 ratio: tuned {m[1]/m[3]:.2f}, default {m[1]/m[5]:.2f} (target <= 2)")
+print(f"   blendtile/cpp-httplib floor = {m[0]/m[6]:.2f}; floor/nginx tuned = {m[6]/m[2]:.2f}")
+print(f"7. server resident memory under this load: {peak_kib/1024:.0f} MiB; cache bound {cache_mb} MiB"
       f" + 64 MiB = {cache_mb + 64} MiB")
 PY

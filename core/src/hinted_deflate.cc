@@ -224,18 +224,27 @@ void HintedDeflater::add(std::span<const unsigned char> data, std::span<const De
       for (; i < next; ++i) emit_literal(data[i]);
       continue;
     }
-    const uint32_t d = hints[h].distance;
-    if (d >= 1 && d <= kWindow && d <= base + i) {
-      const unsigned char* at = stream + base + i;
-      // A match may run past its hint's range: the bytes are checked, not assumed.
-      const uint32_t length = common_length(at, at - d, std::min(kMaxMatch, n - i));
-      if (length >= kMinMatch) {
-        emit_match(length, d);
-        i += length;
-        continue;
+    // The longest match among the hints that cover i. A match may run past its hint's range:
+    // the bytes are checked, not assumed.
+    const unsigned char* at = stream + base + i;
+    const uint32_t limit = std::min(kMaxMatch, n - i);
+    uint32_t best_length = 0, best_distance = 0;
+    for (size_t j = h; j < hints.size() && hints[j].begin <= i; ++j) {
+      const uint32_t d = hints[j].distance;
+      if (hints[j].end <= i || d < 1 || d > kWindow || d > base + i) continue;
+      const uint32_t length = common_length(at, at - d, limit);
+      if (length > best_length) {
+        best_length = length;
+        best_distance = d;
+        if (length == limit) break;
       }
     }
-    emit_literal(data[i++]);
+    if (best_length >= kMinMatch) {
+      emit_match(best_length, best_distance);
+      i += best_length;
+    } else {
+      emit_literal(data[i++]);
+    }
   }
   if (window_.size() > 4 * kWindow) {
     window_.erase(window_.begin(), window_.end() - kWindow);

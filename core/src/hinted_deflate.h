@@ -21,7 +21,8 @@ class HintedDeflater {
  public:
   HintedDeflater();
 
-  // Appends `data` to the stream. `hints` are sorted by begin and do not overlap.
+  // Appends `data` to the stream. `hints` are sorted by begin; hints over the same bytes are
+  // alternatives (the longest match among them is taken), and otherwise they do not overlap.
   void add(std::span<const unsigned char> data, std::span<const DeflateHint> hints);
   // Ends the stream (the final block); add() may not be called after.
   void finish();

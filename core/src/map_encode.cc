@@ -135,15 +135,19 @@ Status encode_fast(std::span<const Plane> variants, const MapOptions& o, const E
       std::memcpy(filtered + at_row, tiles.filtered[v].data() + tile_row + a, b - a);
       variants_now.push_back(v);
       const int64_t at = stream_pos + 1 + static_cast<int64_t>(at_row);
-      Seen& s = seen[v];
-      if (s.valid && s.lo <= a && b <= s.hi) {
-        const int64_t distance = at - (s.origin + static_cast<int64_t>(a));
-        if (distance <= kWindow) {
-          hints.push_back({static_cast<uint32_t>(1 + at_row),
-                           static_cast<uint32_t>(1 + at_row + b - a),
-                           static_cast<uint32_t>(distance)});
-        }
+      // Where the same tile bytes were, in this variant first; then in the others, which share
+      // the tile's border band.
+      for (int i = 0; i < k; ++i) {
+        const int u = (v + i) % k;
+        const Seen& earlier = seen[u];
+        if (!earlier.valid || earlier.lo > a || b > earlier.hi) continue;
+        const int64_t distance = at - (earlier.origin + static_cast<int64_t>(a));
+        if (distance > kWindow) continue;
+        hints.push_back({static_cast<uint32_t>(1 + at_row),
+                         static_cast<uint32_t>(1 + at_row + b - a),
+                         static_cast<uint32_t>(distance)});
       }
+      Seen& s = seen[v];
       if (!s.valid || (a <= s.lo && s.hi <= b)) s = {at - static_cast<int64_t>(a), a, b, true};
     });
     // Pixels whose neighbours lie in another cell, or outside the map, are filtered here.
