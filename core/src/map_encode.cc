@@ -161,7 +161,8 @@ Status encode_fast(std::span<const Plane> variants, const MapOptions& o, const E
     }
     if (vertical) {
       std::vector<int>& earlier = row_variants[ty];
-      if (y >= th && earlier == variants_now) {
+      // Row th's Paeth bytes depend on row th − 1, row 0's on nothing: from th + 1 on they match.
+      if (y > th && earlier == variants_now) {
         hints.assign(1, {0, static_cast<uint32_t>(line), static_cast<uint32_t>(th * line)});
       }
       earlier = variants_now;
