@@ -76,11 +76,12 @@ Status write_chunk(const ByteSink& sink, const char* type, std::span<const unsig
   put_u32(head, static_cast<uint32_t>(data.size()));
   head.insert(head.end(), type, type + 4);
   uLong crc = crc32(0, reinterpret_cast<const Bytef*>(type), 4);
-  crc = crc32(crc, data.data(), static_cast<uInt>(data.size()));
+  // Not with an empty span: zlib's crc32 answers 0 for a null buffer, whatever the CRC so far.
+  if (!data.empty()) crc = crc32(crc, data.data(), static_cast<uInt>(data.size()));
   std::vector<unsigned char> tail;
   put_u32(tail, static_cast<uint32_t>(crc));
   BLENDTILE_RETURN_IF_ERROR(sink(head));
-  BLENDTILE_RETURN_IF_ERROR(sink(data));
+  if (!data.empty()) BLENDTILE_RETURN_IF_ERROR(sink(data));
   return sink(tail);
 }
 

@@ -248,7 +248,7 @@ Status png_encode(int width, int height, int channels, const RowSource& rows,
 
 ByteSink append_to(Bytes& out) {
   return [&out](std::span<const unsigned char> b) {
-    out.insert(out.end(), b.begin(), b.end());
+    if (!b.empty()) out.insert(out.end(), b.begin(), b.end());
     return Status::Ok();
   };
 }
@@ -258,6 +258,7 @@ Status write_streamed(const std::string& path,
   std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "wb"), std::fclose);
   if (!f) return Status::IoError("cannot write the image: cannot create '" + path + "'");
   BLENDTILE_RETURN_IF_ERROR(write([&](std::span<const unsigned char> b) {
+    if (b.empty()) return Status::Ok();
     if (std::fwrite(b.data(), 1, b.size(), f.get()) != b.size()) {
       return Status::IoError("cannot write '" + path + "'");
     }

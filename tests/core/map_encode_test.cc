@@ -3,8 +3,11 @@
 #include "blendtile/map_encode.h"
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <cstring>
+#include <string>
+#include <vector>
 
 #include "blendtile/tile.h"
 #include "test_util.h"
@@ -24,6 +27,28 @@ bool same_pixels(const Image& a, const Image& b) {
   return a.width() == b.width() && a.height() == b.height() && a.channels() == b.channels() &&
          std::memcmp(a.data(), b.data(), sizeof(float) * a.width() * a.height() * a.channels()) ==
              0;
+}
+
+// Walks the chunks of a PNG, checking each chunk's CRC with zlib's (decoders skip IEND's), and
+// returns their types in order.
+std::vector<std::string> checked_chunks(const Bytes& png) {
+  std::vector<std::string> types;
+  size_t at = 8;
+  while (at + 12 <= png.size()) {
+    const uint32_t length = (uint32_t{png[at]} << 24) | (uint32_t{png[at + 1]} << 16) |
+                            (uint32_t{png[at + 2]} << 8) | png[at + 3];
+    if (at + 12 + length > png.size()) break;
+    const unsigned char* typed = png.data() + at + 4;
+    const uint32_t crc = static_cast<uint32_t>(crc32(0, typed, 4 + length));
+    const unsigned char* c = typed + 4 + length;
+    const uint32_t stored =
+        (uint32_t{c[0]} << 24) | (uint32_t{c[1]} << 16) | (uint32_t{c[2]} << 8) | c[3];
+    types.emplace_back(reinterpret_cast<const char*>(typed), 4);
+    EXPECT_EQ(stored, crc) << "chunk " << types.back();
+    at += 12 + length;
+  }
+  EXPECT_EQ(at, png.size()) << "bytes after the last whole chunk";
+  return types;
 }
 
 struct Layout {
@@ -53,6 +78,10 @@ TEST(MapEncode, FastPathDecodesToThePlainPathsPixels) {
         map.width, map.height, 1,
         [&](int y, float* row) { render_map_row(set->variants, map, y, row); }, e);
     ASSERT_TRUE(fast.ok() && plain.ok());
+    const std::vector<std::string> chunks = checked_chunks(*fast);
+    ASSERT_GE(chunks.size(), 3u);
+    EXPECT_EQ(chunks.front(), "IHDR");
+    EXPECT_EQ(chunks.back(), "IEND");
     const Image reference = decoded(*plain, false);
     EXPECT_TRUE(same_pixels(decoded(*fast, false), reference)) << "libpng, width " << l.width;
     EXPECT_TRUE(same_pixels(decoded(*fast, true), reference)) << "OpenImageIO, width " << l.width;
