@@ -204,15 +204,22 @@ void HintedDeflater::put_bits(uint64_t bits, int count) {
   }
 }
 
-void HintedDeflater::emit_literal(unsigned char c) { tokens_.push_back(c); }
+void HintedDeflater::emit_literal(unsigned char c) {
+  tokens_.push_back(c);
+  ++lit_freq_[c];
+}
 
 void HintedDeflater::emit_match(uint32_t length, uint32_t distance) {
+  const Tables& t = tables();
   tokens_.push_back(kMatchFlag | ((length - kMinMatch) << 16) | (distance - 1));
+  ++lit_freq_[257 + t.length_code[length]];
+  ++dist_freq_[t.distance_code[distance]];
 }
 
 void HintedDeflater::add(std::span<const unsigned char> data, std::span<const DeflateHint> hints) {
   const size_t base = window_.size();
   window_.insert(window_.end(), data.begin(), data.end());
+  tokens_.reserve(tokens_.size() + data.size());
   const unsigned char* stream = window_.data();
   const uint32_t n = static_cast<uint32_t>(data.size());
   size_t h = 0;
@@ -263,15 +270,10 @@ void HintedDeflater::finish() {
 
 void HintedDeflater::flush_block(bool final) {
   const Tables& t = tables();
-  std::vector<uint32_t> lit_freq(286, 0), dist_freq(30, 0);
-  for (uint32_t token : tokens_) {
-    if ((token & kMatchFlag) == 0) {
-      ++lit_freq[token];
-    } else {
-      ++lit_freq[257 + t.length_code[((token >> 16) & 0xff) + kMinMatch]];
-      ++dist_freq[t.distance_code[(token & 0xffff) + 1]];
-    }
-  }
+  std::vector<uint32_t> lit_freq(lit_freq_.begin(), lit_freq_.end());
+  std::vector<uint32_t> dist_freq(dist_freq_.begin(), dist_freq_.end());
+  lit_freq_.fill(0);
+  dist_freq_.fill(0);
   lit_freq[256] = 1;
   // Decoders want complete codes of at least two symbols, or one distance code.
   if (tokens_.empty()) lit_freq[0] = 1;

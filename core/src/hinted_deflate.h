@@ -5,6 +5,7 @@
 // maps, whose cells repeat at distances the layout gives (map_encode.h). Not thread-safe.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -38,6 +39,8 @@ class HintedDeflater {
 
   std::vector<unsigned char> window_;  // the stream's last bytes, at least 32 KiB when available
   std::vector<uint32_t> tokens_;       // the current block: literals, and matches (flag bit 31)
+  std::array<uint32_t, 286> lit_freq_{};  // the block's literal/length symbol counts
+  std::array<uint32_t, 30> dist_freq_{};  // and its distance symbol counts
   std::vector<unsigned char> out_;
   uint64_t bit_buffer_ = 0;
   int bit_count_ = 0;
