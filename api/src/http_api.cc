@@ -587,7 +587,35 @@ const RouteSpec kRoutes[] = {
 
 }  // namespace
 
+namespace {
+
+// Whether `path` matches a route pattern: literal text, and "([^/]*)" for any one segment. What
+// std::regex_match would answer for these patterns, without a regex on every request (a test
+// holds the two together).
+bool matches_route(std::string_view pattern, std::string_view path) {
+  constexpr std::string_view kSegment = "([^/]*)";
+  while (!pattern.empty()) {
+    const size_t hole = pattern.find(kSegment);
+    const std::string_view literal = pattern.substr(0, hole);
+    if (path.substr(0, literal.size()) != literal) return false;
+    path.remove_prefix(literal.size());
+    if (hole == std::string_view::npos) return path.empty();
+    pattern.remove_prefix(hole + kSegment.size());
+    path.remove_prefix(std::min(path.find('/'), path.size()));
+  }
+  return path.empty();
+}
+
+}  // namespace
+
 std::string route_of(std::string_view path) {
+  for (const RouteSpec& r : kRoutes) {
+    if (matches_route(r.pattern, path)) return r.label;
+  }
+  return "other";
+}
+
+std::string route_of_by_regex(std::string_view path) {
   static const std::vector<std::regex> patterns = [] {
     std::vector<std::regex> v;
     for (const RouteSpec& r : kRoutes) v.emplace_back(r.pattern);

@@ -80,6 +80,33 @@ TEST(Routes, LabelsAreBounded) {
   EXPECT_EQ(route_of("/v1/tiles/abc"), "/v1/tiles/{id}");
   EXPECT_EQ(route_of("/v1/textures"), "/v1/textures");
   EXPECT_EQ(route_of("/nope/../x"), "other");
+  for (const char* path : {"/",
+                           "",
+                           "/v1",
+                           "/v1/",
+                           "/v1/tiles",
+                           "/v1/tiles/",
+                           "/v1/tiles//map",
+                           "/v1/tiles/a/map/",
+                           "/v1/tiles/a/b/map",
+                           "/v1/tiles/abc/image",
+                           "/v1/tiles/abc/imagex",
+                           "/v1/textures/",
+                           "/v1/textures/x/y",
+                           "/healthz",
+                           "/healthz/",
+                           "/metrics",
+                           "/playground.js",
+                           "/playground.jsx",
+                           "/openapi.yaml",
+                           "//",
+                           "/v1/tiles/abc/blend",
+                           "/v1/tiles/abc/source",
+                           "/readyz",
+                           "/v1/texturesx",
+                           "/v1/tiles/abc/map?x=1"}) {
+    EXPECT_EQ(route_of(path), route_of_by_regex(path)) << path;
+  }
   EXPECT_NE(openapi_yaml().find("openapi: 3.1.0"), std::string_view::npos);
 }
 
