@@ -188,7 +188,10 @@ std::vector<CodeLengthSymbol> run_length_code(const std::vector<uint8_t>& length
 
 }  // namespace
 
-HintedDeflater::HintedDeflater() { tables(); }
+HintedDeflater::HintedDeflater() {
+  tables();
+  tokens_.reserve(kBlockTokens);
+}
 
 // count ≤ 32, so the buffer (under 32 bits between calls) never overflows.
 void HintedDeflater::put_bits(uint64_t bits, int count) {
@@ -219,7 +222,6 @@ void HintedDeflater::emit_match(uint32_t length, uint32_t distance) {
 void HintedDeflater::add(std::span<const unsigned char> data, std::span<const DeflateHint> hints) {
   const size_t base = window_.size();
   window_.insert(window_.end(), data.begin(), data.end());
-  tokens_.reserve(tokens_.size() + data.size());
   const unsigned char* stream = window_.data();
   const uint32_t n = static_cast<uint32_t>(data.size());
   size_t h = 0;
