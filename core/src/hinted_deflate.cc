@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <memory>
 
 namespace blendtile {
 namespace {
@@ -10,7 +11,10 @@ namespace {
 constexpr uint32_t kWindow = 32768;
 constexpr uint32_t kMaxMatch = 258;
 constexpr uint32_t kMinMatch = 3;
-constexpr size_t kBlockTokens = 1 << 16;
+// A block's tokens: 32768 of them (128 KiB) keep each encoder's buffers under the 256 KiB that
+// blendtile-server sets as glibc's mmap threshold, so they come from the heap and are reused
+// rather than mapped (and faulted in) anew for every map.
+constexpr size_t kBlockTokens = 1 << 15;
 constexpr uint32_t kMatchFlag = 1u << 31;
 
 constexpr std::array<uint16_t, 29> kLengthBase = {3,  4,  5,  6,   7,   8,   9,   10,  11, 13,
@@ -190,7 +194,8 @@ std::vector<CodeLengthSymbol> run_length_code(const std::vector<uint8_t>& length
 
 HintedDeflater::HintedDeflater() {
   tables();
-  tokens_.reserve(kBlockTokens);
+  tokens_.reserve(kBlockTokens + kMaxMatch);
+  window_.reserve(5 * kWindow);  // trimmed past 4 × kWindow, after a row is added
 }
 
 // count ≤ 32, so the buffer (under 32 bits between calls) never overflows.
@@ -312,11 +317,15 @@ void HintedDeflater::flush_block(bool final) {
     if (s.symbol == 17) put_bits(s.extra, 3);
     if (s.symbol == 18) put_bits(s.extra, 7);
   }
-  // The tokens, through a local bit buffer into space reserved up front (a token takes at most
-  // 48 bits): the hot loop of the encoder.
-  size_t n = out_.size();
-  out_.resize(n + tokens_.size() * 6 + 16);
-  unsigned char* out = out_.data();
+  // The tokens, through a local bit buffer into scratch space (a token takes at most 48 bits; the
+  // space is not zero-filled first, as out_.resize would): the hot loop of the encoder.
+  const size_t bound = tokens_.size() * 6 + 16;
+  if (scratch_size_ < bound) {
+    scratch_ = std::make_unique_for_overwrite<unsigned char[]>(bound);
+    scratch_size_ = bound;
+  }
+  unsigned char* out = scratch_.get();
+  size_t n = 0;
   uint64_t buffer = bit_buffer_;
   int count = bit_count_;
   auto put = [&](uint64_t bits, int bit_count) {  // bit_count ≤ 32
@@ -345,7 +354,7 @@ void HintedDeflater::flush_block(bool final) {
         dist_len[dc] + kDistanceExtra[dc]);
   }
   put(lit_code[256], lit_len[256]);
-  out_.resize(n);
+  out_.insert(out_.end(), out, out + n);
   bit_buffer_ = buffer;
   bit_count_ = count;
   tokens_.clear();

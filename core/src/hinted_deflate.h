@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -37,11 +38,13 @@ class HintedDeflater {
   void flush_block(bool final);
   void put_bits(uint64_t bits, int count);
 
-  std::vector<unsigned char> window_;  // the stream's last bytes, at least 32 KiB when available
-  std::vector<uint32_t> tokens_;       // the current block: literals, and matches (flag bit 31)
+  std::vector<unsigned char> window_;     // the stream's last bytes, at least 32 KiB when available
+  std::vector<uint32_t> tokens_;          // the current block: literals, and matches (flag bit 31)
   std::array<uint32_t, 286> lit_freq_{};  // the block's literal/length symbol counts
   std::array<uint32_t, 30> dist_freq_{};  // and its distance symbol counts
   std::vector<unsigned char> out_;
+  std::unique_ptr<unsigned char[]> scratch_;  // a block's codes, before they join out_
+  size_t scratch_size_ = 0;
   uint64_t bit_buffer_ = 0;
   int bit_count_ = 0;
 };

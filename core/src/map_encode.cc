@@ -14,7 +14,7 @@ namespace blendtile {
 namespace {
 
 constexpr uint32_t kWindow = 32768;
-constexpr size_t kChunkBytes = 256 << 10;  // IDAT chunks of about this size
+constexpr size_t kChunkBytes = 64 << 10;  // IDAT chunks of about this size
 
 // PNG's Paeth filter (filter type 4) of bytes [begin, end) of a row, `above` the row above (none
 // at the image's top); `pixel` bytes per pixel.

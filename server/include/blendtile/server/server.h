@@ -9,4 +9,8 @@ namespace blendtile::server {
 // clean stop, 1 when the server cannot start (the reason is logged).
 int run_server(const ServerConfig& config);
 
+// glibc's allocator as run_server sets it (a fixed 256 KiB mmap threshold, 4 arenas); for
+// programs that run the service in process, like bench/server_bench.cc. Call before any threads.
+void tune_allocator();
+
 }  // namespace blendtile::server
