@@ -10,6 +10,6 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/build.sh" "$root/build" >/dev/null
 echo "blendtile benchmarks on $(nproc) cores, $(date -u +%Y-%m-%d)"
 "$root/bench/map_vs_vips.sh" 10
-"$root/bench/serve_vs_nginx.sh" 5 5 | tail -4
+"$root/bench/serve_vs_nginx.sh" 5 5 | tail -5
 "$root/bench/core_ratios.sh" 5
 "$root/bench/tile_vs_convsep.sh" 10
