@@ -8,6 +8,7 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/install-deps.sh" --bench >/dev/null
 "$root/scripts/build.sh" "$root/build" >/dev/null
+export BLENDTILE_BENCH_READY=1
 echo "blendtile benchmarks on $(nproc) cores, $(date -u +%Y-%m-%d)"
 "$root/bench/map_vs_vips.sh" 10
 "$root/bench/serve_vs_nginx.sh" 5 5 | tail -5

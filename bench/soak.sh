@@ -39,10 +39,11 @@ run_mix() {  # CONNECTIONS SECONDS
     wrk -t2 -c"$1" -d"$2s" --timeout 10s -s "$root/bench/soak.lua" "$url"
 }
 
-# Warm-up: the same mix over 256 connections, so that every one of the server's 256 HTTP threads
-# has served it. A thread keeps some 30-40 KiB resident (stack, allocator caches) once used; the
-# pool filling up over a long run would look like growth, and is the pool's size instead.
-run_mix 256 "$((seconds < 120 ? 10 : 30))" >/dev/null
+# Warm-up: the same mix over 256 connections for 30 s, so that every one of the server's 256 HTTP
+# threads has served all of it, rare requests too. A thread keeps some 30-40 KiB resident (stack,
+# allocator caches) once used; the pool filling up during the run would look like growth (steps
+# of 6-10 MiB after a 10 s warm-up), and is the pool's size instead.
+run_mix 256 30 >/dev/null
 
 # Resident memory every second, for the flatness check.
 (while kill -0 "$server_pid" 2>/dev/null; do

@@ -11,10 +11,11 @@ namespace {
 constexpr uint32_t kWindow = 32768;
 constexpr uint32_t kMaxMatch = 258;
 constexpr uint32_t kMinMatch = 3;
-// A block's tokens: 32768 of them (128 KiB) keep each encoder's buffers under the 256 KiB that
-// blendtile-server sets as glibc's mmap threshold, so they come from the heap and are reused
-// rather than mapped (and faulted in) anew for every map.
-constexpr size_t kBlockTokens = 1 << 15;
+// A block's tokens. The encoder's buffers are over the 256 KiB blendtile-server sets as glibc's
+// mmap threshold, so they go back to the system after each map: kept under it, they were reused
+// from the heap (fewer page faults) but fragmented the arenas, and the soak's resident memory
+// grew 13 % over its second half.
+constexpr size_t kBlockTokens = 1 << 16;
 constexpr uint32_t kMatchFlag = 1u << 31;
 
 constexpr std::array<uint16_t, 29> kLengthBase = {3,  4,  5,  6,   7,   8,   9,   10,  11, 13,
@@ -195,7 +196,6 @@ std::vector<CodeLengthSymbol> run_length_code(const std::vector<uint8_t>& length
 HintedDeflater::HintedDeflater() {
   tables();
   tokens_.reserve(kBlockTokens + kMaxMatch);
-  window_.reserve(5 * kWindow);  // trimmed past 4 × kWindow, after a row is added
 }
 
 // count ≤ 32, so the buffer (under 32 bits between calls) never overflows.

@@ -14,18 +14,25 @@ namespace blendtile {
 namespace {
 
 constexpr uint32_t kWindow = 32768;
-constexpr size_t kChunkBytes = 64 << 10;  // IDAT chunks of about this size
+constexpr size_t kChunkBytes = 256 << 10;  // IDAT chunks of about this size
 
 // PNG's Paeth filter (filter type 4) of bytes [begin, end) of a row, `above` the row above (none
-// at the image's top); `pixel` bytes per pixel.
+// at the image's top); `pixel` bytes per pixel. Left of the row and above the image are 0, where
+// Paeth predicts the byte above (the row's first pixel) or the byte to the left (the top row).
 void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t end, size_t pixel,
                   uint8_t* out) {
-  for (size_t i = begin; i < end; ++i) {
-    const int a = i >= pixel ? row[i - pixel] : 0;
-    const int b = above != nullptr ? above[i] : 0;
-    const int c = above != nullptr && i >= pixel ? above[i - pixel] : 0;
-    const int p = a + b - c;
-    const int pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+  if (above == nullptr) {
+    for (size_t i = begin; i < end; ++i) {
+      out[i] = static_cast<uint8_t>(row[i] - (i >= pixel ? row[i - pixel] : 0));
+    }
+    return;
+  }
+  size_t i = begin;
+  for (; i < end && i < pixel; ++i) out[i] = static_cast<uint8_t>(row[i] - above[i]);
+  // The predictor with its three distances written out, branch-free, so the loop vectorizes.
+  for (; i < end; ++i) {
+    const int a = row[i - pixel], b = above[i], c = above[i - pixel];
+    const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
     const int predicted = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
     out[i] = static_cast<uint8_t>(row[i] - predicted);
   }

@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   app.add_option("--data-dir", c.data_dir, "Where textures and recipes are kept")
       ->envname("BLENDTILE_DATA_DIR")
       ->capture_default_str();
-  app.add_option("--cache-mb", c.cache_mb, "Cache bound, half planes and half responses")
+  app.add_option("--cache-mb", c.cache_mb,
+                 "Cache bound: 15/32 planes, 15/32 responses, 1/16 records")
       ->envname("BLENDTILE_CACHE_MB")
       ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();

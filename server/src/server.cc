@@ -201,8 +201,12 @@ int run_server(const ServerConfig& config) {
   }
   RequestMetrics requests;
   ServiceOptions service_options;
-  service_options.processed_cache_bytes = (static_cast<size_t>(config.cache_mb) << 20) / 2;
-  service_options.response_cache_bytes = (static_cast<size_t>(config.cache_mb) << 20) / 2;
+  // The whole bound is --cache-mb: 15/32 each for planes and bodies, 1/16 for the records of
+  // tiles and textures (which, outside it, filled 20 MiB more under a stream of new tiles).
+  const size_t cache_bytes = static_cast<size_t>(config.cache_mb) << 20;
+  service_options.processed_cache_bytes = cache_bytes / 32 * 15;
+  service_options.response_cache_bytes = cache_bytes / 32 * 15;
+  service_options.info_cache_bytes = cache_bytes / 16;
   service_options.max_source_pixels = config.max_source_pixels;
   service_options.generation_workers = workers;
   service_options.generation_queue = config.generation_queue;
@@ -272,7 +276,13 @@ int run_server(const ServerConfig& config) {
     // (ThreadSanitizer does) still gets to run the handler.
     unsigned char signal = 0;
     pollfd pipe_in{g_signal_pipe[0], POLLIN, 0};
-    while (::poll(&pipe_in, 1, 200) <= 0 || ::read(g_signal_pipe[0], &signal, 1) != 1) {
+    for (int polls = 1;; ++polls) {
+      if (::poll(&pipe_in, 1, 200) > 0 && ::read(g_signal_pipe[0], &signal, 1) == 1) break;
+      // Every second, the free pages inside the allocator's heaps go back to the system. Cache
+      // entries come and go in every size, and the holes they leave between live ones are
+      // otherwise kept resident: under the soak's mix that was 5–8 MiB more within 5 s, and the
+      // memory crept up by some 5 % a minute. The trim takes about a millisecond.
+      if (polls % 5 == 0) malloc_trim(0);
     }
     if (signal == 0) return;  // the server ended on its own
     log.info(std::string("received ") + (signal == SIGTERM ? "SIGTERM" : "SIGINT") +

@@ -81,8 +81,10 @@ TileService::TileService(Store& store, const ServiceOptions& options,
       // capacity, not size: an encoder's buffer grows by doubling.
       responses_(options.response_cache_bytes,
                  [](const Bytes& b) { return b.capacity() + sizeof(Bytes) + kCacheEntryBytes; }),
-      texture_infos_(size_t{4} << 20, [](const api::TextureInfo& t) { return cached_bytes(t); }),
-      tile_infos_(size_t{16} << 20, [](const api::TileInfo& t) { return cached_bytes(t); }) {}
+      texture_infos_(options.info_cache_bytes / 5,
+                     [](const api::TextureInfo& t) { return cached_bytes(t); }),
+      tile_infos_(options.info_cache_bytes - options.info_cache_bytes / 5,
+                  [](const api::TileInfo& t) { return cached_bytes(t); }) {}
 
 size_t cached_bytes(const api::TextureInfo& t) {
   return sizeof(t) + string_heap_bytes(t.id) + string_heap_bytes(t.header.format) +

@@ -11,7 +11,7 @@ struct ServerConfig {
   std::string host = "127.0.0.1";        // --host, BLENDTILE_HOST
   int port = 8080;                       // --port, BLENDTILE_PORT; 0 picks a free port
   std::string data_dir = "./data";       // --data-dir, BLENDTILE_DATA_DIR
-  int cache_mb = 256;                    // --cache-mb: half processed planes, half responses
+  int cache_mb = 256;                    // --cache-mb: planes, responses and records together
   int max_body_mb = 32;                  // --max-body-mb: request bodies, also chunked
   int64_t max_source_pixels = 16 << 20;  // --max-source-pixels: uploads, read from the header
   int max_tile_side = 4096;              // --max-tile-side

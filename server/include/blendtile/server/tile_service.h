@@ -20,6 +20,7 @@ size_t cached_bytes(const api::TileInfo& info);
 struct ServiceOptions {
   size_t processed_cache_bytes = size_t{128} << 20;  // tiles' float planes, decoded textures
   size_t response_cache_bytes = size_t{128} << 20;   // encoded bodies
+  size_t info_cache_bytes = size_t{20} << 20;        // tiles' and textures' records, 4 : 1
   int64_t max_source_pixels = int64_t{16} << 20;     // uploaded textures, read from the header
   int generation_workers = 2;
   int generation_queue = 64;
