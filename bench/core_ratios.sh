@@ -5,11 +5,8 @@
 #   bench/core_ratios.sh [REPS]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-# What it compares against, from Debian's packages (quick when present), and the Release build.
-[[ -n "${BLENDTILE_BENCH_READY:-}" ]] || {
-  "$root/scripts/install-deps.sh" --bench >/dev/null
-  "$root/scripts/build.sh" "$root/build" >/dev/null
-}
+source "$root/bench/bench_lib.sh"
+bench_ready
 reps=${1:-5}
 build=${BUILD_DIR:-$root/build}
 work=$(mktemp -d)

@@ -6,8 +6,8 @@
 #   bench/run.sh
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-"$root/scripts/install-deps.sh" --bench >/dev/null
-"$root/scripts/build.sh" "$root/build" >/dev/null
+source "$root/bench/bench_lib.sh"
+bench_ready
 export BLENDTILE_BENCH_READY=1
 echo "blendtile benchmarks on $(nproc) cores, $(date -u +%Y-%m-%d)"
 "$root/bench/map_vs_vips.sh" 10

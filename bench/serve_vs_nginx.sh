@@ -9,11 +9,8 @@
 #   bench/serve_vs_nginx.sh [RUNS] [SECONDS]       default 5 runs of 5 s
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-# What it compares against, from Debian's packages (quick when present), and the Release build.
-[[ -n "${BLENDTILE_BENCH_READY:-}" ]] || {
-  "$root/scripts/install-deps.sh" --bench >/dev/null
-  "$root/scripts/build.sh" "$root/build" >/dev/null
-}
+source "$root/bench/bench_lib.sh"
+bench_ready
 source "$root/tests/server_lib.sh"
 runs=${1:-5}
 seconds=${2:-5}

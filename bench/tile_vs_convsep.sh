@@ -5,11 +5,8 @@
 #   bench/tile_vs_convsep.sh [RUNS] [TESTDATA_DIR]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-# What it compares against, from Debian's packages (quick when present), and the Release build.
-[[ -n "${BLENDTILE_BENCH_READY:-}" ]] || {
-  "$root/scripts/install-deps.sh" --bench >/dev/null
-  "$root/scripts/build.sh" "$root/build" >/dev/null
-}
+source "$root/bench/bench_lib.sh"
+bench_ready
 runs=${1:-10}
 testdata=${2:-$root/build/testdata}
 bin=${CLI_BIN:-$root/build/cli/blendtile}

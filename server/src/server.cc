@@ -281,7 +281,7 @@ int run_server(const ServerConfig& config) {
       // Every second, the free pages inside the allocator's heaps go back to the system. Cache
       // entries come and go in every size, and the holes they leave between live ones are
       // otherwise kept resident: under the soak's mix that was 5–8 MiB more within 5 s, and the
-      // memory crept up by some 5 % a minute. The trim takes about a millisecond.
+      // memory crept up by some 5 % a minute.
       if (polls % 5 == 0) malloc_trim(0);
     }
     if (signal == 0) return;  // the server ended on its own
