@@ -41,6 +41,6 @@ norm = {n: t(f"BM_TilePipeline/{n}/real_time") / (n * n * math.log2(n)) for n in
 print("6b. tile pipeline, ns per N² log2 N: " + ", ".join(f"{n}²: {v*1e9:.2f}" for n, v in norm.items())
       + f"; ratio 2048²/256² = {norm[2048]/norm[256]:.2f} (target: no growth, <= 1)")
 cold, cached = t("BM_MapRequestNewTile/iterations:200/real_time"), t("BM_MapRequestCached/real_time")
-print(f"6c. 512² map over HTTP: cold (a new tile's first map) {cold*1e3:.2f} ms, cached {cached*1e6:.0f} us; "
+print(f"6c. 512² map over one kept-alive connection: cold (a new tile's first map) {cold*1e3:.2f} ms, cached {cached*1e6:.0f} us; "
       f"ratio {cold/cached:.1f} (target <= 5)")
 PY

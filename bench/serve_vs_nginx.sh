@@ -88,6 +88,21 @@ measure() {
 }
 rss_kib() { awk '/^VmRSS:/ { print $2 }' "/proc/$server_pid/status"; }
 
+# Issue target 6c the way a script asks, one curl (and one connection) per request: the first map
+# of each of 50 tiles made before, against the same maps again from the cache (medians).
+tile_ids=()
+for seed in $(seq 1001 1050); do
+  tile_ids+=("$(curl -sSf -H 'Content-Type: application/json' -d "{\"source\":\"perlin\",\"seed\":$seed}" \
+    "$server_url/v1/tiles" | jq -r .id)")
+done
+time_maps() {
+  for tile in "${tile_ids[@]}"; do
+    curl -sSf -o /dev/null -w '%{time_total}\n' "$server_url/v1/tiles/$tile/map?width=512&height=512"
+  done | sort -n | awk '{ t[NR] = $1 } END { print t[int((NR + 1) / 2)] * 1e6 }'
+}
+cold_us=$(time_maps)
+cached_us=$(time_maps)
+
 measure "$server_url$path" >/dev/null  # warm-up
 peak_rss=0
 : >"$tmp/results"
@@ -101,10 +116,11 @@ for run in $(seq "$runs"); do
   echo "  run $run: blendtile $b_rps req/s (p99 $b_p99 ms); nginx tuned $t_rps ($t_p99);" \
     "nginx default $d_rps ($d_p99); httplib floor $f_rps ($f_p99)"
 done
-python3 - "$tmp/results" "$bytes" "$peak_rss" "$cache_mb" <<'PY'
+python3 - "$tmp/results" "$bytes" "$peak_rss" "$cache_mb" "$cold_us" "$cached_us" <<'PY'
 import statistics, sys
 rows = [list(map(float, l.split())) for l in open(sys.argv[1])]
 bytes_, peak_kib, cache_mb = int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
+cold, cached = float(sys.argv[5]), float(sys.argv[6])
 m = [statistics.median(r[i] for r in rows) for i in range(8)]
 print(f"3. cached {bytes_}-byte 512x512 PNG map, wrk -t1 -c16, medians of {len(rows)} runs (req/s, p99 ms):")
 print(f"   blendtile {m[0]:.0f}, {m[1]:.2f}; nginx tuned {m[2]:.0f}, {m[3]:.2f}; "
@@ -112,6 +128,8 @@ print(f"   blendtile {m[0]:.0f}, {m[1]:.2f}; nginx tuned {m[2]:.0f}, {m[3]:.2f};
 print(f"   ratio req/s blendtile/nginx: tuned {m[0]/m[2]:.2f}, default settings {m[0]/m[4]:.2f}"
       f" (target >= 0.8); p99 ratio: tuned {m[1]/m[3]:.2f}, default {m[1]/m[5]:.2f} (target <= 2)")
 print(f"   blendtile/cpp-httplib floor = {m[0]/m[6]:.2f}; floor/nginx tuned = {m[6]/m[2]:.2f}")
+print(f"6c. 512² map with curl, one connection per request (medians of 50): a new tile's first "
+      f"{cold/1000:.2f} ms, cached {cached/1000:.2f} ms; ratio {cold/cached:.1f} (target <= 5)")
 print(f"7. server resident memory under this load: {peak_kib/1024:.0f} MiB; cache bound {cache_mb} MiB"
       f" + 64 MiB = {cache_mb + 64} MiB")
 PY

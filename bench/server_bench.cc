@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "blendtile/api/http_api.h"
+#include "blendtile/map_encode.h"
 #include "blendtile/server/server.h"
 #include "blendtile/server/store.h"
 #include "blendtile/server/tile_service.h"
@@ -80,6 +81,24 @@ void BM_MapRequestNewTile(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_MapRequestNewTile)->Iterations(200)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same first map, asked of the service directly (no HTTP): what the request adds around it.
+void BM_MapRenderNewTile(benchmark::State& state) {
+  httplib::Client c("127.0.0.1", server().port);
+  static uint64_t seed = 900000;
+  std::vector<std::string> ids;
+  for (int64_t i = 0; i < state.max_iterations; ++i) ids.push_back(new_tile(c, seed++));
+  const MapOptions map{512, 512, 0, 0, 0};
+  size_t next = 0;
+  for (auto _ : state) {
+    const std::string& id = ids[next++];
+    auto r = server().service.render("bench/" + id, id, [&](const TileSet& t) {
+      return encode_map(t.variants, map, EncodeOptions{});
+    });
+    if (!r.ok() || r->cache_hit) state.SkipWithError("not a first render");
+  }
+}
+BENCHMARK(BM_MapRenderNewTile)->Iterations(200)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_MapRequestCached(benchmark::State& state) {
   httplib::Client c("127.0.0.1", server().port);
