@@ -53,15 +53,7 @@ StoredTiles store_tiles(std::span<const Plane> variants, int bits) {
   t.row_bytes = static_cast<size_t>(tw) * t.pixel_bytes;
   for (const Plane& v : variants) {
     std::vector<uint8_t> raw(t.row_bytes * th), filtered(raw.size());
-    for (size_t i = 0; i < v.size(); ++i) {
-      if (bits == 8) {
-        raw[i] = quantize_u8(v.data()[i]);
-      } else {
-        const uint16_t q = quantize_u16(v.data()[i]);
-        raw[2 * i] = static_cast<uint8_t>(q >> 8);
-        raw[2 * i + 1] = static_cast<uint8_t>(q & 0xff);
-      }
-    }
+    store_png_samples(v.data(), v.size(), bits, raw.data());
     for (int y = 0; y < th; ++y) {
       const uint8_t* r = raw.data() + y * t.row_bytes;
       paeth_filter(r, y > 0 ? r - t.row_bytes : nullptr, 0, t.row_bytes, t.pixel_bytes,

@@ -176,16 +176,7 @@ struct FillContext {
 void fill_row(void* context, int y, png_bytep out) {
   auto* c = static_cast<FillContext*>(context);
   (*c->rows)(y, c->floats->data());
-  const float* f = c->floats->data();
-  if (c->bits == 8) {
-    for (int i = 0; i < c->samples; ++i) out[i] = quantize_u8(f[i]);
-  } else {
-    for (int i = 0; i < c->samples; ++i) {
-      const uint16_t v = quantize_u16(f[i]);
-      out[2 * i] = static_cast<png_byte>(v >> 8);
-      out[2 * i + 1] = static_cast<png_byte>(v & 0xff);
-    }
-  }
+  store_png_samples(c->floats->data(), static_cast<size_t>(c->samples), c->bits, out);
 }
 
 }  // namespace

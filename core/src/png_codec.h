@@ -5,6 +5,7 @@
 // codec.h's rules (never throws; limits checked on the header). Thread-safe.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -29,6 +30,20 @@ inline uint8_t quantize_u8(float x) {
 }
 inline uint16_t quantize_u16(float x) {
   return x > 0.0f ? (x < 1.0f ? static_cast<uint16_t>(x * 65535.0f + 0.5f) : 65535) : 0;
+}
+
+// Writes samples[0, n) as PNG stores them: `bits` 8, one byte each, or 16, two bytes each,
+// big-endian. The one quantizer of both PNG writers (libpng's and the map encoder's).
+inline void store_png_samples(const float* samples, size_t n, int bits, uint8_t* out) {
+  if (bits == 8) {
+    for (size_t i = 0; i < n; ++i) out[i] = quantize_u8(samples[i]);
+    return;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const uint16_t v = quantize_u16(samples[i]);
+    out[2 * i] = static_cast<uint8_t>(v >> 8);
+    out[2 * i + 1] = static_cast<uint8_t>(v & 0xff);
+  }
 }
 
 Result<ImageHeader> png_read_header(std::span<const unsigned char> bytes);
