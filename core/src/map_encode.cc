@@ -119,7 +119,8 @@ Status encode_fast(std::span<const Plane> variants, const MapOptions& o, const E
   // when a tile height of rows fits its window.
   const bool vertical = static_cast<int64_t>(th) * static_cast<int64_t>(line) <= kWindow;
   std::vector<std::vector<int>> row_variants(vertical ? th : 0);
-  std::vector<int> variants_now;
+  std::vector<int> variants_now;  // the row's runs: each one's variant, and where it starts
+  std::vector<size_t> run_starts;
   int64_t stream_pos = 0;
   for (int y = 0; y < o.height; ++y) {
     const int ty = map_tile_row(o, th, y);
@@ -128,12 +129,14 @@ Status encode_fast(std::span<const Plane> variants, const MapOptions& o, const E
     row[0] = 4;  // PNG filter type Paeth
     hints.clear();
     variants_now.clear();
+    run_starts.clear();
     std::fill(seen.begin(), seen.end(), Seen{});
     for_each_cell_run(o, tw, th, k, y, [&](int v, int tx, int length, int x) {
       const size_t a = tx * px, b = (tx + length) * px, at_row = x * px;
       std::memcpy(raw.data() + at_row, tiles.raw[v].data() + tile_row + a, b - a);
       std::memcpy(filtered + at_row, tiles.filtered[v].data() + tile_row + a, b - a);
       variants_now.push_back(v);
+      run_starts.push_back(at_row);
       const int64_t at = stream_pos + 1 + static_cast<int64_t>(at_row);
       // Where the same tile bytes were, in this variant first; then in the others, which share
       // the tile's border band.
@@ -155,9 +158,7 @@ Status encode_fast(std::span<const Plane> variants, const MapOptions& o, const E
     if (ty == 0 || y == 0) {
       paeth_filter(raw.data(), up, 0, raw.size(), px, filtered);
     } else {
-      for_each_cell_run(o, tw, th, k, y, [&](int, int, int, int x) {
-        paeth_filter(raw.data(), up, x * px, (x + 1) * px, px, filtered);
-      });
+      for (size_t start : run_starts) paeth_filter(raw.data(), up, start, start + px, px, filtered);
     }
     if (vertical) {
       std::vector<int>& earlier = row_variants[ty];
