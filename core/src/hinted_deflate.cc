@@ -198,20 +198,6 @@ HintedDeflater::HintedDeflater() {
   tokens_.reserve(kBlockTokens + kMaxMatch);
 }
 
-// count ≤ 32, so the buffer (under 32 bits between calls) never overflows.
-void HintedDeflater::put_bits(uint64_t bits, int count) {
-  bit_buffer_ |= bits << bit_count_;
-  bit_count_ += count;
-  if (bit_count_ >= 32) {
-    const size_t n = out_.size();
-    out_.resize(n + 4);
-    const uint32_t word = static_cast<uint32_t>(bit_buffer_);
-    std::memcpy(out_.data() + n, &word, 4);  // little-endian: deflate's bit order
-    bit_buffer_ >>= 32;
-    bit_count_ -= 32;
-  }
-}
-
 void HintedDeflater::emit_literal(unsigned char c) {
   tokens_.push_back(c);
   ++lit_freq_[c];
@@ -305,21 +291,9 @@ void HintedDeflater::flush_block(bool final) {
   int hclen = 19;
   while (hclen > 4 && cl_len[kCodeLengthOrder[hclen - 1]] == 0) --hclen;
 
-  put_bits(final ? 1 : 0, 1);
-  put_bits(2, 2);  // dynamic Huffman codes
-  put_bits(hlit - 257, 5);
-  put_bits(hdist - 1, 5);
-  put_bits(hclen - 4, 4);
-  for (int i = 0; i < hclen; ++i) put_bits(cl_len[kCodeLengthOrder[i]], 3);
-  for (const CodeLengthSymbol& s : rle) {
-    put_bits(cl_code[s.symbol], cl_len[s.symbol]);
-    if (s.symbol == 16) put_bits(s.extra, 2);
-    if (s.symbol == 17) put_bits(s.extra, 3);
-    if (s.symbol == 18) put_bits(s.extra, 7);
-  }
-  // The tokens, through a local bit buffer into scratch space (a token takes at most 48 bits; the
-  // space is not zero-filled first, as out_.resize would): the hot loop of the encoder.
-  const size_t bound = tokens_.size() * 6 + 16;
+  // The block, through a local bit buffer into scratch space that is not zero-filled first (as
+  // out_.resize would): at most 48 bits a token, and under 1 KiB of header.
+  const size_t bound = tokens_.size() * 6 + 1024;
   if (scratch_size_ < bound) {
     scratch_ = std::make_unique_for_overwrite<unsigned char[]>(bound);
     scratch_size_ = bound;
@@ -333,12 +307,24 @@ void HintedDeflater::flush_block(bool final) {
     count += bit_count;
     if (count >= 32) {
       const uint32_t word = static_cast<uint32_t>(buffer);
-      std::memcpy(out + n, &word, 4);
+      std::memcpy(out + n, &word, 4);  // little-endian: deflate's bit order
       n += 4;
       buffer >>= 32;
       count -= 32;
     }
   };
+  put(final ? 1 : 0, 1);
+  put(2, 2);  // dynamic Huffman codes
+  put(hlit - 257, 5);
+  put(hdist - 1, 5);
+  put(hclen - 4, 4);
+  for (int i = 0; i < hclen; ++i) put(cl_len[kCodeLengthOrder[i]], 3);
+  for (const CodeLengthSymbol& s : rle) {
+    put(cl_code[s.symbol], cl_len[s.symbol]);
+    if (s.symbol == 16) put(s.extra, 2);
+    if (s.symbol == 17) put(s.extra, 3);
+    if (s.symbol == 18) put(s.extra, 7);
+  }
   for (uint32_t token : tokens_) {
     if ((token & kMatchFlag) == 0) {
       put(lit_code[token], lit_len[token]);

@@ -36,7 +36,6 @@ class HintedDeflater {
   void emit_literal(unsigned char c);
   void emit_match(uint32_t length, uint32_t distance);
   void flush_block(bool final);
-  void put_bits(uint64_t bits, int count);
 
   std::vector<unsigned char> window_;     // the stream's last bytes, at least 32 KiB when available
   std::vector<uint32_t> tokens_;          // the current block: literals, and matches (flag bit 31)
