@@ -44,6 +44,19 @@ std::string oiio_extension(Format f) {
   return "";
 }
 
+// A decoder's message cut to its first line and 160 bytes, for a problem's detail.
+std::string first_line(std::string s) {
+  s = s.substr(0, s.find('\n'));
+  if (s.size() > 160) s = s.substr(0, 160) + "…";
+  return s;
+}
+
+// Channels actually written: JPEG carries no alpha, so it is dropped there.
+int written_channels(Format f, int channels) {
+  if (f == Format::kJpeg && (channels == 2 || channels == 4)) return channels - 1;
+  return channels;
+}
+
 // OpenImageIO's readers may throw from inside (GIF's threw std::length_error on a damaged file,
 // fuzz/corpus/decode/gif-length-error, which would have ended the process). core never throws
 // across its API, so every decode runs under this.
