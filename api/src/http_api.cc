@@ -585,10 +585,6 @@ const RouteSpec kRoutes[] = {
     {"/playground.css", "/playground.css", "GET, HEAD", &Routes::get_playground_css},
 };
 
-}  // namespace
-
-namespace {
-
 // Whether `path` matches a route pattern: literal text, and "([^/]*)" for any one segment. What
 // std::regex_match would answer for these patterns, without a regex on every request (a test
 // holds the two together).
