@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Soak: bench/soak.lua's mixed load (cached and new maps, new tiles, uploads, blends, bad
 # requests) at 32 connections for SECONDS against one server with a 64 MiB cache. Fails on a
-# 5xx other than 503 shedding, a socket error, a crash, resident memory growing 5% or more over
-# the second half, or a cache over its bound. Prints the figures.
+# 5xx other than 503 shedding, a socket error, a crash, resident memory growing 5% or more
+# (median of the last quarter against the second quarter's) or peaking over the cache bound plus
+# 64 MiB, or a cache over its bound. Prints the figures.
 #   bench/soak.sh [SECONDS] [SERVER_BIN] [CLI_BIN]     default 600 s, the Release build
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -16,7 +17,8 @@ command -v wrk >/dev/null || "$root/scripts/install-deps.sh" >/dev/null
 tmp=$(mktemp -d)
 server_pid="" sampler=""
 trap 'stop_pids ${sampler:+"$sampler"} ${server_pid:+"$server_pid"}; rm -rf "$tmp"' EXIT
-start_server "$tmp/server.log" "$server_bin" --data-dir "$tmp/data" --cache-mb 64
+cache_mb=64
+start_server "$tmp/server.log" "$server_bin" --data-dir "$tmp/data" --cache-mb "$cache_mb"
 url=$server_url
 
 tiles=()
@@ -75,15 +77,22 @@ for want in 200 201 400 405 422; do
   grep -q "^$want " "$tmp/statuses.txt" || fail "no $want at all: the mix did not run"
 done
 
-# Memory: the second half's peak against where it stood at half time.
+# Memory. Growth: the median of the last quarter against the median of the second quarter, so
+# that a leak shows (it moves the whole level) and a transient peak (a few large renders at once,
+# +3-5 MiB for a second or two) does not. Bound: the peak within the cache bound plus 64 MiB.
 mapfile -t rss <"$tmp/rss.txt"
 n=${#rss[@]}
-mid=${rss[$((n / 2))]}
-peak=$mid
-for ((i = n / 2; i < n; ++i)); do ((rss[i] > peak)) && peak=${rss[i]}; done
-growth=$(awk -v a="$mid" -v b="$peak" 'BEGIN { printf "%.1f", (b - a) * 100 / a }')
-echo "resident memory: $((rss[0] / 1024)) MiB at start, $((mid / 1024)) MiB at half time, peak $((peak / 1024)) MiB in the second half (+${growth}%)"
-awk -v g="$growth" 'BEGIN { exit !(g < 5) }' || fail "resident memory grew ${growth}% over the second half"
+median_kib() {  # FIRST END: the median of rss[FIRST..END)
+  printf '%s\n' "${rss[@]:$1:$(($2 - $1))}" | sort -n | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'
+}
+early=$(median_kib $((n / 4)) $((n / 2)))
+late=$(median_kib $((3 * n / 4)) "$n")
+peak=$(printf '%s\n' "${rss[@]}" | sort -n | tail -n 1)
+growth=$(awk -v a="$early" -v b="$late" 'BEGIN { printf "%.1f", (b - a) * 100 / a }')
+echo "resident memory: $((rss[0] / 1024)) MiB at start, median $((early / 1024)) MiB in the" \
+  "second quarter, $((late / 1024)) MiB in the last (${growth}%), peak $((peak / 1024)) MiB"
+awk -v g="$growth" 'BEGIN { exit !(g < 5) }' || fail "resident memory grew ${growth}% from the second quarter to the last"
+((peak <= (cache_mb + 64) * 1024)) || fail "resident memory peaked at $((peak / 1024)) MiB, over the cache bound plus 64 MiB"
 
 # The caches stayed within their bound.
 while read -r cache bytes; do
