@@ -339,7 +339,8 @@ class Routes {
   }
 
   void get_image(const Request& req, Response& res) {
-    serve(req, res, "image", with_output({"variant"}),
+    static const auto kAllowed = with_output({"variant"});
+    serve(req, res, "image", kAllowed,
           [&](const Query& q, const TileInfo& tile, std::string& key) -> Result<Backend::Renderer> {
             const int variants = tile.recipe.value("variants", 1);
             BLENDTILE_ASSIGN_OR_RETURN(int64_t variant, q.integer("variant", 0, 0, variants - 1));
@@ -364,7 +365,8 @@ class Routes {
   }
 
   void get_map(const Request& req, Response& res) {
-    serve(req, res, "map", with_output({"width", "height", "x", "y", "seed"}),
+    static const auto kAllowed = with_output({"width", "height", "x", "y", "seed"});
+    serve(req, res, "map", kAllowed,
           [&](const Query& q, const TileInfo&, std::string& key) -> Result<Backend::Renderer> {
             BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_of(q, key));
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
@@ -376,8 +378,9 @@ class Routes {
   }
 
   void get_blend(const Request& req, Response& res) {
-    serve(req, res, "blend",
-          with_output({"a", "b", "threshold", "softness", "width", "height", "x", "y", "seed"}),
+    static const auto kAllowed =
+        with_output({"a", "b", "threshold", "softness", "width", "height", "x", "y", "seed"});
+    serve(req, res, "blend", kAllowed,
           [&](const Query& q, const TileInfo&, std::string& key) -> Result<Backend::Renderer> {
             BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_of(q, key));
             BlendOptions blend;

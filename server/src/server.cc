@@ -8,7 +8,7 @@
 #include <poll.h>
 #include <pthread.h>
 #include <signal.h>
-#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/sinks/base_sink.h>
 #include <spdlog/spdlog.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -16,6 +16,8 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -62,11 +64,27 @@ bool install_stop_signals() {
   return ::sigaction(SIGTERM, &action, nullptr) == 0 && ::sigaction(SIGINT, &action, nullptr) == 0;
 }
 
+// Lines to stdout through stdio's buffer, written out on flush(). spdlog's stdout sink flushes
+// every line, a write(2) per request that was a tenth of a cached response's cost; access lines
+// are flushed by the watcher every 200 ms instead (as nginx's `access_log ... flush=`), every
+// other line at once.
+class BufferedStdoutSink final : public spdlog::sinks::base_sink<std::mutex> {
+ protected:
+  void sink_it_(const spdlog::details::log_msg& msg) override {
+    spdlog::memory_buf_t formatted;
+    formatter_->format(msg, formatted);
+    std::fwrite(formatted.data(), 1, formatted.size(), stdout);
+  }
+  void flush_() override { std::fflush(stdout); }
+};
+
 std::shared_ptr<spdlog::logger> make_logger() {
-  auto logger = std::make_shared<spdlog::logger>("blendtile",
-                                                 std::make_shared<spdlog::sinks::stdout_sink_mt>());
+  static char buffer[64 << 10];
+  std::setvbuf(stdout, buffer, _IOFBF, sizeof buffer);
+  auto logger =
+      std::make_shared<spdlog::logger>("blendtile", std::make_shared<BufferedStdoutSink>());
   logger->set_pattern("%v");  // lines are written whole, text or JSON
-  logger->flush_on(spdlog::level::info);
+  logger->flush_on(spdlog::level::warn);
   return logger;
 }
 
@@ -90,8 +108,13 @@ class Log {
 
   void info(const std::string& message) { line("info", message); }
   // A line written as it is in either format: the start-up line that scripts wait for.
-  void plain(const std::string& message) { logger_->info(message); }
+  void plain(const std::string& message) {
+    logger_->info(message);
+    logger_->flush();
+  }
   void error(const std::string& message) { line("error", message); }
+  // Access lines wait in the buffer until this (or another line) writes them out.
+  void flush() { logger_->flush(); }
 
   void access(const httplib::Request& req, const httplib::Response& res, double ms) {
     const size_t bytes = res.content_length_ > 0 ? res.content_length_ : res.body.size();
@@ -129,6 +152,7 @@ class Log {
     } else {
       logger_->info(message);
     }
+    logger_->flush();
   }
 
   std::shared_ptr<spdlog::logger> logger_;
@@ -278,6 +302,7 @@ int run_server(const ServerConfig& config) {
     pollfd pipe_in{g_signal_pipe[0], POLLIN, 0};
     for (int polls = 1;; ++polls) {
       if (::poll(&pipe_in, 1, 200) > 0 && ::read(g_signal_pipe[0], &signal, 1) == 1) break;
+      log.flush();
       // Every second, the free pages inside the allocator's heaps go back to the system. Cache
       // entries come and go in every size, and the holes they leave between live ones are
       // otherwise kept resident: under the soak's mix that was 5–8 MiB more within 5 s, and the

@@ -100,6 +100,8 @@ cache=$(curl -sSf -o /dev/null -D - "$front/v1/tiles/$tile/map?width=256&height=
 # The request id nginx makes goes to the replica and comes back; a client's own is kept.
 id=$(curl -sSf -o /dev/null -D - "$front/v1/tiles/$tile" | tr -d '\r' | sed -n 's/^[Xx]-[Rr]equest-[Ii]d: //p')
 [[ $id =~ ^[0-9a-f]{32}$ ]] || fail "no request id from nginx: '$id'"
+# Access lines reach the log within 200 ms (the server flushes them in batches).
+for _ in $(seq 30); do grep -q "$id" "$tmp/r1.log" "$tmp/r2.log" && break; sleep 0.1; done
 grep -q "$id" "$tmp/r1.log" "$tmp/r2.log" || fail "request id $id is in neither replica's log"
 id=$(curl -sSf -o /dev/null -D - -H 'X-Request-Id: build-42.a' "$front/v1/tiles/$tile" | tr -d '\r' |
   sed -n 's/^[Xx]-[Rr]equest-[Ii]d: //p')
