@@ -11,10 +11,11 @@ namespace {
 constexpr uint32_t kWindow = 32768;
 constexpr uint32_t kMaxMatch = 258;
 constexpr uint32_t kMinMatch = 3;
-// A block's tokens. The encoder's buffers are over the 256 KiB blendtile-server sets as glibc's
-// mmap threshold, so they go back to the system after each map: kept under it, they were reused
-// from the heap (fewer page faults) but fragmented the arenas, and the soak's resident memory
-// grew 13 % over its second half.
+// A block's symbols (literals and matches). The space for its codes (6 bytes a symbol) is over
+// the 256 KiB blendtile-server sets as glibc's mmap threshold, so it goes back to the system
+// after each map: kept under it, the encoder's buffers were reused from the heap (fewer page
+// faults) but fragmented the arenas, and the soak's resident memory grew 13 % over its second
+// half.
 constexpr size_t kBlockTokens = 1 << 16;
 constexpr uint32_t kMatchFlag = 1u << 31;
 
@@ -195,12 +196,18 @@ std::vector<CodeLengthSymbol> run_length_code(const std::vector<uint8_t>& length
 
 HintedDeflater::HintedDeflater() {
   tables();
-  tokens_.reserve(kBlockTokens + kMaxMatch);
+  literals_.reserve(kBlockTokens + kMaxMatch);
 }
 
-void HintedDeflater::emit_literal(unsigned char c) {
-  tokens_.push_back(c);
-  ++lit_freq_[c];
+void HintedDeflater::emit_literals(const unsigned char* bytes, uint32_t count) {
+  if (count == 0) return;
+  literals_.insert(literals_.end(), bytes, bytes + count);
+  if (!tokens_.empty() && (tokens_.back() & kMatchFlag) == 0) {
+    tokens_.back() += count;
+  } else {
+    tokens_.push_back(count);
+  }
+  block_symbols_ += count;
 }
 
 void HintedDeflater::emit_match(uint32_t length, uint32_t distance) {
@@ -208,6 +215,7 @@ void HintedDeflater::emit_match(uint32_t length, uint32_t distance) {
   tokens_.push_back(kMatchFlag | ((length - kMinMatch) << 16) | (distance - 1));
   ++lit_freq_[257 + t.length_code[length]];
   ++dist_freq_[t.distance_code[distance]];
+  ++block_symbols_;
 }
 
 void HintedDeflater::add(std::span<const unsigned char> data, std::span<const DeflateHint> hints) {
@@ -221,7 +229,8 @@ void HintedDeflater::add(std::span<const unsigned char> data, std::span<const De
     while (h < hints.size() && hints[h].end <= i) ++h;
     if (h == hints.size() || hints[h].begin > i) {
       const uint32_t next = h < hints.size() ? hints[h].begin : n;
-      for (; i < next; ++i) emit_literal(data[i]);
+      emit_literals(data.data() + i, next - i);
+      i = next;
       continue;
     }
     // The longest match among the hints that cover i. A match may run past its hint's range:
@@ -243,13 +252,13 @@ void HintedDeflater::add(std::span<const unsigned char> data, std::span<const De
       emit_match(best_length, best_distance);
       i += best_length;
     } else {
-      emit_literal(data[i++]);
+      emit_literals(data.data() + i++, 1);
     }
   }
   if (window_.size() > 4 * kWindow) {
     window_.erase(window_.begin(), window_.end() - kWindow);
   }
-  if (tokens_.size() >= kBlockTokens) flush_block(false);
+  if (block_symbols_ >= kBlockTokens) flush_block(false);
 }
 
 void HintedDeflater::finish() {
@@ -267,6 +276,21 @@ void HintedDeflater::flush_block(bool final) {
   std::vector<uint32_t> dist_freq(dist_freq_.begin(), dist_freq_.end());
   lit_freq_.fill(0);
   dist_freq_.fill(0);
+  // The literals' counts, in four tables: runs of one byte value (filtered maps are full of
+  // them) would otherwise wait on the same counter, store after load.
+  std::array<std::array<uint32_t, 256>, 4> counts{};
+  const unsigned char* lit = literals_.data();
+  const size_t literal_count = literals_.size();
+  size_t j = 0;
+  for (; j + 4 <= literal_count; j += 4) {
+    ++counts[0][lit[j]];
+    ++counts[1][lit[j + 1]];
+    ++counts[2][lit[j + 2]];
+    ++counts[3][lit[j + 3]];
+  }
+  for (; j < literal_count; ++j) ++counts[0][lit[j]];
+  for (int c = 0; c < 256; ++c)
+    lit_freq[c] = counts[0][c] + counts[1][c] + counts[2][c] + counts[3][c];
   lit_freq[256] = 1;
   // Decoders want complete codes of at least two symbols, or one distance code.
   if (tokens_.empty()) lit_freq[0] = 1;
@@ -292,8 +316,10 @@ void HintedDeflater::flush_block(bool final) {
   while (hclen > 4 && cl_len[kCodeLengthOrder[hclen - 1]] == 0) --hclen;
 
   // The block, through a local bit buffer into scratch space that is not zero-filled first (as
-  // out_.resize would): at most 48 bits a token, and under 1 KiB of header.
-  const size_t bound = tokens_.size() * 6 + 1024;
+  // out_.resize would): at most 48 bits a token, under 1 KiB of header, and 8 bytes of slack.
+  // The buffer holds under 8 bits after each flush(), which stores all 8 of its bytes and keeps
+  // what did not fill a byte: no branch, and room for 56 bits between flushes.
+  const size_t bound = block_symbols_ * 6 + 1024 + 8;
   if (scratch_size_ < bound) {
     scratch_ = std::make_unique_for_overwrite<unsigned char[]>(bound);
     scratch_size_ = bound;
@@ -302,17 +328,21 @@ void HintedDeflater::flush_block(bool final) {
   size_t n = 0;
   uint64_t buffer = bit_buffer_;
   int count = bit_count_;
-  auto put = [&](uint64_t bits, int bit_count) {  // bit_count ≤ 32
+  auto add_bits = [&](uint64_t bits, int bit_count) {
     buffer |= bits << count;
     count += bit_count;
-    if (count >= 32) {
-      const uint32_t word = static_cast<uint32_t>(buffer);
-      std::memcpy(out + n, &word, 4);  // little-endian: deflate's bit order
-      n += 4;
-      buffer >>= 32;
-      count -= 32;
-    }
   };
+  auto flush = [&] {
+    std::memcpy(out + n, &buffer, 8);  // little-endian: deflate's bit order
+    n += static_cast<size_t>(count >> 3);
+    buffer = (count & 56) == 0 ? buffer : buffer >> (count & 56);
+    count &= 7;
+  };
+  auto put = [&](uint64_t bits, int bit_count) {  // bit_count ≤ 56
+    add_bits(bits, bit_count);
+    flush();
+  };
+  flush();
   put(final ? 1 : 0, 1);
   put(2, 2);  // dynamic Huffman codes
   put(hlit - 257, 5);
@@ -325,25 +355,44 @@ void HintedDeflater::flush_block(bool final) {
     if (s.symbol == 17) put(s.extra, 3);
     if (s.symbol == 18) put(s.extra, 7);
   }
+  // A literal's code and its length in one word, for the run loop.
+  std::array<uint32_t, 256> literal_word{};
+  for (int c = 0; c < 256; ++c) literal_word[c] = lit_code[c] | (uint32_t{lit_len[c]} << 16);
+  auto add_literal = [&](unsigned char c) {
+    add_bits(literal_word[c] & 0xffff, static_cast<int>(literal_word[c] >> 16));
+  };
   for (uint32_t token : tokens_) {
     if ((token & kMatchFlag) == 0) {
-      put(lit_code[token], lit_len[token]);
+      // Three literals (at most 45 bits) per flush.
+      const unsigned char* end = lit + token;
+      for (; lit + 3 <= end; lit += 3) {
+        add_literal(lit[0]);
+        add_literal(lit[1]);
+        add_literal(lit[2]);
+        flush();
+      }
+      for (; lit < end; ++lit) {
+        add_literal(*lit);
+        flush();
+      }
       continue;
     }
     const uint32_t length = ((token >> 16) & 0xff) + kMinMatch;
     const uint32_t distance = (token & 0xffff) + 1;
     const int lc = t.length_code[length];
-    put(lit_code[257 + lc] | (uint64_t{length - kLengthBase[lc]} << lit_len[257 + lc]),
-        lit_len[257 + lc] + kLengthExtra[lc]);
+    add_bits(lit_code[257 + lc] | (uint64_t{length - kLengthBase[lc]} << lit_len[257 + lc]),
+             lit_len[257 + lc] + kLengthExtra[lc]);  // at most 20 bits
     const int dc = t.distance_code[distance];
     put(dist_code[dc] | (uint64_t{distance - kDistanceBase[dc]} << dist_len[dc]),
-        dist_len[dc] + kDistanceExtra[dc]);
+        dist_len[dc] + kDistanceExtra[dc]);  // at most 28 more
   }
   put(lit_code[256], lit_len[256]);
   out_.insert(out_.end(), out, out + n);
   bit_buffer_ = buffer;
   bit_count_ = count;
   tokens_.clear();
+  literals_.clear();
+  block_symbols_ = 0;
 }
 
 }  // namespace blendtile

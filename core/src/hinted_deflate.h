@@ -33,13 +33,17 @@ class HintedDeflater {
   std::vector<unsigned char>& output() { return out_; }
 
  private:
-  void emit_literal(unsigned char c);
+  void emit_literals(const unsigned char* bytes, uint32_t count);
   void emit_match(uint32_t length, uint32_t distance);
   void flush_block(bool final);
 
-  std::vector<unsigned char> window_;     // the stream's last bytes, at least 32 KiB when available
-  std::vector<uint32_t> tokens_;          // the current block: literals, and matches (flag bit 31)
-  std::array<uint32_t, 286> lit_freq_{};  // the block's literal/length symbol counts
+  std::vector<unsigned char> window_;  // the stream's last bytes, at least 32 KiB when available
+  // The current block: runs of literals (a count; the bytes are in literals_) and matches (flag
+  // bit 31), and how many symbols they make (a literal or a match each).
+  std::vector<uint32_t> tokens_;
+  std::vector<unsigned char> literals_;
+  size_t block_symbols_ = 0;
+  std::array<uint32_t, 286> lit_freq_{};  // the block's length symbol counts (literals: at flush)
   std::array<uint32_t, 30> dist_freq_{};  // and its distance symbol counts
   std::vector<unsigned char> out_;
   std::unique_ptr<unsigned char[]> scratch_;  // a block's codes, before they join out_
