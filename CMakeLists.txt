@@ -41,6 +41,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(libpng REQUIRED IMPORTED_TARGET libpng16)
 find_package(ZLIB REQUIRED)
+# libdeflate for its checksums: zlib's Adler-32 is scalar, a sixth of a map's encoding.
+pkg_check_modules(libdeflate REQUIRED IMPORTED_TARGET libdeflate)
 # cpp-httplib is a compiled library in Debian; its pkg-config file adds the OpenSSL, zlib and
 # Brotli defines that its header must be compiled with.
 pkg_check_modules(httplib REQUIRED IMPORTED_TARGET cpp-httplib)

@@ -23,7 +23,7 @@ target_include_directories(blendtile_core
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${KISSFFT_INCLUDE_DIR})
 target_link_libraries(blendtile_core PUBLIC Threads::Threads ${CMAKE_DL_LIBS}
-  PRIVATE PkgConfig::libpng ZLIB::ZLIB)
+  PRIVATE PkgConfig::libpng ZLIB::ZLIB PkgConfig::libdeflate)
 
 # OpenImageIO lives in a module of its own, loaded on first use (src/oiio_backend.h).
 include(GNUInstallDirs)

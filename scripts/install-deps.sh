@@ -11,12 +11,12 @@ set -euo pipefail
 
 # curl is for the container's HEALTHCHECK.
 runtime_packages=(
-  libopenimageio2.4 libpng16-16 zlib1g libcpp-httplib0.11 libspdlog1.10 libfmt9 libssl3
+  libopenimageio2.4 libpng16-16 zlib1g libdeflate0 libcpp-httplib0.11 libspdlog1.10 libfmt9 libssl3
   ca-certificates curl
 )
 build_packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
-  libopenimageio-dev libpng-dev zlib1g-dev libkissfft-dev nlohmann-json3-dev libcli11-dev
+  libopenimageio-dev libpng-dev zlib1g-dev libdeflate-dev libkissfft-dev nlohmann-json3-dev libcli11-dev
   libcpp-httplib-dev libspdlog-dev libssl-dev
 )
 test_packages=(

@@ -1,6 +1,6 @@
 #include "blendtile/map_encode.h"
 
-#include <zlib.h>
+#include <libdeflate.h>
 
 #include <cstdlib>
 #include <cstring>
@@ -74,11 +74,11 @@ Status write_chunk(const ByteSink& sink, const char* type, std::span<const unsig
   std::vector<unsigned char> head;
   put_u32(head, static_cast<uint32_t>(data.size()));
   head.insert(head.end(), type, type + 4);
-  uLong crc = crc32(0, reinterpret_cast<const Bytef*>(type), 4);
-  // Not with an empty span: zlib's crc32 answers 0 for a null buffer, whatever the CRC so far.
-  if (!data.empty()) crc = crc32(crc, data.data(), static_cast<uInt>(data.size()));
+  uint32_t crc = libdeflate_crc32(0, type, 4);
+  // Not with an empty span: a null buffer makes libdeflate answer 0, whatever the CRC so far.
+  if (!data.empty()) crc = libdeflate_crc32(crc, data.data(), data.size());
   std::vector<unsigned char> tail;
-  put_u32(tail, static_cast<uint32_t>(crc));
+  put_u32(tail, crc);
   BLENDTILE_RETURN_IF_ERROR(sink(head));
   if (!data.empty()) BLENDTILE_RETURN_IF_ERROR(sink(data));
   return sink(tail);
@@ -109,8 +109,8 @@ Status encode_fast(std::span<const Plane> variants, const MapOptions& o, const E
 
   HintedDeflater deflater;
   std::vector<unsigned char> idat = {0x78, 0x01};  // zlib header: deflate, 32 KiB window
-  uLong adler = adler32(0, nullptr, 0);
-  const size_t line = 1 + o.width * px;  // a filtered row: the filter type, then the row
+  uint32_t adler = 1;                              // Adler-32 of nothing
+  const size_t line = 1 + o.width * px;            // a filtered row: the filter type, then the row
   std::vector<unsigned char> row(line);
   std::vector<uint8_t> raw(o.width * px), above(o.width * px);
   std::vector<DeflateHint> hints;
@@ -168,7 +168,7 @@ Status encode_fast(std::span<const Plane> variants, const MapOptions& o, const E
       }
       earlier = variants_now;
     }
-    adler = adler32(adler, row.data(), static_cast<uInt>(row.size()));
+    adler = libdeflate_adler32(adler, row.data(), row.size());
     deflater.add(row, hints);
     stream_pos += static_cast<int64_t>(row.size());
     std::swap(raw, above);
@@ -182,7 +182,7 @@ Status encode_fast(std::span<const Plane> variants, const MapOptions& o, const E
   }
   deflater.finish();
   idat.insert(idat.end(), deflater.output().begin(), deflater.output().end());
-  put_u32(idat, static_cast<uint32_t>(adler));
+  put_u32(idat, adler);
   BLENDTILE_RETURN_IF_ERROR(write_chunk(sink, "IDAT", idat));
   return write_chunk(sink, "IEND", {});
 }
