@@ -12,6 +12,10 @@
 
 #include "codec_internal.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace blendtile {
 namespace {
 
@@ -180,6 +184,37 @@ void fill_row(void* context, int y, png_bytep out) {
 }
 
 }  // namespace
+
+void store_png_samples(const float* samples, size_t n, int bits, uint8_t* out) {
+  size_t i = 0;
+#if defined(__SSE2__)
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), half = _mm_set1_ps(0.5f);
+  const __m128 scale = _mm_set1_ps(bits == 8 ? 255.0f : 65535.0f);
+  // max(x, 0) is x > 0 ? x : 0, so NaN becomes 0 as in clamp_unit; then min(·, 1).
+  auto quantized = [&](const float* at) {
+    const __m128 clamped = _mm_min_ps(_mm_max_ps(_mm_loadu_ps(at), zero), one);
+    return _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(clamped, scale), half));
+  };
+  if (bits == 8) {
+    for (; i + 8 <= n; i += 8) {
+      const __m128i words = _mm_packs_epi32(quantized(samples + i), quantized(samples + i + 4));
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(out + i), _mm_packus_epi16(words, words));
+    }
+  } else {
+    // 0 … 65535 through a signed pack: shifted down by 32768 and back.
+    const __m128i bias32 = _mm_set1_epi32(32768);
+    const __m128i bias16 = _mm_set1_epi16(static_cast<int16_t>(0x8000));
+    for (; i + 8 <= n; i += 8) {
+      const __m128i low = _mm_sub_epi32(quantized(samples + i), bias32);
+      const __m128i high = _mm_sub_epi32(quantized(samples + i + 4), bias32);
+      const __m128i words = _mm_xor_si128(_mm_packs_epi32(low, high), bias16);
+      const __m128i big_endian = _mm_or_si128(_mm_slli_epi16(words, 8), _mm_srli_epi16(words, 8));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * i), big_endian);
+    }
+  }
+#endif
+  store_png_samples_plain(samples + i, n - i, bits, out + (bits == 8 ? i : 2 * i));
+}
 
 Result<ImageHeader> png_read_header(std::span<const unsigned char> bytes) {
   Reader r(bytes);

@@ -33,8 +33,8 @@ inline uint16_t quantize_u16(float x) {
 }
 
 // Writes samples[0, n) as PNG stores them: `bits` 8, one byte each, or 16, two bytes each,
-// big-endian. The one quantizer of both PNG writers (libpng's and the map encoder's).
-inline void store_png_samples(const float* samples, size_t n, int bits, uint8_t* out) {
+// big-endian. The plain path, one sample at a time.
+inline void store_png_samples_plain(const float* samples, size_t n, int bits, uint8_t* out) {
   if (bits == 8) {
     for (size_t i = 0; i < n; ++i) out[i] = quantize_u8(samples[i]);
     return;
@@ -45,6 +45,11 @@ inline void store_png_samples(const float* samples, size_t n, int bits, uint8_t*
     out[2 * i + 1] = static_cast<uint8_t>(v & 0xff);
   }
 }
+
+// The same, eight samples at a time where SSE2 is there (every x86-64): the compiler does not
+// vectorize the plain loop's clamps. The same operations in the same order, so the same bytes
+// (png_codec_test compares the two over every kind of float).
+void store_png_samples(const float* samples, size_t n, int bits, uint8_t* out);
 
 Result<ImageHeader> png_read_header(std::span<const unsigned char> bytes);
 Result<Image> png_decode(std::span<const unsigned char> bytes, const DecodeOptions& options);

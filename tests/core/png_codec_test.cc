@@ -1,11 +1,16 @@
 // libpng's path against OpenImageIO's (DecodeOptions/EncodeOptions::png_via_openimageio): PNGs
 // of every colour type, depth, palette, transparency and interlacing, written here with libpng,
-// must decode to the same floats both ways; and both encoders must store the same samples.
+// must decode to the same floats both ways; both encoders must store the same samples; and the
+// vector quantizer must store what the plain one does.
+#include "png_codec.h"
+
 #include <gtest/gtest.h>
 #include <png.h>
 #include <zlib.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -170,6 +175,43 @@ TEST(PngCodec, BothEncodersStoreTheSameSamples) {
   }
 }
 
+// The quantizer's vector path against the plain one: every 997th float bit pattern (all signs,
+// NaNs, infinities, subnormals), each rounding boundary of both depths and its neighbours, at a
+// length that leaves a tail for the plain path.
+TEST(PngCodec, VectorQuantizerStoresThePlainPathsBytes) {
+  std::vector<float> samples = {0.0f,
+                                -0.0f,
+                                1.0f,
+                                std::numeric_limits<float>::infinity(),
+                                -std::numeric_limits<float>::infinity(),
+                                std::numeric_limits<float>::quiet_NaN(),
+                                std::numeric_limits<float>::denorm_min()};
+  for (uint64_t bits = 0; bits <= 0xffffffffu; bits += 997) {
+    const uint32_t b = static_cast<uint32_t>(bits);
+    float f;
+    std::memcpy(&f, &b, 4);
+    samples.push_back(f);
+  }
+  for (float levels : {255.0f, 65535.0f}) {
+    for (int k = 0; k <= static_cast<int>(levels); ++k) {
+      const float edge = (k + 0.5f) / levels;
+      samples.insert(samples.end(), {std::nextafter(edge, 0.0f), edge, std::nextafter(edge, 2.0f)});
+    }
+  }
+  samples.push_back(0.25f);  // an odd count
+  ASSERT_NE(samples.size() % 8, 0u);
+  for (int bits : {8, 16}) {
+    std::vector<uint8_t> fast(samples.size() * 2, 0), plain(samples.size() * 2, 0);
+    store_png_samples(samples.data(), samples.size(), bits, fast.data());
+    store_png_samples_plain(samples.data(), samples.size(), bits, plain.data());
+    size_t first_difference = 0;
+    while (first_difference < fast.size() && fast[first_difference] == plain[first_difference]) {
+      ++first_difference;
+    }
+    EXPECT_EQ(first_difference, fast.size()) << bits << " bits";
+  }
+}
+
 TEST(PngCodec, TruncatedAndDamagedFilesFailCleanly) {
   const Bytes good = write_png({PNG_COLOR_TYPE_RGB, 8}, 64, 64, 7);
   for (size_t cut : {size_t{8}, size_t{30}, good.size() / 2, good.size() - 13}) {
@@ -205,7 +247,9 @@ TEST(PngCodec, AWideHeaderIsRefusedBeforeLibpngSizesItsRows) {
   EXPECT_EQ(h->width, 16000000);
   EXPECT_EQ(h->channels, 4);
   EXPECT_EQ(h->bits, 16);
-  if (!test::kSanitized) EXPECT_LT(test::peak_resident_bytes() - before, int64_t{32} << 20);
+  if (!test::kSanitized) {
+    EXPECT_LT(test::peak_resident_bytes() - before, int64_t{32} << 20);
+  }
 }
 
 }  // namespace
