@@ -29,11 +29,15 @@ void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t
   }
   size_t i = begin;
   for (; i < end && i < pixel; ++i) out[i] = static_cast<uint8_t>(row[i] - above[i]);
-  // The predictor with its three distances written out, branch-free, so the loop vectorizes.
+  // The predictor with its three distances written out, branch-free, so the loop vectorizes; in
+  // 16 bits (|a + b - 2c| <= 510), which the compiler then uses for its lanes instead of 32.
   for (; i < end; ++i) {
-    const int a = row[i - pixel], b = above[i], c = above[i - pixel];
-    const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
-    const int predicted = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+    const int16_t a = row[i - pixel], b = above[i], c = above[i - pixel];
+    const int16_t pa = static_cast<int16_t>(b > c ? b - c : c - b);
+    const int16_t pb = static_cast<int16_t>(a > c ? a - c : c - a);
+    const int16_t sum = static_cast<int16_t>(a + b - 2 * c);
+    const int16_t pc = static_cast<int16_t>(sum > 0 ? sum : -sum);
+    const int16_t predicted = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
     out[i] = static_cast<uint8_t>(row[i] - predicted);
   }
 }
