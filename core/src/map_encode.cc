@@ -2,7 +2,6 @@
 
 #include <libdeflate.h>
 
-#include <cstdlib>
 #include <cstring>
 #include <vector>
 
