@@ -373,7 +373,7 @@ class Routes {
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
             key += "&" + out.key;
             return Backend::Renderer(
-                [map, out](const TileSet& t) { return encode_map(t.variants, map, out.encode); });
+                [map, out](const TileSet& t) { return encode_map(t, map, out.encode); });
           });
   }
 

@@ -41,16 +41,17 @@ void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t
   }
 }
 
-// Each variant's samples as PNG stores them (big-endian for 16 bits), and the same rows
-// Paeth-filtered within the tile: right for every pixel whose neighbours are in its own cell.
-struct StoredTiles {
-  size_t pixel_bytes = 1;
-  size_t row_bytes = 0;
-  std::vector<std::vector<uint8_t>> raw, filtered;
-};
+}  // namespace
 
-StoredTiles store_tiles(std::span<const Plane> variants, int bits) {
-  StoredTiles t;
+size_t MapSamples::bytes() const {
+  size_t n = 0;
+  for (size_t v = 0; v < raw.size(); ++v) n += raw[v].size() + filtered[v].size();
+  return n;
+}
+
+MapSamples store_map_samples(std::span<const Plane> variants, int bits) {
+  MapSamples t;
+  t.bits = bits;
   t.pixel_bytes = static_cast<size_t>(bits / 8);
   const int tw = variants[0].width(), th = variants[0].height();
   t.row_bytes = static_cast<size_t>(tw) * t.pixel_bytes;
@@ -67,6 +68,8 @@ StoredTiles store_tiles(std::span<const Plane> variants, int bits) {
   }
   return t;
 }
+
+namespace {
 
 void put_u32(std::vector<unsigned char>& out, uint32_t v) {
   for (int shift = 24; shift >= 0; shift -= 8)
@@ -95,12 +98,18 @@ struct Seen {
   bool valid = false;
 };
 
-Status encode_fast(std::span<const Plane> variants, const MapOptions& o, const EncodeOptions& e,
-                   const ByteSink& sink) {
+// `stored` are the variants' samples at e.bits, or null to make them here.
+Status encode_fast(std::span<const Plane> variants, const MapSamples* stored, const MapOptions& o,
+                   const EncodeOptions& e, const ByteSink& sink) {
   const int tw = variants[0].width(), th = variants[0].height();
   const int k = static_cast<int>(variants.size());
-  const StoredTiles tiles = store_tiles(variants, e.bits);
-  const size_t px = static_cast<size_t>(tiles.pixel_bytes);
+  MapSamples made;
+  if (stored == nullptr) {
+    made = store_map_samples(variants, e.bits);
+    stored = &made;
+  }
+  const MapSamples& tiles = *stored;
+  const size_t px = tiles.pixel_bytes;
 
   static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   BLENDTILE_RETURN_IF_ERROR(sink(kSignature));
@@ -190,6 +199,19 @@ Status encode_fast(std::span<const Plane> variants, const MapOptions& o, const E
   return write_chunk(sink, "IEND", {});
 }
 
+// Whether `s` have the shape store_map_samples(variants, bits) gives.
+bool samples_fit(const MapSamples& s, std::span<const Plane> variants, int bits) {
+  if (s.bits != bits || s.raw.size() != variants.size() || s.filtered.size() != variants.size()) {
+    return false;
+  }
+  const size_t tile_bytes =
+      static_cast<size_t>(variants[0].width()) * variants[0].height() * (bits / 8);
+  for (size_t v = 0; v < variants.size(); ++v) {
+    if (s.raw[v].size() != tile_bytes || s.filtered[v].size() != tile_bytes) return false;
+  }
+  return s.row_bytes == static_cast<size_t>(variants[0].width()) * (bits / 8);
+}
+
 RowSource map_rows(std::span<const Plane> variants, const MapOptions& map) {
   return [variants, map](int y, float* row) { render_map_row(variants, map, y, row); };
 }
@@ -211,7 +233,19 @@ Result<Bytes> encode_map(std::span<const Plane> variants, const MapOptions& map,
   }
   BLENDTILE_RETURN_IF_ERROR(validate(e, 1));
   Bytes out;
-  BLENDTILE_RETURN_IF_ERROR(encode_fast(variants, map, e, append_to(out)));
+  BLENDTILE_RETURN_IF_ERROR(encode_fast(variants, nullptr, map, e, append_to(out)));
+  return out;
+}
+
+Result<Bytes> encode_map(const TileSet& tiles, const MapOptions& map, const EncodeOptions& e) {
+  const MapSamples* stored = tiles.map_samples.get();
+  if (stored == nullptr || !samples_fit(*stored, tiles.variants, e.bits) ||
+      !map_fast_path_applies(tiles.variants, map, e)) {
+    return encode_map(tiles.variants, map, e);
+  }
+  BLENDTILE_RETURN_IF_ERROR(validate(e, 1));
+  Bytes out;
+  BLENDTILE_RETURN_IF_ERROR(encode_fast(tiles.variants, stored, map, e, append_to(out)));
   return out;
 }
 
@@ -221,8 +255,8 @@ Status encode_map_to_file(const std::string& path, std::span<const Plane> varian
     return encode_rows_to_file(path, map.width, map.height, 1, map_rows(variants, map), e);
   }
   BLENDTILE_RETURN_IF_ERROR(validate(e, 1));
-  return write_streamed(path,
-                        [&](const ByteSink& sink) { return encode_fast(variants, map, e, sink); });
+  return write_streamed(
+      path, [&](const ByteSink& sink) { return encode_fast(variants, nullptr, map, e, sink); });
 }
 
 }  // namespace blendtile

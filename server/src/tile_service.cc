@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "blendtile/map_encode.h"
+
 namespace blendtile::server {
 namespace {
 
@@ -14,7 +16,9 @@ constexpr char kTiles[] = "tiles";
 size_t bytes_of(const TileSet& t) {
   size_t n = t.source.size();
   for (const Plane& p : t.variants) n += p.size();
-  return n * sizeof(float) + sizeof(TileSet);
+  n = n * sizeof(float) + sizeof(TileSet);
+  if (t.map_samples) n += t.map_samples->bytes() + sizeof(MapSamples);
+  return n;
 }
 
 size_t processed_size(const std::variant<TileSet, Image>& v) {
@@ -214,6 +218,9 @@ Result<std::shared_ptr<const TileSet>> TileService::tiles_admitted(const std::st
           BLENDTILE_ASSIGN_OR_RETURN(texture, decoded_admitted(recipe.texture));
         }
         BLENDTILE_ASSIGN_OR_RETURN(TileSet tiles, make_tiles(recipe.tile, texture.get()));
+        // Maps are 8-bit unless asked otherwise: their samples are made once, here.
+        tiles.map_samples =
+            std::make_shared<const MapSamples>(store_map_samples(tiles.variants, 8));
         return std::make_shared<const Processed>(std::move(tiles));
       }));
   return std::shared_ptr<const TileSet>(v, &std::get<TileSet>(*v));

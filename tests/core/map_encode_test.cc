@@ -6,7 +6,9 @@
 #include <zlib.h>
 
 #include <cstring>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "blendtile/tile.h"
@@ -88,6 +90,38 @@ TEST(MapEncode, FastPathDecodesToThePlainPathsPixels) {
     std::printf("  %dx%d of %d² x%d, %d bits: fast %zu bytes, plain %zu bytes\n", l.width, l.height,
                 l.tile, l.variants, l.bits, fast->size(), plain->size());
   }
+}
+
+// Samples kept with the tiles give the bytes the variants alone give; samples of another depth
+// or of other tiles are not used.
+TEST(MapEncode, StoredSamplesGiveTheVariantsBytes) {
+  TileRecipe r;
+  r.width = r.height = 32;
+  r.variants = 3;
+  r.border = 4;
+  TileSet set = *make_tiles(r, nullptr);
+  TileRecipe other = r;
+  other.width = other.height = 16;
+  other.border = 2;
+  const TileSet small = *make_tiles(other, nullptr);
+  const MapOptions map{200, 90, -7, 3, 5};
+  for (int bits : {8, 16}) {
+    EncodeOptions e;
+    e.bits = bits;
+    const Bytes expected = *encode_map(set.variants, map, e);
+    for (const auto& [samples, what] :
+         {std::pair{store_map_samples(set.variants, bits), "its own"},
+          std::pair{store_map_samples(set.variants, 24 - bits), "another depth's"},
+          std::pair{store_map_samples(small.variants, bits), "smaller tiles'"}}) {
+      set.map_samples = std::make_shared<const MapSamples>(samples);
+      Result<Bytes> got = encode_map(set, map, e);
+      ASSERT_TRUE(got.ok()) << what;
+      EXPECT_TRUE(*got == expected) << bits << " bits, with " << what << " samples";
+    }
+  }
+  EncodeOptions bad;
+  bad.bits = 12;
+  EXPECT_EQ(encode_map(set, map, bad).status().field(), "bits");
 }
 
 TEST(MapEncode, OtherCasesTakeThePlainPath) {

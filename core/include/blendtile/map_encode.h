@@ -8,13 +8,16 @@
 // decoded pixels). Rules as codec.h; thread-safe.
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "blendtile/codec.h"
 #include "blendtile/map.h"
 #include "blendtile/plane.h"
 #include "blendtile/status.h"
+#include "blendtile/tile.h"
 
 namespace blendtile {
 
@@ -23,6 +26,24 @@ Result<Bytes> encode_map(std::span<const Plane> variants, const MapOptions& map,
                          const EncodeOptions& options);
 Status encode_map_to_file(const std::string& path, std::span<const Plane> variants,
                           const MapOptions& map, const EncodeOptions& options);
+
+// The variants' samples as the fast path stores them in a PNG map of `bits` (8 or 16): quantized,
+// big-endian, and each tile row Paeth-filtered within its tile (right for every pixel whose
+// neighbours are in its own cell). Made once per tile set and depth, they spare each map of it
+// that work: a fifth of a 512² map of a 256² tile.
+struct MapSamples {
+  int bits = 8;
+  size_t pixel_bytes = 1;
+  size_t row_bytes = 0;
+  std::vector<std::vector<uint8_t>> raw, filtered;  // one per variant, row after row
+
+  size_t bytes() const;  // what the rows hold
+};
+MapSamples store_map_samples(std::span<const Plane> variants, int bits);
+
+// encode_map of `tiles`' variants, with their map_samples when those are of options.bits: the
+// same bytes either way.
+Result<Bytes> encode_map(const TileSet& tiles, const MapOptions& map, const EncodeOptions& options);
 
 // Whether encode_map takes the fast path for these arguments.
 bool map_fast_path_applies(std::span<const Plane> variants, const MapOptions& map,
