@@ -89,9 +89,11 @@ measure() {
 rss_kib() { awk '/^VmRSS:/ { print $2 }' "/proc/$server_pid/status"; }
 
 # Issue target 6c the way a script asks, one curl (and one connection) per request: the first map
-# of each of 50 tiles made before, against the same maps again from the cache (medians).
+# of each of 30 tiles made before, against the same maps again from the cache (medians). A default
+# tile set holds some 640 KiB (source, tile, the tile's 8-bit map samples): 30 fit the processed
+# cache of this 64 MiB server, where more would time the tiles' generation again, not their maps.
 tile_ids=()
-for seed in $(seq 1001 1050); do
+for seed in $(seq 1001 1030); do
   tile_ids+=("$(curl -sSf -H 'Content-Type: application/json' -d "{\"source\":\"perlin\",\"seed\":$seed}" \
     "$server_url/v1/tiles" | jq -r .id)")
 done
@@ -128,7 +130,7 @@ print(f"   blendtile {m[0]:.0f}, {m[1]:.2f}; nginx tuned {m[2]:.0f}, {m[3]:.2f};
 print(f"   ratio req/s blendtile/nginx: tuned {m[0]/m[2]:.2f}, default settings {m[0]/m[4]:.2f}"
       f" (target >= 0.8); p99 ratio: tuned {m[1]/m[3]:.2f}, default {m[1]/m[5]:.2f} (target <= 2)")
 print(f"   blendtile/cpp-httplib floor = {m[0]/m[6]:.2f}; floor/nginx tuned = {m[6]/m[2]:.2f}")
-print(f"6c. 512² map with curl, one connection per request (medians of 50): a new tile's first "
+print(f"6c. 512² map with curl, one connection per request (medians of 30): a new tile's first "
       f"{cold/1000:.2f} ms, cached {cached/1000:.2f} ms; ratio {cold/cached:.1f} (target <= 5)")
 print(f"7. server resident memory under this load: {peak_kib/1024:.0f} MiB; cache bound {cache_mb} MiB"
       f" + 64 MiB = {cache_mb + 64} MiB")
