@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # cmake --install into a fresh prefix, then build tests/install/consumer against it twice, with
 # find_package(blendtile) and with pkg-config, and check both write the bytes the CLI writes for
-# the same (default) recipe.
+# the same (default) recipe: its tile, and a map of it.
 #   install_test.sh BUILD_DIR
 set -euo pipefail
 build=$(cd "$1" && pwd)
@@ -30,15 +30,16 @@ echo "== find_package(blendtile)"
 cmake -S "$here/consumer" -B "$tmp/cmake-build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_PREFIX_PATH="$tmp/prefix" >/dev/null
 cmake --build "$tmp/cmake-build" >/dev/null
-"$tmp/cmake-build/consumer" "$tmp/cmake.png"
+"$tmp/cmake-build/consumer" "$tmp/cmake.png" "$tmp/cmake-map.png"
 
 echo "== pkg-config --static blendtile"
 export PKG_CONFIG_PATH="$tmp/prefix/lib/pkgconfig"
 # shellcheck disable=SC2046  # the flags are words
 c++ -O2 -o "$tmp/pc-consumer" "$here/consumer/consumer.cc" $(pkg-config --static --cflags --libs blendtile)
-"$tmp/pc-consumer" "$tmp/pkgconfig.png"
+"$tmp/pc-consumer" "$tmp/pkgconfig.png" "$tmp/pkgconfig-map.png"
 
 "$tmp/prefix/bin/blendtile" tile --perlin -o "$tmp/cli.png"
+"$tmp/prefix/bin/blendtile" map --perlin --width 1024 --height 512 -o "$tmp/cli-map.png"
 # JPEG needs the OpenImageIO module: the installed binary must load the prefix's own.
 LD_DEBUG=files "$tmp/prefix/bin/blendtile" tile --perlin --size 64 -o "$tmp/cli.jpg" 2>"$tmp/ld.log"
 grep -q "$tmp/prefix/bin/../lib/blendtile/blendtile_oiio.so" "$tmp/ld.log" || {
@@ -48,4 +49,6 @@ grep -q "$tmp/prefix/bin/../lib/blendtile/blendtile_oiio.so" "$tmp/ld.log" || {
 }
 cmp "$tmp/cmake.png" "$tmp/cli.png"
 cmp "$tmp/pkgconfig.png" "$tmp/cli.png"
+cmp "$tmp/cmake-map.png" "$tmp/cli-map.png"
+cmp "$tmp/pkgconfig-map.png" "$tmp/cli-map.png"
 echo "install test: both consumers wrote the CLI's bytes ($(stat -c %s "$tmp/cli.png") bytes)"
