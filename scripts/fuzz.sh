@@ -17,7 +17,8 @@ CC=clang CXX=clang++ scripts/build.sh build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebIn
   -DBLENDTILE_BUILD_BENCH=OFF >/dev/null
 
 # A small quarantine: decodes free large buffers, and the default kept 2 GB of them.
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:quarantine_size_mb=64
+# intercept_tls_get_addr=0: see scripts/test.sh (a LeakSanitizer tracer crash, not a finding).
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:quarantine_size_mb=64:intercept_tls_get_addr=0
 export LSAN_OPTIONS=suppressions="$root/fuzz/lsan.supp"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 for t in "${targets[@]}"; do

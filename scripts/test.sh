@@ -28,7 +28,14 @@ if [[ "${1:-}" == "--quick" ]]; then exit 0; fi
 echo "== ASan + UBSan"
 scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLENDTILE_SANITIZE=address \
   -DBLENDTILE_BUILD_BENCH=OFF
-ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+# intercept_tls_get_addr=0: the sanitizer runtimes of GCC 12 and clang 14 take a dynamic TLS block
+# that happens to start 16 bytes into a page for glibc 2.19's layout, read a bogus range from it
+# and crash LeakSanitizer's tracer at exit ("Tracer caught signal 11"), whatever the test did.
+# Where blocks land depends on which libraries load first: it hit one test that loads
+# OpenImageIO's module once libdeflate was linked in. Blocks of dlopen'ed libraries' thread-locals
+# are then not scanned for pointers; none of ours live there.
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:intercept_tls_get_addr=0 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   LSAN_OPTIONS=suppressions="$root/tests/lsan.supp" run_ctest build-asan
 
 # Under TSan a SIGTERM now and then never reaches the handler (about 1 run in 30 here; the runtime
