@@ -335,7 +335,7 @@ void HintedDeflater::flush_block(bool final) {
   auto flush = [&] {
     std::memcpy(out + n, &buffer, 8);  // little-endian: deflate's bit order
     n += static_cast<size_t>(count >> 3);
-    buffer = (count & 56) == 0 ? buffer : buffer >> (count & 56);
+    buffer >>= count & 56;
     count &= 7;
   };
   auto put = [&](uint64_t bits, int bit_count) {  // bit_count ≤ 56

@@ -52,8 +52,12 @@ size_t MapSamples::bytes() const {
 MapSamples store_map_samples(std::span<const Plane> variants, int bits) {
   MapSamples t;
   t.bits = bits;
-  t.pixel_bytes = static_cast<size_t>(bits / 8);
+  if ((bits != 8 && bits != 16) || variants.empty()) return t;
   const int tw = variants[0].width(), th = variants[0].height();
+  for (const Plane& v : variants) {
+    if (v.width() != tw || v.height() != th) return t;
+  }
+  t.pixel_bytes = static_cast<size_t>(bits / 8);
   t.row_bytes = static_cast<size_t>(tw) * t.pixel_bytes;
   for (const Plane& v : variants) {
     std::vector<uint8_t> raw(t.row_bytes * th), filtered(raw.size());
@@ -201,7 +205,8 @@ Status encode_fast(std::span<const Plane> variants, const MapSamples* stored, co
 
 // Whether `s` have the shape store_map_samples(variants, bits) gives.
 bool samples_fit(const MapSamples& s, std::span<const Plane> variants, int bits) {
-  if (s.bits != bits || s.raw.size() != variants.size() || s.filtered.size() != variants.size()) {
+  if (variants.empty() || s.bits != bits || s.raw.size() != variants.size() ||
+      s.filtered.size() != variants.size()) {
     return false;
   }
   const size_t tile_bytes =

@@ -122,6 +122,11 @@ TEST(MapEncode, StoredSamplesGiveTheVariantsBytes) {
   EncodeOptions bad;
   bad.bits = 12;
   EXPECT_EQ(encode_map(set, map, bad).status().field(), "bits");
+  // Depths PNG maps do not have, no tiles and tiles of two sizes give no rows.
+  EXPECT_TRUE(store_map_samples(set.variants, 12).raw.empty());
+  EXPECT_TRUE(store_map_samples({}, 8).raw.empty());
+  const std::vector<Plane> mixed = {set.variants[0], small.variants[0]};
+  EXPECT_TRUE(store_map_samples(mixed, 8).raw.empty());
 }
 
 TEST(MapEncode, OtherCasesTakeThePlainPath) {

@@ -39,6 +39,7 @@ struct MapSamples {
 
   size_t bytes() const;  // what the rows hold
 };
+// Empty (no rows, which no map uses) unless bits is 8 or 16 and the variants are one size.
 MapSamples store_map_samples(std::span<const Plane> variants, int bits);
 
 // encode_map of `tiles`' variants, with their map_samples when those are of options.bits: the
