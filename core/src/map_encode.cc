@@ -221,6 +221,18 @@ RowSource map_rows(std::span<const Plane> variants, const MapOptions& map) {
   return [variants, map](int y, float* row) { render_map_row(variants, map, y, row); };
 }
 
+// encode_map: the fast path, with `stored` samples or without (null), or the plain one.
+Result<Bytes> encode_to_bytes(std::span<const Plane> variants, const MapSamples* stored,
+                              const MapOptions& map, const EncodeOptions& e) {
+  if (!map_fast_path_applies(variants, map, e)) {
+    return encode_rows(map.width, map.height, 1, map_rows(variants, map), e);
+  }
+  BLENDTILE_RETURN_IF_ERROR(validate(e, 1));
+  Bytes out;
+  BLENDTILE_RETURN_IF_ERROR(encode_fast(variants, stored, map, e, append_to(out)));
+  return out;
+}
+
 }  // namespace
 
 bool map_fast_path_applies(std::span<const Plane> variants, const MapOptions& map,
@@ -233,25 +245,13 @@ bool map_fast_path_applies(std::span<const Plane> variants, const MapOptions& ma
 
 Result<Bytes> encode_map(std::span<const Plane> variants, const MapOptions& map,
                          const EncodeOptions& e) {
-  if (!map_fast_path_applies(variants, map, e)) {
-    return encode_rows(map.width, map.height, 1, map_rows(variants, map), e);
-  }
-  BLENDTILE_RETURN_IF_ERROR(validate(e, 1));
-  Bytes out;
-  BLENDTILE_RETURN_IF_ERROR(encode_fast(variants, nullptr, map, e, append_to(out)));
-  return out;
+  return encode_to_bytes(variants, nullptr, map, e);
 }
 
 Result<Bytes> encode_map(const TileSet& tiles, const MapOptions& map, const EncodeOptions& e) {
   const MapSamples* stored = tiles.map_samples.get();
-  if (stored == nullptr || !samples_fit(*stored, tiles.variants, e.bits) ||
-      !map_fast_path_applies(tiles.variants, map, e)) {
-    return encode_map(tiles.variants, map, e);
-  }
-  BLENDTILE_RETURN_IF_ERROR(validate(e, 1));
-  Bytes out;
-  BLENDTILE_RETURN_IF_ERROR(encode_fast(tiles.variants, stored, map, e, append_to(out)));
-  return out;
+  if (stored != nullptr && !samples_fit(*stored, tiles.variants, e.bits)) stored = nullptr;
+  return encode_to_bytes(tiles.variants, stored, map, e);
 }
 
 Status encode_map_to_file(const std::string& path, std::span<const Plane> variants,
