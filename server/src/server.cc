@@ -84,7 +84,6 @@ std::shared_ptr<spdlog::logger> make_logger() {
   auto logger =
       std::make_shared<spdlog::logger>("blendtile", std::make_shared<BufferedStdoutSink>());
   logger->set_pattern("%v");  // lines are written whole, text or JSON
-  logger->flush_on(spdlog::level::warn);
   return logger;
 }
 
