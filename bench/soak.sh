@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Soak: bench/soak.lua's mixed load (cached and new maps, new tiles, uploads, blends, bad
 # requests) at 32 connections for SECONDS against one server with a 64 MiB cache. Fails on a
-# 5xx other than 503 shedding, a socket error, a crash, resident memory growing 5% or more
-# (median of the last quarter against the second quarter's) or peaking over the cache bound plus
-# 64 MiB, or a cache over its bound. Prints the figures.
+# 5xx other than 503 shedding, a socket error, a crash, the memory outside the caches growing by
+# 8% of the resident memory or more (median of the last quarter against the second quarter's),
+# resident memory peaking over the cache bound plus 64 MiB, or a cache over its bound. Prints the
+# figures. Runs under 180 s judge growth on windows shorter than the memory's own minute-long swing.
 #   bench/soak.sh [SECONDS] [SERVER_BIN] [CLI_BIN]     default 600 s, the Release build
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -47,11 +48,14 @@ run_mix() {  # CONNECTIONS SECONDS
 # of 6-10 MiB after a 10 s warm-up), and is the pool's size instead.
 run_mix 256 30 >/dev/null
 
-# Resident memory every second, for the flatness check.
+# Every second: resident memory and the bytes the caches hold (KiB each), for the flatness check.
 (while kill -0 "$server_pid" 2>/dev/null; do
-  awk '/^VmRSS:/ { print $2 }' "/proc/$server_pid/status" 2>/dev/null
+  rss_kib=$(awk '/^VmRSS:/ { print $2 }' "/proc/$server_pid/status" 2>/dev/null) || true
+  cache_kib=$(curl -sf --max-time 2 "$url/metrics" |
+    awk '/^blendtile_cache_bytes\{/ { sum += $2; n++ } END { if (n) printf "%d", sum / 1024 }') || true
+  [[ -n $rss_kib && -n $cache_kib ]] && echo "$rss_kib $cache_kib"
   sleep 1
-done) >"$tmp/rss.txt" &
+done) >"$tmp/memory.txt" &
 sampler=$!
 
 echo "soak: ${seconds} s, 32 connections, against $url"
@@ -77,21 +81,35 @@ for want in 200 201 400 405 422; do
   grep -q "^$want " "$tmp/statuses.txt" || fail "no $want at all: the mix did not run"
 done
 
-# Memory. Growth: the median of the last quarter against the median of the second quarter, so
-# that a leak shows (it moves the whole level) and a transient peak (a few large renders at once,
-# +3-5 MiB for a second or two) does not. Bound: the peak within the cache bound plus 64 MiB.
-mapfile -t rss <"$tmp/rss.txt"
-n=${#rss[@]}
-median_kib() {  # FIRST END: the median of rss[FIRST..END)
-  printf '%s\n' "${rss[@]:$1:$(($2 - $1))}" | sort -n | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'
+# Memory. The caches fill up during the run (by design, up to their byte bound), so growth is
+# measured on what lies outside them, resident memory minus the caches' bytes: its median over
+# the last quarter less its median over the second quarter, as a share of the resident memory
+# then. A leak moves the whole level; a transient peak (a few large renders at once, +3-5 MiB for
+# a second or two) does not move a median. Without a leak this moved by up to 3.8 % in 180 s runs
+# (the heaps settle over the first minutes); 8 % of some 100 MiB over the 90 s between the two
+# windows is a leak of about 10 bytes per request at 9,000 requests/s. Bound: the resident peak
+# within the cache bound plus 64 MiB.
+mapfile -t samples <"$tmp/memory.txt"
+n=${#samples[@]}
+((n >= 8)) || { echo "FAIL: only $n memory samples"; exit 1; }
+median_kib() {  # COLUMN FIRST END: a column's median (rss, cache, outside) over samples[FIRST..END)
+  printf '%s\n' "${samples[@]:$2:$(($3 - $2))}" |
+    awk -v c="$1" '{ print c == "rss" ? $1 : c == "cache" ? $2 : $1 - $2 }' |
+    sort -n | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'
 }
-early=$(median_kib $((n / 4)) $((n / 2)))
-late=$(median_kib $((3 * n / 4)) "$n")
-peak=$(printf '%s\n' "${rss[@]}" | sort -n | tail -n 1)
-growth=$(awk -v a="$early" -v b="$late" 'BEGIN { printf "%.1f", (b - a) * 100 / a }')
-echo "resident memory: $((rss[0] / 1024)) MiB at start, median $((early / 1024)) MiB in the" \
-  "second quarter, $((late / 1024)) MiB in the last (${growth}%), peak $((peak / 1024)) MiB"
-awk -v g="$growth" 'BEGIN { exit !(g < 5) }' || fail "resident memory grew ${growth}% from the second quarter to the last"
+q2=($((n / 4)) $((n / 2))) q4=($((3 * n / 4)) "$n")
+rss_early=$(median_kib rss "${q2[@]}")
+early=$(median_kib outside "${q2[@]}")
+late=$(median_kib outside "${q4[@]}")
+peak=$(printf '%s\n' "${samples[@]}" | awk '$1 > p { p = $1 } END { print p }')
+growth=$(awk -v a="$early" -v b="$late" -v r="$rss_early" 'BEGIN { printf "%.1f", (b - a) * 100 / r }')
+echo "resident memory: median $((rss_early / 1024)) MiB in the second quarter," \
+  "$(($(median_kib rss "${q4[@]}") / 1024)) MiB in the last, peak $((peak / 1024)) MiB;" \
+  "the caches $(($(median_kib cache "${q2[@]}") / 1024)) MiB, then $(($(median_kib cache "${q4[@]}") / 1024)) MiB"
+echo "outside the caches ($n samples): median $((early / 1024)) MiB in the second quarter," \
+  "$((late / 1024)) MiB in the last (${growth}% of the resident memory)"
+awk -v g="$growth" 'BEGIN { exit !(g < 8) }' ||
+  fail "memory outside the caches grew by ${growth}% of the resident memory from the second quarter to the last"
 ((peak <= (cache_mb + 64) * 1024)) || fail "resident memory peaked at $((peak / 1024)) MiB, over the cache bound plus 64 MiB"
 
 # The caches stayed within their bound.

@@ -43,12 +43,15 @@ if(BLENDTILE_SANITIZE STREQUAL "")
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/runtime_libs_test.sh
             ${PROJECT_SOURCE_DIR}/scripts/install-deps.sh $<TARGET_FILE:blendtile-server>
             $<TARGET_FILE:blendtile> $<TARGET_FILE:blendtile_oiio>)
-  # 60 s of bench/soak.sh's mixed load (the 10-minute run is `bench/soak.sh 600`). Memory
-  # growth means little under a sanitizer's allocator, so the plain tree only.
-  add_test(NAME soak_60s
-    COMMAND ${PROJECT_SOURCE_DIR}/bench/soak.sh 60 $<TARGET_FILE:blendtile-server>
+  # 180 s of bench/soak.sh's mixed load (the 10-minute run is `bench/soak.sh 600`). The memory
+  # outside the caches swings by some 4 MiB over a minute and settles over the first few: windows
+  # of 15 s (a 60 s run) saw up to 6.9 % "growth" from that alone, windows of 45 s (180 s) up to
+  # 3.8 %, against the soak's 8 %. Memory growth means little under a sanitizer's allocator, so
+  # the plain tree only.
+  add_test(NAME soak_180s
+    COMMAND ${PROJECT_SOURCE_DIR}/bench/soak.sh 180 $<TARGET_FILE:blendtile-server>
             $<TARGET_FILE:blendtile>)
-  set_tests_properties(soak_60s PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  set_tests_properties(soak_180s PROPERTIES TIMEOUT 480 RUN_SERIAL TRUE)
 endif()
 
 # docker/compose.yaml's topology run natively: nginx in front of two replicas on one data directory.
