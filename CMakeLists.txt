@@ -53,12 +53,26 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_path(KISSFFT_INCLUDE_DIR kissfft.hh PATH_SUFFIXES kissfft REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(io)
 add_subdirectory(api)
 add_subdirectory(cli)
 add_subdirectory(server)
 
 include(GNUInstallDirs)
 install(TARGETS blendtile blendtile-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Installed for embedding: the two static libraries and their headers, a CMake package
+# (find_package(blendtile) → blendtile::core, blendtile::io) and a pkg-config file for each
+# (blendtile-core, blendtile-io; static: `pkg-config --static`).
+include(CMakePackageConfigHelpers)
+set(BLENDTILE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/blendtile)
+install(EXPORT blendtileTargets NAMESPACE blendtile:: DESTINATION ${BLENDTILE_CMAKE_DIR})
+configure_package_config_file(cmake/blendtileConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/blendtileConfig.cmake INSTALL_DESTINATION ${BLENDTILE_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/blendtileConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/blendtileConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/blendtileConfigVersion.cmake DESTINATION ${BLENDTILE_CMAKE_DIR})
 
 if(BLENDTILE_BUILD_TESTS)
   enable_testing()

@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 add_executable(blendtile_bench core_bench.cc)
-target_link_libraries(blendtile_bench PRIVATE blendtile_core benchmark::benchmark)
+target_link_libraries(blendtile_bench PRIVATE blendtile_io benchmark::benchmark)
 # libnoise (Debian's libnoise-dev, installed by `scripts/install-deps.sh --bench`) is what the
 # Perlin benchmark is measured beside; without it that one comparison is left out.
 find_library(LIBNOISE_LIBRARY noise)

@@ -1,2 +1,2 @@
 add_executable(blendtile main.cc cli.cc)
-target_link_libraries(blendtile PRIVATE blendtile_core blendtile_recipe CLI11::CLI11)
+target_link_libraries(blendtile PRIVATE blendtile_io blendtile_recipe CLI11::CLI11)

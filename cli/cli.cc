@@ -172,7 +172,9 @@ Result<Source> load_source(const TileFlags& f) {
 
 Result<EncodeOptions> encode_options(const OutputFlags& o) {
   EncodeOptions e;
-  BLENDTILE_ASSIGN_OR_RETURN(e.format, format_from_path(o.out));
+  Result<Format> format = format_from_path(o.out);
+  if (!format.ok()) return Status::InvalidArgument("output", format.status().message());
+  e.format = *format;
   e.bits = o.bits != 0 ? o.bits : e.format == Format::kExr ? 16 : e.format == Format::kRaw ? 32 : 8;
   e.compression = o.compression;
   return e;
@@ -182,12 +184,6 @@ Status write_plane(const Plane& p, const std::string& path, const EncodeOptions&
   return encode_rows_to_file(
       path, p.width(), p.height(), 1,
       [&](int y, float* row) { std::copy_n(p.row(y), p.width(), row); }, e);
-}
-
-json metrics_json(const TileMetrics& m) {
-  return {{"seam_score_source", m.seam_score_source},
-          {"seam_score", m.seam_score},
-          {"source_correlation", m.source_correlation}};
 }
 
 Status run_tile(const TileFlags& f, const OutputFlags& o, int variant,
@@ -212,7 +208,7 @@ Status run_tile(const TileFlags& f, const OutputFlags& o, int variant,
                       {"width", src.recipe.tile.width},
                       {"height", src.recipe.tile.height},
                       {"variant", variant},
-                      {"metrics", metrics_json(set.metrics)},
+                      {"metrics", api::metrics_json(set.metrics)},
                       {"output", o.out}}
                      .dump(2)
               << "\n";
@@ -280,17 +276,10 @@ Status run_blend(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
   BLENDTILE_RETURN_IF_ERROR(validate(blend));
   BLENDTILE_ASSIGN_OR_RETURN(Image a, load_image(bf.a, "a"));
   BLENDTILE_ASSIGN_OR_RETURN(Image b, load_image(bf.b, "b"));
-  const int channels = blend_channels(a, b);
-  a = to_channels(a, channels);
-  b = to_channels(b, channels);
   BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
-  std::vector<float> map_row(opts.width);
+  BlendRows rows(set.variants, opts, a, b, blend);
   return encode_rows_to_file(
-      o.out, opts.width, opts.height, channels,
-      [&](int y, float* row) {
-        render_map_row(set.variants, opts, y, map_row.data());
-        blend_row(a, b, map_row.data(), opts.width, opts.x, opts.y + y, blend, row);
-      },
+      o.out, opts.width, opts.height, rows.channels(), [&](int y, float* row) { rows.row(y, row); },
       e);
 }
 

@@ -8,7 +8,7 @@ foreach(target recipe_fuzzer query_fuzzer decode_fuzzer)
 endforeach()
 target_link_libraries(recipe_fuzzer PRIVATE blendtile_recipe)
 target_link_libraries(query_fuzzer PRIVATE blendtile_api)
-target_link_libraries(decode_fuzzer PRIVATE blendtile_core)
+target_link_libraries(decode_fuzzer PRIVATE blendtile_io)
 
 # The seed corpora run once each as a test: every checked-in input (and every regression input
 # added for a fixed finding) must pass.

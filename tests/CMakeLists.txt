@@ -3,28 +3,50 @@ include(GoogleTest)
 
 set(BLENDTILE_TESTDATA_DIR ${CMAKE_BINARY_DIR}/testdata)
 
-# One test binary for everything, as the suites share helpers and a main.
-file(GLOB_RECURSE BLENDTILE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-add_executable(blendtile_tests ${BLENDTILE_TEST_SOURCES})
-# core/src too: some tests check internal parts (the deflater) against plain references.
-target_include_directories(blendtile_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/core/src)
-target_link_libraries(blendtile_tests PRIVATE blendtile_core blendtile_recipe blendtile_server PkgConfig::libpng ZLIB::ZLIB ZLIB::ZLIB
-  GTest::gtest_main)
-target_compile_definitions(blendtile_tests PRIVATE
-  BLENDTILE_TESTDATA_DEFAULT="${BLENDTILE_TESTDATA_DIR}"
-  BLENDTILE_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/fuzz/corpus"
-  BLENDTILE_CLI_PATH="$<TARGET_FILE:blendtile>"
-  BLENDTILE_SERVER_PATH="$<TARGET_FILE:blendtile-server>")
+# A test binary per library: tests/core for the maths, tests/io for the file formats, and one for
+# the API, the CLI and the server, which share helpers (test_util.h) and a main.
+function(blendtile_test_binary name)
+  cmake_parse_arguments(PARSE_ARGV 1 T "" "" "DIRS;LIBS")
+  set(sources)
+  foreach(dir ${T_DIRS})
+    file(GLOB_RECURSE found CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)
+    list(APPEND sources ${found})
+  endforeach()
+  add_executable(${name} ${sources})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    BLENDTILE_TESTDATA_DEFAULT="${BLENDTILE_TESTDATA_DIR}"
+    BLENDTILE_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/fuzz/corpus"
+    BLENDTILE_CLI_PATH="$<TARGET_FILE:blendtile>"
+    BLENDTILE_SERVER_PATH="$<TARGET_FILE:blendtile-server>")
+  gtest_discover_tests(${name}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES FIXTURES_REQUIRED testdata TIMEOUT 600)
+endfunction()
+
+# The maths. blendtile_io only to read the real photographs the tests start from (test_util.h);
+# what the library itself links is the nm check's below.
+blendtile_test_binary(blendtile_core_tests DIRS core LIBS blendtile_core blendtile_io)
+target_include_directories(blendtile_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+# The file formats; io/src too: some tests check internal parts (the deflater) against plain
+# references (zlib's inflate, libpng's reader).
+blendtile_test_binary(blendtile_io_tests DIRS io LIBS blendtile_io PkgConfig::libpng ZLIB::ZLIB)
+target_include_directories(blendtile_io_tests PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
+blendtile_test_binary(blendtile_tests DIRS api cli server
+  LIBS blendtile_io blendtile_recipe blendtile_server)
 add_dependencies(blendtile_tests blendtile blendtile-server)
+
+# The maths library links no file format library: no libpng, zlib, libdeflate or OpenImageIO
+# symbol in it, defined or undefined.
+add_test(NAME core_links_no_file_format
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/core/no_format_symbols.sh
+          $<TARGET_FILE:blendtile_core> $<TARGET_FILE:blendtile_io>)
 
 # The real photographs and textures come from a Debian package; fetched once per build tree.
 add_test(NAME fetch_test_images
   COMMAND ${PROJECT_SOURCE_DIR}/scripts/fetch-test-images.sh ${BLENDTILE_TESTDATA_DIR})
 set_tests_properties(fetch_test_images PROPERTIES FIXTURES_SETUP testdata)
-
-gtest_discover_tests(blendtile_tests
-  DISCOVERY_TIMEOUT 60
-  PROPERTIES FIXTURES_REQUIRED testdata TIMEOUT 600)
 
 # The README's examples, run as written.
 add_test(NAME readme_examples

@@ -201,10 +201,7 @@ json tile_json(const TileInfo& t) {
           {"recipe", t.recipe},
           {"width", t.width},
           {"height", t.height},
-          {"metrics",
-           {{"seam_score_source", t.metrics.seam_score_source},
-            {"seam_score", t.metrics.seam_score},
-            {"source_correlation", t.metrics.source_correlation}}},
+          {"metrics", metrics_json(t.metrics)},
           {"links",
            {{"self", self},
             {"image", self + "/image"},
@@ -347,7 +344,7 @@ class Routes {
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
             key += out.key + "&variant=" + std::to_string(variant);
-            return Backend::Renderer([variant, out](const TileSet& t) {
+            return Backend::Renderer([variant, out](const TileSet& t, const MapSamples*) {
               return encode_plane(t.variants[variant], out.encode);
             });
           });
@@ -359,8 +356,9 @@ class Routes {
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
             key += out.key;
-            return Backend::Renderer(
-                [out](const TileSet& t) { return encode_plane(t.source, out.encode); });
+            return Backend::Renderer([out](const TileSet& t, const MapSamples*) {
+              return encode_plane(t.source, out.encode);
+            });
           });
   }
 
@@ -372,8 +370,9 @@ class Routes {
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
             key += "&" + out.key;
-            return Backend::Renderer(
-                [map, out](const TileSet& t) { return encode_map(t, map, out.encode); });
+            return Backend::Renderer([map, out](const TileSet& t, const MapSamples* samples) {
+              return encode_map(t.variants, samples, map, out.encode);
+            });
           });
   }
 
@@ -394,16 +393,11 @@ class Routes {
             key += "&a=" + q.text("a", "") + "&b=" + q.text("b", "") +
                    "&threshold=" + json(blend.threshold).dump() +
                    "&softness=" + json(blend.softness).dump() + "&" + out.key;
-            return Backend::Renderer([map, out, blend, a, b, channels](const TileSet& t) {
-              const Image ca = to_channels(*a, channels), cb = to_channels(*b, channels);
-              std::vector<float> map_row(map.width);
+            return Backend::Renderer([map, out, blend, a, b](const TileSet& t, const MapSamples*) {
+              BlendRows rows(t.variants, map, *a, *b, blend);
               return encode_rows(
-                  map.width, map.height, channels,
-                  [&](int y, float* row) {
-                    render_map_row(t.variants, map, y, map_row.data());
-                    blend_row(ca, cb, map_row.data(), map.width, map.x, map.y + y, blend, row);
-                  },
-                  out.encode);
+                  map.width, map.height, rows.channels(),
+                  [&](int y, float* row) { rows.row(y, row); }, out.encode);
             });
           });
   }

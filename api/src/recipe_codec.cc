@@ -235,6 +235,20 @@ Status resolve(Recipe& r, int texture_width, int texture_height) {
   return Status::Ok();
 }
 
+json metrics_json(const TileMetrics& m) {
+  return {{"seam_score_source", m.seam_score_source},
+          {"seam_score", m.seam_score},
+          {"source_correlation", m.source_correlation}};
+}
+
+TileMetrics metrics_from_json(const json& j) {
+  auto number = [&](const char* key) {
+    const auto it = j.is_object() ? j.find(key) : j.end();
+    return it != j.end() && it->is_number() ? it->get<double>() : 0.0;
+  };
+  return {number("seam_score_source"), number("seam_score"), number("source_correlation")};
+}
+
 json to_json(const Recipe& r) {
   const TileRecipe& t = r.tile;
   json o = {{"source", name_of(kSources, t.source)},

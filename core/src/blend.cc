@@ -59,4 +59,22 @@ void blend_row(const Image& a, const Image& b, const float* map_row, int width, 
   }
 }
 
+BlendRows::BlendRows(std::span<const Plane> variants, const MapOptions& map, const Image& a,
+                     const Image& b, const BlendOptions& options)
+    : variants_(variants),
+      map_(map),
+      options_(options),
+      channels_(blend_channels(a, b)),
+      a_(&a),
+      b_(&b),
+      map_row_(map.width) {
+  if (a.channels() != channels_) a_ = &a_converted_.emplace(to_channels(a, channels_));
+  if (b.channels() != channels_) b_ = &b_converted_.emplace(to_channels(b, channels_));
+}
+
+void BlendRows::row(int row, float* out) {
+  render_map_row(variants_, map_, row, map_row_.data());
+  blend_row(*a_, *b_, map_row_.data(), map_.width, map_.x, map_.y + row, options_, out);
+}
+
 }  // namespace blendtile

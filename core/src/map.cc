@@ -3,8 +3,8 @@
 #include <string>
 
 #include "blendtile/hash.h"
+#include "blendtile/map_layout.h"
 #include "blendtile/parallel.h"
-#include "map_layout.h"
 
 namespace blendtile {
 

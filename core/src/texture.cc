@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <string>
 
-#include "oiio_backend.h"
+#include "blendtile/resample.h"
 
 namespace blendtile {
 
@@ -59,9 +59,7 @@ Result<Plane> fit_to_size(const Plane& plane, int width, int height, Fit fit) {
     }
     return crop(plane, (plane.width() - width) / 2, (plane.height() - height) / 2, width, height);
   }
-  // Resampling is OpenImageIO's (one thread: it must not depend on the machine's thread count).
-  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, oiio_backend());
-  return oiio->resize(plane, width, height);
+  return resample(plane, width, height);
 }
 
 }  // namespace blendtile

@@ -186,7 +186,11 @@ void raise_listen_backlog(int port) {
 // glibc's allocator, tuned for a long-running server of many threads: a fixed mmap threshold, so
 // large buffers (encoded maps, planes) go back to the system when freed instead of raising the
 // threshold and fragmenting the heaps, and a few arenas rather than 8 per core. Under the soak
-// load resident memory kept growing over the second half without this.
+// load resident memory kept growing over the second half without this. The map encoder's scratch
+// space (6 bytes a symbol of EncodeOptions::map_deflate_block_symbols, 384 KiB by default) is over
+// this threshold, so it too goes back after each map: kept under it, the encoder's buffers were
+// reused from the heap (fewer page faults) but fragmented the arenas, and the soak's resident
+// memory grew 13 % over its second half.
 void tune_allocator() {
   mallopt(M_MMAP_THRESHOLD, 256 * 1024);
   mallopt(M_ARENA_MAX, 4);

@@ -13,16 +13,14 @@ using nlohmann::json;
 constexpr char kTextures[] = "textures";
 constexpr char kTiles[] = "tiles";
 
-size_t bytes_of(const TileSet& t) {
+size_t bytes_of(const TileSet& t, const MapSamples& samples) {
   size_t n = t.source.size();
   for (const Plane& p : t.variants) n += p.size();
-  n = n * sizeof(float) + sizeof(TileSet);
-  if (t.map_samples) n += t.map_samples->bytes() + sizeof(MapSamples);
-  return n;
+  return n * sizeof(float) + sizeof(TileSet) + samples.bytes() + sizeof(MapSamples);
 }
 
-size_t processed_size(const std::variant<TileSet, Image>& v) {
-  if (const auto* t = std::get_if<TileSet>(&v)) return bytes_of(*t);
+size_t processed_size(const std::variant<CachedTiles, Image>& v) {
+  if (const auto* t = std::get_if<CachedTiles>(&v)) return bytes_of(t->tiles, t->map_samples);
   const Image& i = std::get<Image>(v);
   return static_cast<size_t>(i.width()) * i.height() * i.channels() * sizeof(float) + sizeof(Image);
 }
@@ -65,12 +63,6 @@ Result<json> parse_stored_json(const Bytes& bytes) {
   json j = json::parse(bytes.begin(), bytes.end(), nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) return Status::Internal("a stored record is not JSON");
   return j;
-}
-
-json metrics_json(const TileMetrics& m) {
-  return {{"seam_score_source", m.seam_score_source},
-          {"seam_score", m.seam_score},
-          {"source_correlation", m.source_correlation}};
 }
 
 }  // namespace
@@ -200,8 +192,8 @@ Result<std::shared_ptr<const Image>> TileService::decoded_texture(const std::str
 
 // The planes of a tile, from the cache or made now; the caller holds a generation ticket. The
 // recipe comes from the store unless the caller has it already.
-Result<std::shared_ptr<const TileSet>> TileService::tiles_admitted(const std::string& tile_id,
-                                                                   const api::Recipe* given) {
+Result<std::shared_ptr<const CachedTiles>> TileService::tiles_admitted(const std::string& tile_id,
+                                                                       const api::Recipe* given) {
   BLENDTILE_ASSIGN_OR_RETURN(
       auto v,
       processed_.get_or_compute("tiles/" + tile_id, [&]() -> Result<LruCache<Processed>::Value> {
@@ -219,11 +211,10 @@ Result<std::shared_ptr<const TileSet>> TileService::tiles_admitted(const std::st
         }
         BLENDTILE_ASSIGN_OR_RETURN(TileSet tiles, make_tiles(recipe.tile, texture.get()));
         // Maps are 8-bit unless asked otherwise: their samples are made once, here.
-        tiles.map_samples =
-            std::make_shared<const MapSamples>(store_map_samples(tiles.variants, 8));
-        return std::make_shared<const Processed>(std::move(tiles));
+        MapSamples samples = store_map_samples(tiles.variants, 8);
+        return std::make_shared<const Processed>(CachedTiles{std::move(tiles), std::move(samples)});
       }));
-  return std::shared_ptr<const TileSet>(v, &std::get<TileSet>(*v));
+  return std::shared_ptr<const CachedTiles>(v, &std::get<CachedTiles>(*v));
 }
 
 Result<api::Stored<api::TileInfo>> TileService::put_tile(const api::Recipe& recipe) {
@@ -240,11 +231,11 @@ Result<api::Stored<api::TileInfo>> TileService::put_tile(const api::Recipe& reci
   BLENDTILE_ASSIGN_OR_RETURN(auto tiles, tiles_admitted(id, &recipe));
   ticket.reset();
   api::TileInfo info{id, api::to_json(recipe), recipe.tile.width, recipe.tile.height,
-                     tiles->metrics};
+                     tiles->tiles.metrics};
   const json record = {{"recipe", info.recipe},
                        {"width", info.width},
                        {"height", info.height},
-                       {"metrics", metrics_json(info.metrics)}};
+                       {"metrics", api::metrics_json(info.metrics)}};
   BLENDTILE_RETURN_IF_ERROR(store_.put(kTiles, id + ".json", to_bytes(record.dump())));
   tile_infos_.put(id, std::make_shared<const api::TileInfo>(info));
   return api::Stored<api::TileInfo>{info, true};
@@ -268,9 +259,7 @@ Result<api::TileInfo> TileService::tile_info(const std::string& id) {
   info.recipe = record.value("recipe", json::object());
   info.width = record.value("width", 0);
   info.height = record.value("height", 0);
-  const json m = record.value("metrics", json::object());
-  info.metrics = {m.value("seam_score_source", 0.0), m.value("seam_score", 0.0),
-                  m.value("source_correlation", 0.0)};
+  info.metrics = api::metrics_from_json(record.value("metrics", json::object()));
   tile_infos_.put(id, std::make_shared<const api::TileInfo>(info));
   return info;
 }
@@ -278,21 +267,21 @@ Result<api::TileInfo> TileService::tile_info(const std::string& id) {
 Result<api::Rendered> TileService::render(const std::string& key, const std::string& tile_id,
                                           const Renderer& render) {
   bool hit = false;
-  BLENDTILE_ASSIGN_OR_RETURN(api::Body body,
-                             responses_.get_or_compute(
-                                 key,
-                                 [&]() -> Result<api::Body> {
-                                   std::optional<GenerationGate::Ticket> ticket = gate_.enter();
-                                   if (!ticket) {
-                                     ++rejected_;
-                                     return busy();
-                                   }
-                                   BLENDTILE_ASSIGN_OR_RETURN(auto tiles,
-                                                              tiles_admitted(tile_id, nullptr));
-                                   BLENDTILE_ASSIGN_OR_RETURN(Bytes bytes, render(*tiles));
-                                   return std::make_shared<const Bytes>(std::move(bytes));
-                                 },
-                                 &hit));
+  BLENDTILE_ASSIGN_OR_RETURN(
+      api::Body body,
+      responses_.get_or_compute(
+          key,
+          [&]() -> Result<api::Body> {
+            std::optional<GenerationGate::Ticket> ticket = gate_.enter();
+            if (!ticket) {
+              ++rejected_;
+              return busy();
+            }
+            BLENDTILE_ASSIGN_OR_RETURN(auto tiles, tiles_admitted(tile_id, nullptr));
+            BLENDTILE_ASSIGN_OR_RETURN(Bytes bytes, render(tiles->tiles, &tiles->map_samples));
+            return std::make_shared<const Bytes>(std::move(bytes));
+          },
+          &hit));
   return api::Rendered{std::move(body), hit};
 }
 

@@ -152,5 +152,22 @@ TEST(RecipeCodec, Sha256) {
   EXPECT_TRUE(is_hex_id("0a9f", 4));
 }
 
+// The one JSON form of a tile's metrics, written by the API, the CLI and the store: each field
+// under its name, and read back; what is missing or not a number reads as 0.
+TEST(RecipeCodec, MetricsJsonRoundTrips) {
+  const TileMetrics m{12.5, 0.75, -0.25};
+  const nlohmann::json j = metrics_json(m);
+  EXPECT_EQ(j,
+            nlohmann::json::parse(
+                R"({"seam_score_source": 12.5, "seam_score": 0.75, "source_correlation": -0.25})"));
+  const TileMetrics back = metrics_from_json(j);
+  EXPECT_EQ(back.seam_score_source, m.seam_score_source);
+  EXPECT_EQ(back.seam_score, m.seam_score);
+  EXPECT_EQ(back.source_correlation, m.source_correlation);
+  const TileMetrics partial = metrics_from_json(nlohmann::json::parse(R"({"seam_score": "x"})"));
+  EXPECT_EQ(partial.seam_score, 0.0);
+  EXPECT_EQ(metrics_from_json(nlohmann::json::array()).seam_score_source, 0.0);
+}
+
 }  // namespace
 }  // namespace blendtile::api

@@ -69,6 +69,37 @@ TEST(Blend, ChannelsAreWidenedToRgbOrRgba) {
   EXPECT_EQ(blend_channels(Image(1, 1, 1), Image(1, 1, 3)), 3);
 }
 
+// The whole composition (map row, channel widening, blend) against a plain per-pixel reference:
+// a gray texture without alpha blended with an RGBA one, through a map of three variants.
+TEST(Blend, RowsMatchAPlainComposition) {
+  const Image a = random_image(6, 5, 1, 5), b = random_image(9, 4, 4, 6);
+  std::vector<Plane> variants;
+  for (uint32_t v = 0; v < 3; ++v) variants.push_back(test::random_plane(8, 6, 10 + v));
+  const MapOptions map{29, 17, -11, 5, 42};
+  const BlendOptions o{0.55, 0.25};
+  BlendRows rows(variants, map, a, b, o);
+  ASSERT_EQ(rows.channels(), 4);
+  auto mod = [](int64_t v, int64_t n) { return static_cast<int>(((v % n) + n) % n); };
+  auto floor_div = [](int64_t v, int64_t n) { return v >= 0 ? v / n : -((-v + n - 1) / n); };
+  std::vector<float> out(map.width * 4);
+  for (int y = 0; y < map.height; ++y) {
+    rows.row(y, out.data());
+    const int64_t py = map.y + y;
+    for (int x = 0; x < map.width; ++x) {
+      const int64_t px = map.x + x;
+      const int v = cell_variant(map.seed, floor_div(px, 8), floor_div(py, 6), 3);
+      const double m = variants[v].at(mod(px, 8), mod(py, 6));
+      const double w = smoothstep(0.55 - 0.125, 0.55 + 0.125, m);
+      const double gray = a.pixel(mod(px, 6), mod(py, 5))[0];
+      const double pa[4] = {gray, gray, gray, 1.0};
+      const float* pb = b.pixel(mod(px, 9), mod(py, 4));
+      for (int k = 0; k < 4; ++k) {
+        ASSERT_NEAR(out[x * 4 + k], pa[k] * (1 - w) + pb[k] * w, 1e-6) << x << "," << y << " " << k;
+      }
+    }
+  }
+}
+
 TEST(Blend, RejectsOutOfRangeOptions) {
   EXPECT_EQ(validate(BlendOptions{1.5, 0.2}).field(), "threshold");
   EXPECT_EQ(validate(BlendOptions{0.5, -0.1}).field(), "softness");

@@ -69,7 +69,7 @@ TEST_F(TileServiceTest, TilesAreMadeOnceAndServedFromTheCache) {
   EXPECT_TRUE(service->has_tile(made->info.id));
 
   int renders = 0;
-  auto renderer = [&](const TileSet& t) {
+  auto renderer = [&](const TileSet& t, const MapSamples*) {
     ++renders;
     return encode_plane(t.variants[0], EncodeOptions{});
   };
@@ -87,17 +87,41 @@ TEST_F(TileServiceTest, TilesAreMadeOnceAndServedFromTheCache) {
   EXPECT_EQ(*c->body, *a->body);
 }
 
+// The cache entry keeps the tiles' 8-bit PNG map samples and hands them to renderers: the map
+// made from them is the one the variants alone give.
+TEST_F(TileServiceTest, RenderersGetTheTilesStoredMapSamples) {
+  api::Recipe r = perlin_recipe(4);
+  r.tile.variants = 3;
+  r.tile.border = 8;
+  const std::string id = service->put_tile(r)->info.id;
+  const MapOptions map{300, 130, -20, 7, 9};
+  Bytes from_variants;
+  Result<api::Rendered> rendered =
+      service->render("map/samples", id, [&](const TileSet& t, const MapSamples* samples) {
+        EXPECT_NE(samples, nullptr);
+        if (samples != nullptr) {
+          EXPECT_EQ(samples->bits, 8);
+          EXPECT_EQ(samples->raw.size(), t.variants.size());
+        }
+        from_variants = *encode_map(t.variants, map, EncodeOptions{});
+        return encode_map(t.variants, samples, map, EncodeOptions{});
+      });
+  ASSERT_TRUE(rendered.ok()) << rendered.status().ToString();
+  EXPECT_TRUE(*rendered->body == from_variants);
+}
+
 TEST_F(TileServiceTest, ConcurrentMissesRenderOnce) {
   const std::string id = service->put_tile(perlin_recipe(2))->info.id;
   std::atomic<int> renders{0};
   std::vector<std::thread> threads;
   for (int i = 0; i < 8; ++i) {
     threads.emplace_back([&] {
-      Result<api::Rendered> r = service->render("map/y", id, [&](const TileSet& t) {
-        ++renders;
-        std::this_thread::sleep_for(std::chrono::milliseconds(30));
-        return encode_plane(t.variants[0], EncodeOptions{});
-      });
+      Result<api::Rendered> r =
+          service->render("map/y", id, [&](const TileSet& t, const MapSamples*) {
+            ++renders;
+            std::this_thread::sleep_for(std::chrono::milliseconds(30));
+            return encode_plane(t.variants[0], EncodeOptions{});
+          });
       EXPECT_TRUE(r.ok());
     });
   }
@@ -110,14 +134,16 @@ TEST_F(TileServiceTest, AFullQueueIsRefusedAtOnceButHitsStillServe) {
   options.generation_queue = 0;
   start();
   const std::string id = service->put_tile(perlin_recipe(3))->info.id;
-  auto plain = [](const TileSet& t) { return encode_plane(t.variants[0], EncodeOptions{}); };
+  auto plain = [](const TileSet& t, const MapSamples*) {
+    return encode_plane(t.variants[0], EncodeOptions{});
+  };
   ASSERT_TRUE(service->render("cached", id, plain).ok());
 
   std::latch started(1), release(1);
   std::thread slow([&] {
     EXPECT_TRUE(service
                     ->render("slow", id,
-                             [&](const TileSet& t) {
+                             [&](const TileSet& t, const MapSamples*) {
                                started.count_down();
                                release.wait();
                                return encode_plane(t.variants[0], EncodeOptions{});
@@ -148,7 +174,7 @@ TEST_F(TileServiceTest, CachesStayWithinTheirBounds) {
   for (int i = 0; i < 40; ++i) {
     ASSERT_TRUE(service
                     ->render("k" + std::to_string(i), id,
-                             [](const TileSet& t) {
+                             [](const TileSet& t, const MapSamples*) {
                                return encode_plane(
                                    t.variants[0],
                                    EncodeOptions{.format = Format::kRaw, .bits = 32});

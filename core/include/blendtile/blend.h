@@ -4,7 +4,11 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
 
+#include "blendtile/map.h"
 #include "blendtile/plane.h"
 #include "blendtile/status.h"
 
@@ -30,5 +34,28 @@ Image to_channels(const Image& image, int channels);
 // to_channels), for plane coordinates (x0 … x0 + width − 1, y), weights from map_row.
 void blend_row(const Image& a, const Image& b, const float* map_row, int width, int64_t x0,
                int64_t y, const BlendOptions& options, float* out);
+
+// The blend of a and b through the map of `variants` that `map` describes, a row at a time for
+// encoders that stream: render_map_row, then blend_row with a and b at blend_channels(a, b)
+// channels (converted once, here, when they have others). `variants`, a and b must outlive the
+// object; one object per thread.
+class BlendRows {
+ public:
+  BlendRows(std::span<const Plane> variants, const MapOptions& map, const Image& a, const Image& b,
+            const BlendOptions& options);
+  int channels() const { return channels_; }
+  // Row `row` (0 ≤ row < map.height) of the blend: map.width × channels() floats.
+  void row(int row, float* out);
+
+ private:
+  std::span<const Plane> variants_;
+  MapOptions map_;
+  BlendOptions options_;
+  int channels_;
+  std::optional<Image> a_converted_, b_converted_;
+  const Image* a_;
+  const Image* b_;
+  std::vector<float> map_row_;
+};
 
 }  // namespace blendtile

@@ -12,7 +12,7 @@ enum class Channel { kLuma, kR, kG, kB, kA };
 
 enum class Fit {
   kCrop,    // the centre window of the tile's size; the texture must be at least that large
-  kResize,  // resampled (stretched) to exactly the tile's size
+  kResize,  // resampled (stretched) to exactly the tile's size: resample.h's Catmull-Rom
 };
 
 // Luma is Rec. 709 (0.2126 R + 0.7152 G + 0.0722 B), or the gray channel of a 1- or 2-channel

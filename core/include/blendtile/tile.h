@@ -4,7 +4,6 @@
 // and source give byte-identical tiles on every run and thread count. Thread-safe.
 #pragma once
 
-#include <memory>
 #include <vector>
 
 #include "blendtile/filters.h"
@@ -52,17 +51,12 @@ struct TileMetrics {
   double source_correlation = 0;  // Pearson correlation of T with R
 };
 
-struct MapSamples;  // map_encode.h
-
 struct TileSet {
   // The unprocessed source tile R. For Perlin, range-normalized to [0, 1] (noise has no range of
   // its own); for a texture, the channel's values as decoded.
   Plane source;
   std::vector<Plane> variants;  // variants[0] is the tile T; all share T's border band
   TileMetrics metrics;
-  // Optional, not made by make_tiles: the variants as a PNG map stores them (store_map_samples),
-  // which encode_map of this set then reuses. A server keeps them with its tiles.
-  std::shared_ptr<const MapSamples> map_samples;
 };
 
 // Runs the pipeline. `texture` must be given for SourceKind::kTexture and is ignored otherwise.

@@ -11,6 +11,7 @@
 
 #include "blendtile/api/recipe_codec.h"
 #include "blendtile/codec.h"
+#include "blendtile/map_encode.h"
 #include "blendtile/status.h"
 #include "blendtile/tile.h"
 
@@ -61,7 +62,9 @@ class Backend {
 
   // The response stored under `key` (which must describe the output completely), or renders it
   // with `render` from the tile's planes, once however many callers ask at the same time.
-  using Renderer = std::function<Result<Bytes>(const TileSet& tiles)>;
+  // `map_samples` (may be null) are the tiles' samples as a PNG map stores them (encode_map).
+  using Renderer =
+      std::function<Result<Bytes>(const TileSet& tiles, const MapSamples* map_samples)>;
   virtual Result<Rendered> render(const std::string& key, const std::string& tile_id,
                                   const Renderer& render) = 0;
 

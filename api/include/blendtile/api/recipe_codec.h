@@ -49,6 +49,12 @@ std::string canonical_json(const Recipe& recipe);
 // The first 32 hex digits of SHA-256 over the canonical form, which includes the texture's hash.
 std::string recipe_id(const Recipe& recipe);
 
+// A tile's metrics as the API, the CLI and the store write them: {"seam_score_source",
+// "seam_score", "source_correlation"}.
+nlohmann::json metrics_json(const TileMetrics& metrics);
+// The metrics of such an object; a missing or non-numeric field reads as 0.
+TileMetrics metrics_from_json(const nlohmann::json& object);
+
 // Lowercase hex SHA-256 of bytes.
 std::string sha256_hex(std::span<const unsigned char> bytes);
 std::string sha256_hex(std::string_view text);

@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "blendtile/api/backend.h"
+#include "blendtile/map_encode.h"
 #include "blendtile/server/generation_gate.h"
 #include "blendtile/server/lru_cache.h"
 #include "blendtile/server/request_metrics.h"
@@ -16,6 +17,13 @@ namespace blendtile::server {
 // the record caches are bounded in memory; a test compares it with malloc's own count.
 size_t cached_bytes(const api::TextureInfo& info);
 size_t cached_bytes(const api::TileInfo& info);
+
+// A tile's planes as the processed cache keeps them, with the samples its 8-bit PNG maps store:
+// made once per tile, they spare each map a fifth of its encoding.
+struct CachedTiles {
+  TileSet tiles;
+  MapSamples map_samples;
+};
 
 struct ServiceOptions {
   size_t processed_cache_bytes = size_t{128} << 20;  // tiles' float planes, decoded textures
@@ -50,10 +58,10 @@ class TileService : public api::Backend {
   CacheStats response_stats() const { return responses_.stats(); }
 
  private:
-  using Processed = std::variant<TileSet, Image>;
+  using Processed = std::variant<CachedTiles, Image>;
 
-  Result<std::shared_ptr<const TileSet>> tiles_admitted(const std::string& tile_id,
-                                                        const api::Recipe* recipe);
+  Result<std::shared_ptr<const CachedTiles>> tiles_admitted(const std::string& tile_id,
+                                                            const api::Recipe* recipe);
   Result<std::shared_ptr<const Image>> decoded_admitted(const std::string& id);
   Status busy() const;
 

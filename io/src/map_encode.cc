@@ -5,8 +5,8 @@
 #include <cstring>
 #include <vector>
 
+#include "blendtile/map_layout.h"
 #include "hinted_deflate.h"
-#include "map_layout.h"
 #include "png_codec.h"
 
 namespace blendtile {
@@ -123,7 +123,7 @@ Status encode_fast(std::span<const Plane> variants, const MapSamples* stored, co
   ihdr.insert(ihdr.end(), {static_cast<unsigned char>(e.bits), 0 /* gray */, 0, 0, 0});
   BLENDTILE_RETURN_IF_ERROR(write_chunk(sink, "IHDR", ihdr));
 
-  HintedDeflater deflater;
+  HintedDeflater deflater(static_cast<size_t>(e.map_deflate_block_symbols));
   std::vector<unsigned char> idat = {0x78, 0x01};  // zlib header: deflate, 32 KiB window
   uint32_t adler = 1;                              // Adler-32 of nothing
   const size_t line = 1 + o.width * px;            // a filtered row: the filter type, then the row
@@ -248,10 +248,10 @@ Result<Bytes> encode_map(std::span<const Plane> variants, const MapOptions& map,
   return encode_to_bytes(variants, nullptr, map, e);
 }
 
-Result<Bytes> encode_map(const TileSet& tiles, const MapOptions& map, const EncodeOptions& e) {
-  const MapSamples* stored = tiles.map_samples.get();
-  if (stored != nullptr && !samples_fit(*stored, tiles.variants, e.bits)) stored = nullptr;
-  return encode_to_bytes(tiles.variants, stored, map, e);
+Result<Bytes> encode_map(std::span<const Plane> variants, const MapSamples* stored,
+                         const MapOptions& map, const EncodeOptions& e) {
+  if (stored != nullptr && !samples_fit(*stored, variants, e.bits)) stored = nullptr;
+  return encode_to_bytes(variants, stored, map, e);
 }
 
 Status encode_map_to_file(const std::string& path, std::span<const Plane> variants,

@@ -11,12 +11,6 @@ namespace {
 constexpr uint32_t kWindow = 32768;
 constexpr uint32_t kMaxMatch = 258;
 constexpr uint32_t kMinMatch = 3;
-// A block's symbols (literals and matches). The space for its codes (6 bytes a symbol) is over
-// the 256 KiB blendtile-server sets as glibc's mmap threshold, so it goes back to the system
-// after each map: kept under it, the encoder's buffers were reused from the heap (fewer page
-// faults) but fragmented the arenas, and the soak's resident memory grew 13 % over its second
-// half.
-constexpr size_t kBlockTokens = 1 << 16;
 constexpr uint32_t kMatchFlag = 1u << 31;
 
 constexpr std::array<uint16_t, 29> kLengthBase = {3,  4,  5,  6,   7,   8,   9,   10,  11, 13,
@@ -194,9 +188,10 @@ std::vector<CodeLengthSymbol> run_length_code(const std::vector<uint8_t>& length
 
 }  // namespace
 
-HintedDeflater::HintedDeflater() {
+HintedDeflater::HintedDeflater(size_t block_symbols)
+    : block_symbols_limit_(std::max<size_t>(block_symbols, 1)) {
   tables();
-  literals_.reserve(kBlockTokens + kMaxMatch);
+  literals_.reserve(block_symbols_limit_ + kMaxMatch);
 }
 
 void HintedDeflater::emit_literals(const unsigned char* bytes, uint32_t count) {
@@ -258,7 +253,7 @@ void HintedDeflater::add(std::span<const unsigned char> data, std::span<const De
   if (window_.size() > 4 * kWindow) {
     window_.erase(window_.begin(), window_.end() - kWindow);
   }
-  if (block_symbols_ >= kBlockTokens) flush_block(false);
+  if (block_symbols_ >= block_symbols_limit_) flush_block(false);
 }
 
 void HintedDeflater::finish() {

@@ -21,7 +21,11 @@ struct DeflateHint {
 
 class HintedDeflater {
  public:
-  HintedDeflater();
+  // Symbols (literals and matches) per block; the bytes depend on it. A block's codes take up to
+  // 6 bytes a symbol of scratch space, allocated once per stream.
+  static constexpr size_t kDefaultBlockSymbols = size_t{1} << 16;
+
+  explicit HintedDeflater(size_t block_symbols = kDefaultBlockSymbols);
 
   // Appends `data` to the stream. `hints` are sorted by begin; hints over the same bytes are
   // alternatives (the longest match among them is taken), and otherwise they do not overlap.
@@ -42,6 +46,7 @@ class HintedDeflater {
   // bit 31), and how many symbols they make (a literal or a match each).
   std::vector<uint32_t> tokens_;
   std::vector<unsigned char> literals_;
+  size_t block_symbols_limit_;
   size_t block_symbols_ = 0;
   std::array<uint32_t, 286> lit_freq_{};  // the block's length symbol counts (literals: at flush)
   std::array<uint32_t, 30> dist_freq_{};  // and its distance symbol counts

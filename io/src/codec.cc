@@ -113,7 +113,7 @@ Result<Format> format_from_path(std::string_view path) {
   if (ext.empty() || ext == "raw" || !f.ok()) {
     std::string message = "'";
     message.append(path).append("' has no known image extension").append(kKnown);
-    return Status::InvalidArgument("output", std::move(message));
+    return Status::InvalidArgument("path", std::move(message));
   }
   return f;
 }
@@ -204,6 +204,9 @@ Status validate(const EncodeOptions& o, int channels) {
   }
   if (o.compression < 0 || o.compression > 9) {
     return Status::InvalidArgument("compression", "must be a zlib level from 0 to 9");
+  }
+  if (o.map_deflate_block_symbols < 1024 || o.map_deflate_block_symbols > (1 << 20)) {
+    return Status::InvalidArgument("map_deflate_block_symbols", "must be from 1024 to 2^20");
   }
   if (o.quality < 1 || o.quality > 100) {
     return Status::InvalidArgument("quality", "must be from 1 to 100");

@@ -28,14 +28,12 @@ struct OiioBackend {
                           const EncodeOptions& options);
   Status (*encode_to_file)(const std::string& path, int width, int height, int channels,
                            const RowSource& rows, const EncodeOptions& options);
-  // Resamples with OpenImageIO's default filter, on one thread.
-  Result<Plane> (*resize)(const Plane& plane, int width, int height);
   // OpenImageIO's own decode limit, from the largest image accepted (set_codec_limits).
   void (*set_limits)(int64_t max_pixels);
 };
 
 // Bumped whenever OiioBackend or a type it passes changes.
-inline constexpr int kOiioBackendAbi = 1;
+inline constexpr int kOiioBackendAbi = 2;
 
 }  // namespace blendtile
 

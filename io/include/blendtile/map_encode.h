@@ -17,7 +17,6 @@
 #include "blendtile/map.h"
 #include "blendtile/plane.h"
 #include "blendtile/status.h"
-#include "blendtile/tile.h"
 
 namespace blendtile {
 
@@ -42,9 +41,11 @@ struct MapSamples {
 // Empty (no rows, which no map uses) unless bits is 8 or 16 and the variants are one size.
 MapSamples store_map_samples(std::span<const Plane> variants, int bits);
 
-// encode_map of `tiles`' variants, with their map_samples when those are of options.bits: the
-// same bytes either way.
-Result<Bytes> encode_map(const TileSet& tiles, const MapOptions& map, const EncodeOptions& options);
+// encode_map of `variants` with `stored` samples of them (store_map_samples; a server keeps them
+// with its tiles), used when they are of options.bits and ignored when null or not: the same
+// bytes either way.
+Result<Bytes> encode_map(std::span<const Plane> variants, const MapSamples* stored,
+                         const MapOptions& map, const EncodeOptions& options);
 
 // Whether encode_map takes the fast path for these arguments.
 bool map_fast_path_applies(std::span<const Plane> variants, const MapOptions& map,

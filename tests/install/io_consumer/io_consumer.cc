@@ -8,7 +8,7 @@
 
 int main(int argc, char** argv) {
   if (argc != 3) {
-    std::fprintf(stderr, "usage: consumer TILE.png MAP.png\n");
+    std::fprintf(stderr, "usage: io_consumer TILE.png MAP.png\n");
     return 2;
   }
   const blendtile::TileRecipe recipe;  // every default: 256², Perlin, seed 0

@@ -242,6 +242,8 @@ TEST(Codec, FormatsFromNamesAndPaths) {
   EXPECT_EQ(*format_from_path("x.jpg"), Format::kJpeg);
   EXPECT_EQ(*format_from_path("x.f32"), Format::kRaw);
   EXPECT_FALSE(format_from_path("x.gif").ok());
+  // The library names its own parameter, not a flag of the CLI's (which says "output").
+  EXPECT_EQ(format_from_path("x.gif").status().field(), "path");
   EXPECT_FALSE(format_from_path("dir.v2/noext").ok());
   EXPECT_EQ(*format_from_name("jpeg"), Format::kJpeg);
   EXPECT_EQ(content_type(Format::kPng), "image/png");

@@ -113,15 +113,15 @@ TEST(MapEncode, StoredSamplesGiveTheVariantsBytes) {
          {std::pair{store_map_samples(set.variants, bits), "its own"},
           std::pair{store_map_samples(set.variants, 24 - bits), "another depth's"},
           std::pair{store_map_samples(small.variants, bits), "smaller tiles'"}}) {
-      set.map_samples = std::make_shared<const MapSamples>(samples);
-      Result<Bytes> got = encode_map(set, map, e);
+      Result<Bytes> got = encode_map(set.variants, &samples, map, e);
       ASSERT_TRUE(got.ok()) << what;
       EXPECT_TRUE(*got == expected) << bits << " bits, with " << what << " samples";
     }
   }
   EncodeOptions bad;
   bad.bits = 12;
-  EXPECT_EQ(encode_map(set, map, bad).status().field(), "bits");
+  const MapSamples own = store_map_samples(set.variants, 8);
+  EXPECT_EQ(encode_map(set.variants, &own, map, bad).status().field(), "bits");
   // Depths PNG maps do not have, no tiles and tiles of two sizes give no rows.
   EXPECT_TRUE(store_map_samples(set.variants, 12).raw.empty());
   EXPECT_TRUE(store_map_samples({}, 8).raw.empty());
@@ -158,6 +158,26 @@ TEST(MapEncode, BadOptionsAreRefusedOnBothPaths) {
   e.bits = 8;
   e.compression = 11;
   EXPECT_EQ(encode_map(set.variants, {256, 8, 0, 0, 0}, e).status().field(), "compression");
+  e.compression = 6;
+  e.map_deflate_block_symbols = 100;
+  EXPECT_EQ(encode_map(set.variants, {256, 8, 0, 0, 0}, e).status().field(),
+            "map_deflate_block_symbols");
+}
+
+// The deflate block size is the caller's: other blocks, other bytes, the same pixels.
+TEST(MapEncode, DeflateBlockSizeChangesBytesNotPixels) {
+  TileRecipe r;
+  r.width = r.height = 64;
+  r.variants = 3;
+  r.border = 8;
+  const TileSet set = *make_tiles(r, nullptr);
+  const MapOptions map{640, 200, 5, -9, 2};
+  EncodeOptions e;
+  const Bytes standard = *encode_map(set.variants, map, e);
+  e.map_deflate_block_symbols = 1024;
+  const Bytes small_blocks = *encode_map(set.variants, map, e);
+  EXPECT_NE(standard, small_blocks);
+  EXPECT_TRUE(same_pixels(decoded(small_blocks, false), decoded(standard, false)));
 }
 
 }  // namespace

@@ -27,7 +27,7 @@ enum class Format { kPng, kTiff, kExr, kJpeg, kRaw };
 
 // "png", "tiff" (or "tif"), "exr", "jpeg" (or "jpg"), "raw" (or "f32").
 Result<Format> format_from_name(std::string_view name);
-// From a file name's extension: .png .tif .tiff .exr .jpg .jpeg .f32.
+// From a file name's extension: .png .tif .tiff .exr .jpg .jpeg .f32 (else field "path").
 Result<Format> format_from_path(std::string_view path);
 std::string_view format_name(Format format);
 std::string_view content_type(Format format);
@@ -71,6 +71,10 @@ struct EncodeOptions {
   int quality = 92;     // jpeg: 1–100
   // PNG through OpenImageIO's writer instead of libpng's: the same pixels, other bytes.
   bool png_via_openimageio = false;
+  // Symbols (literals and matches) per deflate block on encode_map's PNG fast path (map_encode.h),
+  // 1024 … 2^20: other bytes, the same pixels. The encoder's scratch space is 6 bytes a symbol,
+  // so this sets whether it is over a process's malloc mmap threshold.
+  int map_deflate_block_symbols = 1 << 16;
 };
 
 // Ok, or the offending field ("bits", "compression", "quality", "channels") named.

@@ -95,6 +95,26 @@ TEST(HintedDeflate, SkewedFrequenciesKeepCodesWithinFifteenBits) {
   EXPECT_EQ(inflate_raw(deflate_chunks(chunks, hints), data.size()), data);
 }
 
+// The block size is the caller's: smaller blocks give other bytes (a code per block) and the same
+// data back.
+TEST(HintedDeflate, BlockSizeIsAParameter) {
+  std::mt19937 rng(6);
+  ByteVector data(50000);
+  for (auto& b : data) b = static_cast<unsigned char>(rng() % 7);
+  ByteVector streams[2];
+  const size_t block_symbols[2] = {HintedDeflater::kDefaultBlockSymbols, 1024};
+  for (int i = 0; i < 2; ++i) {
+    HintedDeflater d(block_symbols[i]);
+    for (size_t at = 0; at < data.size(); at += 5000) {
+      d.add(std::span(data).subspan(at, 5000), {});
+    }
+    d.finish();
+    streams[i] = d.output();
+    EXPECT_EQ(inflate_raw(streams[i], data.size()), data) << block_symbols[i];
+  }
+  EXPECT_NE(streams[0], streams[1]);
+}
+
 TEST(HintedDeflate, EmptyStreamIsValid) {
   HintedDeflater d;
   d.finish();

@@ -1,8 +1,6 @@
-// The OpenImageIO codec module (oiio_backend.h): JPEG, TIFF and OpenEXR, PNG when asked for by
-// DecodeOptions::native_png = false, and resampling.
+// The OpenImageIO codec module (oiio_backend.h): JPEG, TIFF and OpenEXR, and PNG when
+// png_via_openimageio asks for it.
 #include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -191,17 +189,6 @@ Status encode_to_file(const std::string& path, int width, int height, int channe
   return write_rows(*out, path, width, height, channels, rows, o);
 }
 
-Result<Plane> resize(const Plane& plane, int width, int height) {
-  const oiio::ImageSpec in_spec(plane.width(), plane.height(), 1, oiio::TypeDesc::FLOAT);
-  const oiio::ImageBuf src(in_spec, const_cast<float*>(plane.data()));
-  Plane out(width, height);
-  oiio::ImageBuf dst(oiio::ImageSpec(width, height, 1, oiio::TypeDesc::FLOAT), out.data());
-  if (!oiio::ImageBufAlgo::resize(dst, src, "", 0.0f, oiio::ROI(), /*nthreads=*/1)) {
-    return Status::Internal("resize failed: " + dst.geterror());
-  }
-  return out;
-}
-
 void set_limits(int64_t max_pixels) {
   const int64_t mb = std::max<int64_t>(1, (max_pixels * 4 * sizeof(float)) >> 20);
   oiio::attribute("limits:imagesize_MB", static_cast<int>(std::min<int64_t>(mb, 1 << 30)));
@@ -217,7 +204,6 @@ const OiioBackend kBackend{
     },
     encode,
     encode_to_file,
-    resize,
     set_limits,
 };
 
