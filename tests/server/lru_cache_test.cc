@@ -98,5 +98,34 @@ TEST(LruCache, ErrorsReachEveryWaiterAndAreNotCached) {
   EXPECT_EQ(c.stats().entries, 0u);
 }
 
+TEST(LruCache, AThrowingComputationFailsItsWaitersAndIsNotRemembered) {
+  Cache c = make(1000);
+  std::atomic<bool> waiter_arrived{false};
+  Result<Cache::Value> waited = Status::Ok();
+  std::thread waiter;
+  auto throwing = [&]() -> Result<Cache::Value> {
+    // A second caller of the same key joins this computation before it throws.
+    waiter = std::thread([&] {
+      waiter_arrived = true;
+      waited = c.get_or_compute("k", [] { return Result<Cache::Value>(value(1)); });
+    });
+    while (!waiter_arrived) std::this_thread::yield();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    throw std::runtime_error("out of luck");
+  };
+  Result<Cache::Value> first = Status::Ok();
+  EXPECT_NO_THROW(first = c.get_or_compute("k", throwing));
+  waiter.join();
+  EXPECT_EQ(first.status().code(), StatusCode::kInternal);
+  EXPECT_NE(first.status().message().find("out of luck"), std::string::npos);
+  EXPECT_EQ(waited.status().code(), StatusCode::kInternal);
+  // The key is free again: the next caller computes and gets its value.
+  Result<Cache::Value> later = Status::Ok();
+  EXPECT_NO_THROW(later =
+                      c.get_or_compute("k", [] { return Result<Cache::Value>(value(3, 'z')); }));
+  ASSERT_TRUE(later.ok());
+  EXPECT_EQ(**later, "zzz");
+}
+
 }  // namespace
 }  // namespace blendtile::server

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <exception>
 #include <functional>
 #include <future>
 #include <list>
@@ -47,8 +48,8 @@ class LruCache {
   }
 
   // The cached value, or compute() once however many threads miss the same key at the same time.
-  // Errors are returned to every waiter and not cached. `hit` tells whether no computation ran for
-  // this caller.
+  // Errors are returned to every waiter and not cached; an exception from compute() becomes a
+  // kInternal error the same way. `hit` tells whether no computation ran for this caller.
   Result<Value> get_or_compute(const std::string& key,
                                const std::function<Result<Value>()>& compute, bool* hit = nullptr) {
     std::shared_future<Result<Value>> pending;
@@ -71,7 +72,15 @@ class LruCache {
       return pending.get();
     }
     if (hit) *hit = false;
-    Result<Value> result = compute();
+    // A throwing compute() must still leave in_flight_ and answer the waiters, or every later
+    // request for the key would wait on a promise that was never kept.
+    Result<Value> result = Status::Internal("the computation failed");
+    try {
+      result = compute();
+    } catch (const std::exception& e) {
+      result = Status::Internal(std::string("the computation failed: ") + e.what());
+    } catch (...) {
+    }
     {
       std::lock_guard lock(mutex_);
       if (result.ok() && *result) put_locked(key, *result);
