@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 34))
       ->capture_default_str();
   app.add_option("--generation-workers", c.generation_workers,
-                 "Generations at once; 0 is one per core")
+                 "Generations at once, and the computing threads they share; 0 is one per core")
       ->envname("BLENDTILE_GENERATION_WORKERS")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();

@@ -215,6 +215,9 @@ int run_server(const ServerConfig& config) {
   const int workers = config.generation_workers > 0
                           ? config.generation_workers
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // One budget: the generations admitted at once and the library's computing threads are the
+  // same number, so N workers on N cores run N threads, not N per worker.
+  set_thread_count(workers);
   set_codec_limits(config.max_source_pixels);
   // JPEG, TIFF and EXR uploads need OpenImageIO's module: a server without it does not start.
   // It is loaded on the first such upload, so a server of PNG alone never pays for its libraries.

@@ -5,6 +5,8 @@
 #include <atomic>
 #include <thread>
 
+#include "blendtile/parallel.h"
+
 namespace blendtile::server {
 namespace {
 
@@ -45,6 +47,37 @@ TEST(GenerationGate, NeverRunsMoreThanItsWorkers) {
   for (auto& t : threads) t.join();
   EXPECT_LE(peak.load(), 3);
   EXPECT_GE(peak.load(), 1);
+}
+
+// The gate's workers and the library's computing threads are one budget: with every worker busy,
+// a generation's parallel_for runs on its own thread alone.
+TEST(GenerationGate, BusyWorkersLeaveNoPoolHelpersToAnother) {
+  set_thread_count(2);
+  GenerationGate gate(2, 0);
+  std::atomic<bool> entered{false}, release{false};
+  std::thread other([&] {
+    auto t = gate.enter();
+    entered = t.has_value();
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  });
+  while (!entered) std::this_thread::yield();
+  std::atomic<int> now{0}, peak{0};
+  {
+    auto mine = gate.enter();
+    ASSERT_TRUE(mine.has_value());
+    parallel_for(16, 1, [&](int, int) {
+      const int n = ++now;
+      int p = peak.load();
+      while (n > p && !peak.compare_exchange_weak(p, n)) {
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      --now;
+    });
+  }
+  release = true;
+  other.join();
+  set_thread_count(0);
+  EXPECT_EQ(peak.load(), 1);
 }
 
 }  // namespace

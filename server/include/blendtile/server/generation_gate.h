@@ -1,11 +1,17 @@
 // Admission control for generations (tile pipelines, encodes): at most `workers` run at once and
 // at most `queue` wait; past that a caller is refused at once, so overload answers 503 instead of
-// piling up. Cache hits never pass through here. Thread-safe.
+// piling up. Cache hits never pass through here. A ticket also counts its thread against the
+// library's budget of computing threads (blendtile/parallel.h), which the server sets to the same
+// number: with every worker busy no pool helper joins in, and a lone generation gets the helpers.
+// Thread-safe.
 #pragma once
 
 #include <condition_variable>
+#include <memory>
 #include <mutex>
 #include <optional>
+
+#include "blendtile/parallel.h"
 
 namespace blendtile::server {
 
@@ -13,18 +19,24 @@ class GenerationGate {
  public:
   GenerationGate(int workers, int queue) : workers_(workers), queue_(queue) {}
 
-  // Holds a worker slot while alive.
+  // Holds a worker slot while alive; made, moved and ended on the thread that entered.
   class Ticket {
    public:
-    explicit Ticket(GenerationGate* gate) : gate_(gate) {}
-    Ticket(Ticket&& other) noexcept : gate_(other.gate_) { other.gate_ = nullptr; }
+    explicit Ticket(GenerationGate* gate)
+        : gate_(gate), compute_slot_(std::make_unique<ComputeSlot>()) {}
+    Ticket(Ticket&& other) noexcept
+        : gate_(other.gate_), compute_slot_(std::move(other.compute_slot_)) {
+      other.gate_ = nullptr;
+    }
     Ticket& operator=(Ticket&&) = delete;
     ~Ticket() {
+      compute_slot_.reset();
       if (gate_) gate_->leave();
     }
 
    private:
     GenerationGate* gate_;
+    std::unique_ptr<ComputeSlot> compute_slot_;
   };
 
   // A slot now, or after waiting in the queue; nullopt when the queue is full.
