@@ -1,6 +1,7 @@
 # The server: caches, store, admission, metrics, lifecycle. A library, so tests use its parts.
 add_library(blendtile_server
   src/generation_gate.cc
+  src/http_server.cc
   src/request_id.cc
   src/request_metrics.cc
   src/server.cc

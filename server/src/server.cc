@@ -1,10 +1,8 @@
 #include "blendtile/server/server.h"
 
-#include <arpa/inet.h>
 #include <fcntl.h>
 #include <httplib.h>
 #include <malloc.h>
-#include <netinet/in.h>
 #include <poll.h>
 #include <pthread.h>
 #include <signal.h>
@@ -24,6 +22,7 @@
 #include "blendtile/api/http_api.h"
 #include "blendtile/api/problem.h"
 #include "blendtile/parallel.h"
+#include "blendtile/server/http_server.h"
 #include "blendtile/server/request_id.h"
 #include "blendtile/server/request_metrics.h"
 #include "blendtile/server/store.h"
@@ -158,29 +157,6 @@ class Log {
   bool json_;
 };
 
-// cpp-httplib listens with a backlog of 5, compiled into Debian's library: a burst of new
-// connections past that waits for a SYN retransmit (1 s, then 3 s). listen() again on the bound
-// socket raises the backlog; the socket is found as the one listening on `port`.
-void raise_listen_backlog(int port) {
-  for (int fd = 0; fd < 1024; ++fd) {
-    int listening = 0;
-    socklen_t length = sizeof listening;
-    if (::getsockopt(fd, SOL_SOCKET, SO_ACCEPTCONN, &listening, &length) != 0 || !listening) {
-      continue;
-    }
-    sockaddr_storage address{};
-    socklen_t address_length = sizeof address;
-    if (::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &address_length) != 0) continue;
-    int bound = -1;
-    if (address.ss_family == AF_INET) {
-      bound = ntohs(reinterpret_cast<const sockaddr_in*>(&address)->sin_port);
-    } else if (address.ss_family == AF_INET6) {
-      bound = ntohs(reinterpret_cast<const sockaddr_in6*>(&address)->sin6_port);
-    }
-    if (bound == port) ::listen(fd, SOMAXCONN);
-  }
-}
-
 }  // namespace
 
 // glibc's allocator, tuned for a long-running server of many threads: a fixed mmap threshold, so
@@ -238,7 +214,7 @@ int run_server(const ServerConfig& config) {
   service_options.generation_queue = config.generation_queue;
   TileService service(store, service_options, &requests);
 
-  httplib::Server http;
+  HttpServer http;
   const size_t threads = static_cast<size_t>(std::max(4, config.http_threads));
   http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   http.set_tcp_nodelay(true);
@@ -288,7 +264,7 @@ int run_server(const ServerConfig& config) {
     log.error("cannot listen on " + config.host + ":" + std::to_string(config.port));
     return 1;
   }
-  raise_listen_backlog(port);
+  if (!http.raise_listen_backlog()) log.info("kept cpp-httplib's listen backlog of 5");
   log.plain("listening on http://" + config.host + ":" + std::to_string(port));
 
   std::atomic<bool> listen_returned{false};
