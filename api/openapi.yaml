@@ -275,6 +275,7 @@ components:
       additionalProperties: false
       required: [source]
       properties:
+        version: {type: integer, enum: [1], default: 1, description: "the output contract (the README's Output contract); any other is refused with 422"}
         source: {type: string, enum: [perlin, texture]}
         texture: {type: string, pattern: "^[0-9a-f]{64}$", description: texture source only}
         channel: {type: string, enum: [luma, r, g, b, a], default: luma}

@@ -4,6 +4,7 @@
 
 #include <set>
 
+#include "blendtile/api/output_contract.h"
 #include "blendtile/api/problem.h"
 #include "blendtile/api/query.h"
 #include "blendtile/blend.h"
@@ -78,7 +79,13 @@ void send_body(Response& res, Body body, std::string_view content_type) {
       });
 }
 
-std::string etag_of(std::string_view key) { return "\"" + sha256_hex(key).substr(0, 32) + "\""; }
+// Every response's ETag: its complete key under the output contract's version, so a version
+// bump gives every URL a new ETag and a cache that revalidates gets the new bytes.
+std::string etag_of(std::string_view key) {
+  const std::string versioned =
+      "v" + std::to_string(kOutputContractVersion) + "/" + std::string(key);
+  return "\"" + sha256_hex(versioned).substr(0, 32) + "\"";
+}
 
 // True when If-None-Match names `etag` (weak comparison, as RFC 9110 asks for GET) or is "*".
 bool not_modified(const Request& req, const std::string& etag) {
@@ -294,7 +301,7 @@ class Routes {
     if (!q.ok()) return send_status(res, q.status());
     Result<TextureInfo> info = backend_.texture_info(id);
     if (!info.ok()) return send_status(res, info.status());
-    if (answered_not_modified(req, res, "\"" + id + "\"")) return;
+    if (answered_not_modified(req, res, etag_of("texture/" + id))) return;
     Result<Body> bytes = backend_.texture_bytes(id);
     if (!bytes.ok()) return send_status(res, bytes.status());
     send_body(res, *bytes, mime_of(info->header));
@@ -334,7 +341,7 @@ class Routes {
     if (!q.ok()) return send_status(res, q.status());
     Result<TileInfo> info = backend_.tile_info(id);
     if (!info.ok()) return send_status(res, info.status());
-    if (answered_not_modified(req, res, "\"" + id + "\"")) return;
+    if (answered_not_modified(req, res, etag_of("tile/" + id))) return;
     send_json(res, 200, tile_json(*info));
   }
 

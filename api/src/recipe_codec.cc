@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "blendtile/api/output_contract.h"
+
 namespace blendtile::api {
 namespace {
 
@@ -122,9 +124,23 @@ Status read_bool(const json& o, const char* key, bool& out) {
   return Status::Ok();
 }
 
-const std::set<std::string_view> kCommonFields = {"source",    "seed",     "width",  "height",
-                                                  "periodize", "basis",    "levels", "mode",
-                                                  "normalize", "variants", "border"};
+const std::set<std::string_view> kCommonFields = {"version", "source",    "seed",     "width",
+                                                  "height",  "periodize", "basis",    "levels",
+                                                  "mode",    "normalize", "variants", "border"};
+
+// A recipe names the output contract it was written for; none means the current one. Another
+// version's bytes cannot be made here, so it is refused rather than answered with other bytes.
+Status read_version(const json& o) {
+  auto it = o.find("version");
+  if (it == o.end()) return Status::Ok();
+  const std::string only = "this build makes outputs of contract version " +
+                           std::to_string(kOutputContractVersion) + " only; give " +
+                           std::to_string(kOutputContractVersion) + " or leave it out";
+  if (!it->is_number() || it->get<double>() != kOutputContractVersion) {
+    return Status::InvalidArgument("version", only);
+  }
+  return Status::Ok();
+}
 const std::set<std::string_view> kPerlinFields = {"frequency", "octaves", "lacunarity", "gain"};
 const std::set<std::string_view> kTextureFields = {"texture", "channel", "fit"};
 
@@ -163,6 +179,7 @@ Result<Recipe> recipe_from_json(const json& o) {
   }
   BLENDTILE_RETURN_IF_ERROR(read_enum(o, "source", kSources, t.source));
   BLENDTILE_RETURN_IF_ERROR(check_fields(o, t.source));
+  BLENDTILE_RETURN_IF_ERROR(read_version(o));
   BLENDTILE_RETURN_IF_ERROR(read_seed(o, t.seed));
   BLENDTILE_RETURN_IF_ERROR(read_int(o, "width", 2, 65536, t.width));
   BLENDTILE_RETURN_IF_ERROR(read_int(o, "height", 2, 65536, t.height));
@@ -237,7 +254,8 @@ Status resolve(Recipe& r, int texture_width, int texture_height) {
 
 json to_json(const Recipe& r) {
   const TileRecipe& t = r.tile;
-  json o = {{"source", name_of(kSources, t.source)},
+  json o = {{"version", kOutputContractVersion},
+            {"source", name_of(kSources, t.source)},
             {"seed", t.seed},
             {"width", t.width},
             {"height", t.height},

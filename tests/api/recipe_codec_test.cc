@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "blendtile/api/output_contract.h"
+
 namespace blendtile::api {
 namespace {
 
@@ -29,13 +31,30 @@ TEST(RecipeCodec, FillsEveryDefaultInCanonicalForm) {
   EXPECT_EQ(canonical_json(resolved(R"({"source":"perlin"})")),
             R"({"basis":"bspline2","border":32,"frequency":4,"gain":0.5,"height":256,)"
             R"("lacunarity":2,"levels":1,"mode":"lowpass","normalize":"range","octaves":5,)"
-            R"("periodize":true,"seed":0,"source":"perlin","variants":1,"width":256})");
+            R"("periodize":true,"seed":0,"source":"perlin","variants":1,"version":1,"width":256})");
   EXPECT_EQ(
       canonical_json(resolved(R"({"source":"texture","texture":")" + kTexture + R"("})", 640, 480)),
       R"({"basis":"bspline2","border":60,"channel":"luma","fit":"crop","height":480,)"
       R"("levels":1,"mode":"lowpass","normalize":"range","periodize":true,"seed":0,)"
       R"("source":"texture","texture":")" +
-          kTexture + R"(","variants":1,"width":640})");
+          kTexture + R"(","variants":1,"version":1,"width":640})");
+}
+
+TEST(RecipeCodec, TheOutputContractVersionIsPartOfTheIdAndOnlyTheCurrentOneIsTaken) {
+  const std::string current = std::to_string(kOutputContractVersion);
+  const Recipe omitted = resolved(R"({"source":"perlin"})");
+  EXPECT_EQ(to_json(omitted).at("version"), kOutputContractVersion);
+  EXPECT_EQ(recipe_id(resolved(R"({"source":"perlin","version":)" + current + "}")),
+            recipe_id(omitted));
+  // The id covers the version: the same canonical form under another version hashes apart.
+  nlohmann::json other = to_json(omitted);
+  other["version"] = kOutputContractVersion + 1;
+  EXPECT_NE(sha256_hex(other.dump()).substr(0, 32), recipe_id(omitted));
+  for (const std::string& v :
+       {std::to_string(kOutputContractVersion + 1), std::string("0"), std::string("-1"),
+        std::string("\"1\""), std::string("1.5"), std::string("null")}) {
+    EXPECT_EQ(rejected_field(R"({"source":"perlin","version":)" + v + "}"), "version") << v;
+  }
 }
 
 TEST(RecipeCodec, SameTileSameIdWhateverTheSpelling) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "blendtile/api/output_contract.h"
 #include "blendtile/api/recipe_codec.h"
 #include "blendtile/codec.h"
 #include "blendtile/metrics.h"
@@ -82,6 +83,7 @@ TEST_F(Cli, PerlinTileWithJson) {
   EXPECT_EQ(j["width"], 128);
   EXPECT_EQ(j["height"], 64);
   EXPECT_EQ(j["recipe"]["seed"], 3);
+  EXPECT_EQ(j["recipe"]["version"], api::kOutputContractVersion);
   EXPECT_TRUE(api::is_hex_id(j["id"].get<std::string>(), 32));
   EXPECT_LE(j["metrics"]["seam_score"].get<double>(), 1.3);
   const Image img = decode(out("p.png"));
@@ -209,6 +211,10 @@ TEST_F(Cli, BadInputExitsOneWithOneLine) {
     std::ofstream f(out("bad.json"));
     f << "{\"source\": \"perlin\", ";
   }
+  {
+    std::ofstream f(out("future.json"));
+    f << "{\"source\": \"perlin\", \"version\": " << api::kOutputContractVersion + 1 << "}";
+  }
   const std::string o = out("never.png");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"tile", "--texture", out("missing.png"), "-o", o}, "cannot open"},
@@ -232,6 +238,7 @@ TEST_F(Cli, BadInputExitsOneWithOneLine) {
       {{"tile", "--perlin", "--frobnicate", "-o", o}, "frobnicate"},
       {{"tile", "--recipe", out("bad.json"), "-o", o}, "recipe"},
       {{"tile", "--recipe", out("missing.json"), "-o", o}, "cannot open"},
+      {{"tile", "--recipe", out("future.json"), "-o", o}, "version"},
       {{"map", "--perlin", "--width", "0", "--height", "10", "-o", o}, "width"},
       {{"map", "--perlin", "--height", "10", "-o", o}, "width"},
       {{"blend", "--perlin", "--a", out("missing.png"), "--b", image("brick.png"), "--width", "8",

@@ -4,12 +4,14 @@
 // Thread-safe: pure functions.
 //
 // A recipe is a flat JSON object:
-//   {"source": "perlin", "frequency": 4, "octaves": 5, "lacunarity": 2, "gain": 0.5, "seed": 0,
+//   {"version": 1, "source": "perlin", "frequency": 4, "octaves": 5, "lacunarity": 2, "gain": 0.5,
+//   "seed": 0,
 //    "width": 256, "height": 256, "periodize": true, "basis": "bspline2", "levels": 1,
 //    "mode": "lowpass", "normalize": "range", "variants": 1, "border": 32}
 // or, for a texture, "source": "texture", "texture": "<SHA-256 hex of the image bytes>",
 // "channel": "luma", "fit": "crop" in place of the Perlin fields (width and height then default to
-// the texture's own size). Every field but "source" (and "texture") is optional.
+// the texture's own size). Every field but "source" (and "texture") is optional; "version" is the
+// output contract (output_contract.h): only the current one is accepted, and none means it.
 #pragma once
 
 #include <nlohmann/json_fwd.hpp>
