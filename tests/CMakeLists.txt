@@ -13,6 +13,7 @@ target_link_libraries(blendtile_tests PRIVATE blendtile_core blendtile_recipe bl
 target_compile_definitions(blendtile_tests PRIVATE
   BLENDTILE_TESTDATA_DEFAULT="${BLENDTILE_TESTDATA_DIR}"
   BLENDTILE_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/fuzz/corpus"
+  BLENDTILE_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/hashes.txt"
   BLENDTILE_CLI_PATH="$<TARGET_FILE:blendtile>"
   BLENDTILE_SERVER_PATH="$<TARGET_FILE:blendtile-server>")
 add_dependencies(blendtile_tests blendtile blendtile-server)
