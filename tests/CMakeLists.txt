@@ -18,6 +18,7 @@ function(blendtile_test_binary name)
   target_compile_definitions(${name} PRIVATE
     BLENDTILE_TESTDATA_DEFAULT="${BLENDTILE_TESTDATA_DIR}"
     BLENDTILE_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/fuzz/corpus"
+    BLENDTILE_GOLDEN_FILE="${CMAKE_CURRENT_SOURCE_DIR}/golden/hashes.txt"
     BLENDTILE_CLI_PATH="$<TARGET_FILE:blendtile>"
     BLENDTILE_SERVER_PATH="$<TARGET_FILE:blendtile-server>")
   gtest_discover_tests(${name}
@@ -33,7 +34,7 @@ target_include_directories(blendtile_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/co
 # references (zlib's inflate, libpng's reader).
 blendtile_test_binary(blendtile_io_tests DIRS io LIBS blendtile_io PkgConfig::libpng ZLIB::ZLIB)
 target_include_directories(blendtile_io_tests PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
-blendtile_test_binary(blendtile_tests DIRS api cli server
+blendtile_test_binary(blendtile_tests DIRS api cli server golden
   LIBS blendtile_io blendtile_recipe blendtile_server)
 add_dependencies(blendtile_tests blendtile blendtile-server)
 
