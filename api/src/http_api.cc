@@ -250,6 +250,16 @@ Result<Output> output_of(const Query& q) {
   return out;
 }
 
+// The largest side each format is written at: libjpeg stops past 65500 pixels (and ends the
+// process doing so), and libpng's writer and readers refuse over 1000000 by default.
+Status check_encodable(const EncodeOptions& e, int64_t width, int64_t height) {
+  const int64_t limit = e.format == Format::kJpeg ? 65500 : e.format == Format::kPng ? 1000000 : 0;
+  if (limit == 0 || (width <= limit && height <= limit)) return Status::Ok();
+  return Status::InvalidArgument(width > limit ? "width" : "height",
+                                 std::string(format_name(e.format)) + " images are at most " +
+                                     std::to_string(limit) + " pixels on a side");
+}
+
 const std::set<std::string, std::less<>> kOutputParams = {"format", "bits", "compression"};
 
 std::set<std::string, std::less<>> with_output(std::initializer_list<const char*> names) {
@@ -346,6 +356,7 @@ class Routes {
             BLENDTILE_ASSIGN_OR_RETURN(int64_t variant, q.integer("variant", 0, 0, variants - 1));
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
+            BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, tile.width, tile.height));
             key += out.key + "&variant=" + std::to_string(variant);
             return Backend::Renderer([variant, out](const TileSet& t) {
               return encode_plane(t.variants[variant], out.encode);
@@ -355,9 +366,10 @@ class Routes {
 
   void get_source(const Request& req, Response& res) {
     serve(req, res, "source", kOutputParams,
-          [&](const Query& q, const TileInfo&, std::string& key) -> Result<Backend::Renderer> {
+          [&](const Query& q, const TileInfo& tile, std::string& key) -> Result<Backend::Renderer> {
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
+            BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, tile.width, tile.height));
             key += out.key;
             return Backend::Renderer(
                 [out](const TileSet& t) { return encode_plane(t.source, out.encode); });
@@ -371,6 +383,7 @@ class Routes {
             BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_of(q, key));
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
+            BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, map.width, map.height));
             key += "&" + out.key;
             return Backend::Renderer(
                 [map, out](const TileSet& t) { return encode_map(t, map, out.encode); });
@@ -391,6 +404,7 @@ class Routes {
             const int channels = blend_channels(*a, *b);
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, channels));
+            BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, map.width, map.height));
             key += "&a=" + q.text("a", "") + "&b=" + q.text("b", "") +
                    "&threshold=" + json(blend.threshold).dump() +
                    "&softness=" + json(blend.softness).dump() + "&" + out.key;
