@@ -10,9 +10,17 @@ info:
     the same bytes, with a strong ETag and an immutable Cache-Control.
 
     Errors are `application/problem+json` (RFC 9457) with `type`, `title`, `status`, `detail`
-    and, when one field or parameter is at fault, `field`.
+    and, when one field or parameter is at fault, `field`. Every path also answers OPTIONS
+    (204 with `Allow`) and HEAD where it answers GET; any other method gets 405 with `Allow`.
+    Before any operation runs, the HTTP layer refuses a request target over 8 KiB (414) and a
+    header line over 8 KiB (431). Paths are percent-decoded before they are matched, so an
+    encoded slash (`%2F`) separates segments like a plain one.
+
+    There is no authentication: put the service behind a proxy that adds it where one is needed.
   license:
     name: MIT
+    identifier: MIT
+security: []
 servers:
   - url: http://127.0.0.1:8080
 paths:
@@ -29,18 +37,23 @@ paths:
         "201":
           description: Stored. The id is the SHA-256 of the bytes.
           headers:
-            Location: {schema: {type: string}, description: /v1/textures/{id}}
+            Location: {schema: {type: string}, description: "/v1/textures/{id}"}
           content:
             application/json: {schema: {$ref: "#/components/schemas/Texture"}}
         "200":
           description: The same bytes were stored before; same id.
+          headers:
+            Location: {schema: {type: string}, description: "/v1/textures/{id}"}
           content:
             application/json: {schema: {$ref: "#/components/schemas/Texture"}}
         "400": {$ref: "#/components/responses/Problem"}
         "413": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/Problem"}
         "422": {$ref: "#/components/responses/Problem"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
+        "507": {$ref: "#/components/responses/StoreFull"}
   /v1/textures/{id}:
     parameters:
       - {name: id, in: path, required: true, schema: {type: string, pattern: "^[0-9a-f]{64}$"}}
@@ -49,8 +62,11 @@ paths:
       operationId: getTexture
       responses:
         "200": {$ref: "#/components/responses/Image"}
-        "304": {description: Not modified (If-None-Match)}
+        "304": {$ref: "#/components/responses/NotModified"}
+        "400": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
   /v1/tiles:
     post:
       summary: Create a repeatable tile from a recipe
@@ -66,27 +82,33 @@ paths:
           multipart/form-data:
             schema:
               type: object
+              additionalProperties: false
               required: [image]
               properties:
                 image: {type: string, format: binary}
-                recipe: {type: string, description: JSON recipe}
+                recipe: {type: string, description: "JSON recipe; source and texture may be left out"}
       responses:
         "201":
           description: Created
           headers:
-            Location: {schema: {type: string}, description: /v1/tiles/{id}}
+            Location: {schema: {type: string}, description: "/v1/tiles/{id}"}
           content:
             application/json: {schema: {$ref: "#/components/schemas/Tile"}}
         "200":
           description: The same recipe was created before; same id.
+          headers:
+            Location: {schema: {type: string}, description: "/v1/tiles/{id}"}
           content:
             application/json: {schema: {$ref: "#/components/schemas/Tile"}}
         "400": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
         "413": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/Problem"}
         "422": {$ref: "#/components/responses/Problem"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
+        "507": {$ref: "#/components/responses/StoreFull"}
   /v1/tiles/{id}:
     parameters: [{$ref: "#/components/parameters/TileId"}]
     get:
@@ -95,25 +117,37 @@ paths:
       responses:
         "200":
           description: OK
+          headers:
+            ETag: {schema: {type: string}}
+            Cache-Control: {schema: {type: string}, description: "public, max-age=31536000, immutable"}
           content:
             application/json: {schema: {$ref: "#/components/schemas/Tile"}}
+        "304": {$ref: "#/components/responses/NotModified"}
+        "400": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
   /v1/tiles/{id}/image:
     parameters:
       - {$ref: "#/components/parameters/TileId"}
       - {$ref: "#/components/parameters/Format"}
       - {$ref: "#/components/parameters/Bits"}
       - {$ref: "#/components/parameters/Compression"}
-      - {name: variant, in: query, schema: {type: integer, minimum: 0, default: 0}}
+      - name: variant
+        in: query
+        description: which variant; from 0 to the recipe's variants − 1
+        schema: {type: integer, minimum: 0, default: 0}
     get:
       summary: The repeatable tile (or one of its variants)
       operationId: getTileImage
       responses:
         "200": {$ref: "#/components/responses/Image"}
-        "304": {description: Not modified (If-None-Match)}
+        "304": {$ref: "#/components/responses/NotModified"}
         "400": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "422": {$ref: "#/components/responses/Problem"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
   /v1/tiles/{id}/source:
     parameters:
@@ -126,9 +160,12 @@ paths:
       operationId: getTileSource
       responses:
         "200": {$ref: "#/components/responses/Image"}
-        "304": {description: Not modified (If-None-Match)}
+        "304": {$ref: "#/components/responses/NotModified"}
         "400": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "422": {$ref: "#/components/responses/Problem"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
   /v1/tiles/{id}/map:
     parameters:
@@ -146,11 +183,13 @@ paths:
       operationId: getTileMap
       responses:
         "200": {$ref: "#/components/responses/Image"}
-        "304": {description: Not modified (If-None-Match)}
+        "304": {$ref: "#/components/responses/NotModified"}
         "400": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
         "413": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "422": {$ref: "#/components/responses/Problem"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
   /v1/tiles/{id}/blend:
     parameters:
@@ -172,42 +211,71 @@ paths:
       operationId: getTileBlend
       responses:
         "200": {$ref: "#/components/responses/Image"}
-        "304": {description: Not modified (If-None-Match)}
+        "304": {$ref: "#/components/responses/NotModified"}
         "400": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
         "413": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
         "422": {$ref: "#/components/responses/Problem"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
   /healthz:
     get:
       summary: Alive
-      responses: {"200": {description: OK, content: {text/plain: {schema: {type: string}}}}}
+      operationId: getHealth
+      responses:
+        "200": {description: OK, content: {text/plain: {schema: {type: string}}}}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
   /readyz:
     get:
       summary: Ready (the store is readable and writable)
+      operationId: getReadiness
       responses:
         "200": {description: OK, content: {text/plain: {schema: {type: string}}}}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Problem"}
   /metrics:
     get:
       summary: Prometheus text format
-      responses: {"200": {description: OK, content: {text/plain: {schema: {type: string}}}}}
+      operationId: getMetrics
+      responses:
+        "200": {description: OK, content: {text/plain: {schema: {type: string}}}}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
   /openapi.yaml:
     get:
       summary: This document
-      responses: {"200": {description: OK, content: {application/yaml: {schema: {type: string}}}}}
+      operationId: getOpenApi
+      responses:
+        "200": {description: OK, content: {application/yaml: {schema: {type: string}}}}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
   /:
     get:
       summary: The playground, a page that makes tiles, maps and blends with this API
-      responses: {"200": {description: OK, content: {text/html: {schema: {type: string}}}}}
+      operationId: getPlayground
+      responses:
+        "200": {description: OK, content: {text/html: {schema: {type: string}}}}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
   /playground.js:
     get:
       summary: The playground's script
-      responses: {"200": {description: OK, content: {text/javascript: {schema: {type: string}}}}}
+      operationId: getPlaygroundScript
+      responses:
+        "200": {description: OK, content: {text/javascript: {schema: {type: string}}}}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
   /playground.css:
     get:
       summary: The playground's style sheet
-      responses: {"200": {description: OK, content: {text/css: {schema: {type: string}}}}}
+      operationId: getPlaygroundStyle
+      responses:
+        "200": {description: OK, content: {text/css: {schema: {type: string}}}}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
 components:
   parameters:
     TileId: {name: id, in: path, required: true, schema: {type: string, pattern: "^[0-9a-f]{32}$"}}
@@ -215,86 +283,151 @@ components:
       name: format
       in: query
       schema: {type: string, enum: [png, tiff, exr, jpeg, raw], default: png}
-      description: raw is little-endian float32, row-major, interleaved channels, no header
+      description: |
+        raw is little-endian float32, row-major, interleaved channels, no header. A jpeg is at
+        most 65500 pixels on a side and a png at most 1000000 (the limits of libjpeg and of
+        libpng's readers); a larger image in those formats gets 422.
     Bits:
       name: bits
       in: query
       schema: {type: integer, enum: [8, 16, 32]}
       description: png 8|16, tiff 8|16|32, exr 16|32, jpeg 8, raw 32; default 8 (exr 16, raw 32)
     Compression: {name: compression, in: query, schema: {type: integer, minimum: 0, maximum: 9, default: 6}, description: PNG zlib level}
-    Width: {name: width, in: query, schema: {type: integer, minimum: 1, default: 1024}}
-    Height: {name: height, in: query, schema: {type: integer, minimum: 1, default: 1024}}
-    X: {name: x, in: query, schema: {type: integer, default: 0}, description: plane x of the top-left pixel}
-    Y: {name: y, in: query, schema: {type: integer, default: 0}, description: plane y of the top-left pixel}
-    Seed: {name: seed, in: query, schema: {type: integer, minimum: 0, default: 0}, description: arrangement seed of the variants}
+    Width:
+      name: width
+      in: query
+      description: width × height is at most the service's --max-map-pixels (default 64 Mi), else 413
+      schema: {type: integer, minimum: 1, maximum: 1048576, default: 1024}
+    Height:
+      name: height
+      in: query
+      description: width × height is at most the service's --max-map-pixels (default 64 Mi), else 413
+      schema: {type: integer, minimum: 1, maximum: 1048576, default: 1024}
+    X:
+      name: x
+      in: query
+      description: plane x of the top-left pixel
+      schema: {type: integer, minimum: -1099511627776, maximum: 1099511627776, default: 0}
+    Y:
+      name: y
+      in: query
+      description: plane y of the top-left pixel
+      schema: {type: integer, minimum: -1099511627776, maximum: 1099511627776, default: 0}
+    Seed:
+      name: seed
+      in: query
+      description: arrangement seed of the variants
+      schema: {type: integer, minimum: 0, maximum: 18446744073709551615, default: 0}
   responses:
     Image:
       description: Image bytes (immutable, content-addressed)
       headers:
         ETag: {schema: {type: string}}
         Cache-Control: {schema: {type: string}, description: "public, max-age=31536000, immutable"}
-        X-Cache: {schema: {type: string, enum: [hit, miss]}}
+        X-Cache: {schema: {type: string, enum: [hit, miss]}, description: tile routes only}
       content:
         image/png: {schema: {type: string, format: binary}}
         image/tiff: {schema: {type: string, format: binary}}
         image/x-exr: {schema: {type: string, format: binary}}
         image/jpeg: {schema: {type: string, format: binary}}
         application/octet-stream: {schema: {type: string, format: binary}}
+    NotModified:
+      description: Not modified (If-None-Match named the ETag)
+      headers:
+        ETag: {schema: {type: string}}
     Problem:
       description: A problem (RFC 9457)
       content:
         application/problem+json: {schema: {$ref: "#/components/schemas/Problem"}}
+    UriTooLong:
+      description: The request target is over 8 KiB
+      content:
+        application/problem+json: {schema: {$ref: "#/components/schemas/Problem"}}
+    HeadersTooLarge:
+      description: A request header line is over 8 KiB, or the headers were cut off
+      content:
+        application/problem+json: {schema: {$ref: "#/components/schemas/Problem"}}
     Busy:
-      description: Too many generations in flight and queued; try again after Retry-After seconds
+      description: Too many generations in flight and queued, or the store is read-only; try again after Retry-After seconds
       headers:
-        Retry-After: {schema: {type: integer}}
+        Retry-After: {schema: {type: integer, minimum: 0}}
+      content:
+        application/problem+json: {schema: {$ref: "#/components/schemas/Problem"}}
+    StoreFull:
+      description: The data directory is full; nothing was stored
       content:
         application/problem+json: {schema: {$ref: "#/components/schemas/Problem"}}
   schemas:
     Problem:
       type: object
+      additionalProperties: false
       required: [type, title, status, detail]
       properties:
-        type: {type: string, description: "tag:blendtile,2026:<kind>"}
+        type: {type: string, pattern: "^tag:blendtile,2026:[a-z-]+$"}
         title: {type: string}
-        status: {type: integer}
-        detail: {type: string}
+        status: {type: integer, minimum: 400, maximum: 599}
+        detail: {type: string, minLength: 1}
         field: {type: string, description: the offending field or parameter}
     Texture:
       type: object
-      required: [id, width, height, channels, format, bytes]
+      additionalProperties: false
+      required: [id, width, height, channels, bits, format, bytes]
       properties:
         id: {type: string, pattern: "^[0-9a-f]{64}$"}
-        width: {type: integer}
-        height: {type: integer}
-        channels: {type: integer}
-        format: {type: string}
-        bytes: {type: integer}
+        width: {type: integer, minimum: 1}
+        height: {type: integer, minimum: 1}
+        channels: {type: integer, minimum: 1, maximum: 4}
+        bits: {type: integer, enum: [8, 16, 32], description: bits per sample of the upload}
+        format: {type: string, enum: [png, jpeg, tiff, openexr]}
+        bytes: {type: integer, minimum: 1}
     Recipe:
+      description: |
+        Fields for both sources, and the fields of one source (the other source's fields are
+        refused with 422). Sizes are even; with `levels` = L both sides are multiples of 2^L.
+        Stored tiles carry the recipe with every default filled in.
       type: object
-      additionalProperties: false
       required: [source]
       properties:
-        source: {type: string, enum: [perlin, texture]}
-        texture: {type: string, pattern: "^[0-9a-f]{64}$", description: texture source only}
-        channel: {type: string, enum: [luma, r, g, b, a], default: luma}
-        fit: {type: string, enum: [crop, resize], default: crop}
-        frequency: {type: integer, minimum: 1, maximum: 4096, default: 4}
-        octaves: {type: integer, minimum: 1, maximum: 16, default: 5}
-        lacunarity: {type: integer, minimum: 2, maximum: 8, default: 2}
-        gain: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5}
-        seed: {type: integer, minimum: 0, default: 0}
-        width: {type: integer, description: "even; Perlin 256, texture its own width"}
-        height: {type: integer}
+        seed: {type: integer, minimum: 0, maximum: 18446744073709551615, default: 0}
+        width:
+          type: integer
+          minimum: 2
+          maximum: 4096
+          multipleOf: 2
+          description: "Perlin 256, texture its own width; at most the service's --max-tile-side (default 4096), else 413"
+        height:
+          type: integer
+          minimum: 2
+          maximum: 4096
+          multipleOf: 2
+          description: "Perlin 256, texture its own height; at most the service's --max-tile-side (default 4096), else 413"
         periodize: {type: boolean, default: true}
         basis: {type: string, enum: [bspline2, sinc], default: bspline2}
         levels: {type: integer, minimum: 0, maximum: 12, default: 1}
         mode: {type: string, enum: [lowpass, bandpass], default: lowpass}
         normalize: {type: string, enum: [range, histogram, none], default: range}
         variants: {type: integer, minimum: 1, maximum: 64, default: 1}
-        border: {type: integer, minimum: 1, description: "default min(width, height)/8"}
+        border: {type: integer, minimum: 1, maximum: 16384, description: "default min(width, height)/8"}
+      oneOf:
+        - title: Perlin
+          required: [source]
+          properties:
+            source: {const: perlin}
+            frequency: {type: integer, minimum: 1, maximum: 4096, default: 4}
+            octaves: {type: integer, minimum: 1, maximum: 16, default: 5}
+            lacunarity: {type: integer, minimum: 2, maximum: 8, default: 2}
+            gain: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5}
+        - title: Texture
+          required: [source, texture]
+          properties:
+            source: {const: texture}
+            texture: {type: string, pattern: "^[0-9a-f]{64}$", description: the id of an uploaded texture}
+            channel: {type: string, enum: [luma, r, g, b, a], default: luma}
+            fit: {type: string, enum: [crop, resize], default: crop}
+      unevaluatedProperties: false
     Tile:
       type: object
+      additionalProperties: false
       required: [id, recipe, width, height, metrics, links]
       properties:
         id: {type: string, pattern: "^[0-9a-f]{32}$"}
@@ -303,12 +436,16 @@ components:
         height: {type: integer}
         metrics:
           type: object
+          additionalProperties: false
+          required: [seam_score_source, seam_score, source_correlation]
           properties:
             seam_score_source: {type: number}
             seam_score: {type: number}
             source_correlation: {type: number}
         links:
           type: object
+          additionalProperties: false
+          required: [self, image, source, map, blend]
           properties:
             self: {type: string}
             image: {type: string}
