@@ -628,6 +628,12 @@ std::string route_of(std::string_view path) {
   return "other";
 }
 
+std::vector<RouteInfo> route_table() {
+  std::vector<RouteInfo> table;
+  for (const RouteSpec& r : kRoutes) table.push_back({r.label, r.allow});
+  return table;
+}
+
 std::string route_of_by_regex(std::string_view path) {
   static const std::vector<std::regex> patterns = [] {
     std::vector<std::regex> v;

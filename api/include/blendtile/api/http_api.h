@@ -8,6 +8,7 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "blendtile/api/backend.h"
 
@@ -34,6 +35,14 @@ std::string route_of(std::string_view path);
 // The same, by std::regex_match on the routes' patterns as httplib matches them: the plain path
 // route_of is tested against.
 std::string route_of_by_regex(std::string_view path);
+
+// Every route as the OpenAPI document names its path ("/v1/tiles/{id}/map") and the methods it
+// answers ("GET, HEAD"): what the document's paths are checked against.
+struct RouteInfo {
+  std::string path;
+  std::string methods;
+};
+std::vector<RouteInfo> route_table();
 
 // The OpenAPI document and the playground's files (GET /), built into the binary.
 std::string_view openapi_yaml();
