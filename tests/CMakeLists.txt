@@ -80,3 +80,21 @@ add_test(NAME deploy_storage_faults
 # What docker/ promises, checked as text (no container engine runs here).
 add_test(NAME deploy_dockerfile
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/dockerfile_test.sh ${PROJECT_SOURCE_DIR})
+
+# The OpenAPI document as served: swagger-parser and Redocly's lint find no error or warning,
+# and Redocly renders it (artifacts/api-reference.html). Then the server against it: every
+# request gets a status, content type and body its operation documents, and the documented
+# bounds and defaults are the ones enforced (the requests: artifacts/contract-requests.txt).
+set(BLENDTILE_CONTRACT ${CMAKE_CURRENT_SOURCE_DIR}/contract/contract_test.sh)
+add_test(NAME contract_tools
+  COMMAND ${BLENDTILE_CONTRACT} install ${CMAKE_BINARY_DIR}/contract-test)
+set_tests_properties(contract_tools PROPERTIES FIXTURES_SETUP contract_tools TIMEOUT 300)
+add_test(NAME contract_openapi_valid
+  COMMAND ${BLENDTILE_CONTRACT} validate ${CMAKE_BINARY_DIR}/contract-test
+          $<TARGET_FILE:blendtile-server> ${CMAKE_BINARY_DIR}/artifacts)
+set_tests_properties(contract_openapi_valid PROPERTIES FIXTURES_REQUIRED contract_tools TIMEOUT 120)
+add_test(NAME contract_server
+  COMMAND ${BLENDTILE_CONTRACT} contract ${CMAKE_BINARY_DIR}/contract-test
+          $<TARGET_FILE:blendtile-server> ${BLENDTILE_TESTDATA_DIR} ${CMAKE_BINARY_DIR}/artifacts)
+set_tests_properties(contract_server PROPERTIES FIXTURES_REQUIRED "contract_tools;testdata"
+  TIMEOUT 300)
