@@ -31,13 +31,15 @@ const kBodyContext = {
   levels: { maximum: { skip: "12 levels need sides that are multiples of 4096 (a 4096x4096 tile)" } },
 };
 
-// The recipe each JSON body branch starts from; `texture` is filled from the fixtures.
+// The recipe each JSON body branch starts from: its required fields (a const, the first of an
+// enum, or a fixture: `texture` is the RGBA texture), and a Perlin tile small enough to be cheap.
 function bodyBase(branch, f) {
-  const base = { source: branch.properties.source.const };
-  if (base.source === "perlin") Object.assign(base, { width: 64, height: 64 });
+  const base = {};
   for (const name of branch.required ?? []) {
-    if (!(name in base)) base[name] = f[name === "texture" ? "texRgba" : name];
+    const s = branch.properties[name] ?? {};
+    base[name] = s.const ?? s.enum?.[0] ?? f[name === "texture" ? "texRgba" : name];
   }
+  if (base.source === "perlin") Object.assign(base, { width: 64, height: 64 });
   return base;
 }
 
