@@ -44,7 +44,8 @@ async function request(c) {
     const wanted = ops.length === 0 ? 404 : c.method === "OPTIONS" ? 204 : 405;
     if (res.status !== wanted) failures.push(`expected ${wanted} off the documented operations, got ${res.status}`);
     if (ops.length) {
-      const allow = (res.headers.allow ?? "").split(",").map((m) => m.trim()).filter((m) => m && m !== "OPTIONS").sort();
+      const allow = (res.headers.allow ?? "").split(",").map((m) => m.trim())
+                        .filter((m) => m && m !== "OPTIONS").sort();
       if (allow.join() !== documented.sort().join()) {
         failures.push(`Allow '${res.headers.allow}' is not the documented methods ${documented.join(", ")}`);
       }
@@ -71,7 +72,9 @@ const upload = (name, body, type = "image/png") =>
 f.tex = bodyJson(await upload("upload a PNG", f.brick)).id;
 f.texJpeg = bodyJson(await upload("upload a JPEG", f.jpeg, "image/jpeg")).id;
 f.texRgba = bodyJson(await upload("upload an RGBA PNG", f.rgba)).id;
-f.tile = bodyJson(await request({ name: "a Perlin tile", method: "POST", target: "/v1/tiles", headers: { "Content-Type": "application/json" }, body: f.perlinRecipe, expect: 201 })).id;
+f.tile = bodyJson(await request({ name: "a Perlin tile", method: "POST", target: "/v1/tiles",
+                                  headers: { "Content-Type": "application/json" },
+                                  body: f.perlinRecipe, expect: 201 })).id;
 
 // Which operations got a 2xx, and the statuses each got.
 const seen = new Map(api.operations.map((o) => [o.id, new Set()]));
@@ -149,7 +152,8 @@ for (const op of api.operations) {
 
 // A default read back from the bytes: a map left at its default size is that size.
 const width = api.operations.find((o) => o.id === "getTileMap").parameters.find((p) => p.name === "width");
-const defaultMap = await request({ name: "a map at the default width", method: "GET", target: `/v1/tiles/${f.tile}/map?height=8`, expect: 200 });
+const defaultMap = await request({ name: "a map at the default width", method: "GET",
+                                   target: `/v1/tiles/${f.tile}/map?height=8`, expect: 200 });
 check(pngSize(defaultMap.body)?.width === Number(width.schema.default),
       `a map left at the default width is ${width.schema.default} wide`, JSON.stringify(pngSize(defaultMap.body)));
 

@@ -7,7 +7,17 @@ import net from "node:net";
 import zlib from "node:zlib";
 
 // send(base, {method, target, headers, body, chunked}) → {status, headers, body: Buffer}
-export function send(base, { method = "GET", target, headers = {}, body, chunked = false }) {
+export async function send(base, request) {
+  // A body the server refused part-way can lose its answer all the same, when the refusal and
+  // the close come between a check for an answer and the next write; that try is made again.
+  for (let attempt = 1; ; attempt++) {
+    const { res, error, cutShort } = await sendOnce(base, request);
+    if (res) return res;
+    if (!cutShort || attempt === 3) throw error;
+  }
+}
+
+function sendOnce(base, { method = "GET", target, headers = {}, body, chunked = false }) {
   const url = new URL(base);
   const data = body === undefined ? null : Buffer.from(body);
   const head = [`${method} ${target} HTTP/1.1`, `Host: ${url.host}`, "Connection: close"];
@@ -16,7 +26,9 @@ export function send(base, { method = "GET", target, headers = {}, body, chunked
   if (!data && ["POST", "PUT", "PATCH"].includes(method)) head.push("Content-Length: 0");
   if (data && !chunked) head.push(`Content-Length: ${data.length}`);
   if (data && chunked) head.push("Transfer-Encoding: chunked");
-  return new Promise((resolve, reject) => {
+  return new Promise((resolve) => {
+    let sent = 0;
+    const reject = (error) => resolve({ error, cutShort: data !== null && sent < data.length });
     const socket = net.connect({ host: url.hostname, port: Number(url.port) });
     const received = [];
     let answered = false;
@@ -30,7 +42,7 @@ export function send(base, { method = "GET", target, headers = {}, body, chunked
     });
     socket.on("close", () => {
       try {
-        resolve(parse(Buffer.concat(received), method));
+        resolve({ res: parse(Buffer.concat(received), method) });
       } catch (e) {
         reject(new Error(`${method} ${target}: ${e.message}`));
       }
@@ -40,7 +52,6 @@ export function send(base, { method = "GET", target, headers = {}, body, chunked
       if (!data) return;
       // A pause after each piece lets an early answer be read before the next is written: once
       // the server has closed, a write fails (EPIPE) and node drops what was not yet read.
-      let sent = 0;
       const next = () => {
         if (answered || socket.destroyed) return;
         if (sent >= data.length) return chunked && socket.write("0\r\n\r\n");
@@ -48,7 +59,7 @@ export function send(base, { method = "GET", target, headers = {}, body, chunked
         sent += piece.length;
         socket.write(chunked ? Buffer.concat([Buffer.from(piece.length.toString(16) + "\r\n"), piece,
                                               Buffer.from("\r\n")]) : piece,
-                     () => setTimeout(next, 1));
+                     () => setTimeout(() => setImmediate(next), 1));
       };
       next();
     });

@@ -108,12 +108,15 @@ export const targetOf = (base) => target(base.path, base.query);
 export function queryProbes(op, base) {
   const probes = [];
   const problems = [];
+  const add = (name, query, expect, extra = {}) =>
+    probes.push({ name: `${op.id}: ${name}`, target: target(base.path, query), expect, ...extra });
   for (const p of op.parameters) {
     if (p.in === "path") {
       if (p.schema?.pattern) {
         const path = base.path.split("/").map((seg, i) =>
           op.path.split("/")[i] === `{${p.name}}` ? "zz" : seg).join("/");
-        probes.push({ name: `${op.id}: ${p.name} "zz" (not the pattern)`, target: target(path, base.query), expect: "4xx" });
+        probes.push({ name: `${op.id}: ${p.name} "zz" (not the pattern)`,
+                      target: target(path, base.query), expect: "4xx" });
       }
       continue;
     }
@@ -121,21 +124,21 @@ export function queryProbes(op, base) {
     const without = { ...base.query };
     delete without[p.name];
     if (p.required) {
-      probes.push({ name: `${op.id}: ${p.name} left out (required)`, target: target(base.path, without), expect: "4xx" });
+      add(`${p.name} left out (required)`, without, "4xx");
     }
     const values = valueProbes(p.name, p.schema);
     if (values === null) problems.push(`${op.id}: no probe for ${p.name} of type ${p.schema.type}`);
     for (const v of values ?? []) {
       const context = kQueryContext[p.name]?.[v.role] ?? {};
-      probes.push({ name: `${op.id}: ${v.label}`, target: target(base.path, { ...without, ...context, [p.name]: v.value }), expect: v.expect });
+      add(v.label, { ...without, ...context, [p.name]: v.value }, v.expect);
     }
     if (p.schema.default !== undefined) {
-      const omitted = target(base.path, without);
-      probes.push({ name: `${op.id}: ${p.name} left out`, target: omitted, expect: "2xx" });
-      probes.push({ name: `${op.id}: ${p.name}=${p.schema.default} (the default)`, target: target(base.path, { ...without, [p.name]: p.schema.default }), expect: "2xx", sameAs: omitted });
+      add(`${p.name} left out`, without, "2xx");
+      add(`${p.name}=${p.schema.default} (the default)`, { ...without, [p.name]: p.schema.default },
+          "2xx", { sameAs: target(base.path, without) });
     }
   }
-  probes.push({ name: `${op.id}: an undocumented parameter`, target: target(base.path, { ...base.query, nope: 1 }), expect: "4xx" });
+  add("an undocumented parameter", { ...base.query, nope: 1 }, "4xx");
   for (const probe of probes) probe.method = op.method;
   return { probes, problems };
 }
@@ -157,12 +160,14 @@ export function bodyProbes(op, f) {
   const branches = schema.oneOf ?? [{}];
   const headers = { "Content-Type": "application/json" };
   const add = (name, body, expect, extra = {}) =>
-    probes.push({ name: `${op.id}: ${name}`, method: op.method, target: op.path, headers, body: jsonText(body), expect, ...extra });
+    probes.push({ name: `${op.id}: ${name}`, method: op.method, target: op.path, headers,
+                  body: jsonText(body), expect, ...extra });
   branches.forEach((branch, i) => {
-    const base = bodyBase({ properties: { ...schema.properties, ...branch.properties }, required: [...(schema.required ?? []), ...(branch.required ?? [])] }, f);
+    const required = [...(schema.required ?? []), ...(branch.required ?? [])];
+    const base = bodyBase({ properties: { ...schema.properties, ...branch.properties }, required }, f);
     const own = i === 0 ? { ...schema.properties, ...branch.properties } : { ...branch.properties };
     const label = `${base.source} recipe`;
-    for (const name of [...(schema.required ?? []), ...(branch.required ?? [])]) {
+    for (const name of required) {
       const without = { ...base };
       delete without[name];
       add(`${label} without ${name} (required)`, without, "4xx");
