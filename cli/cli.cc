@@ -262,12 +262,12 @@ struct BlendFlags {
 
 Result<Image> load_image(const std::string& path, const std::string& field) {
   Result<Bytes> bytes = read_file(path);
-  if (!bytes.ok()) return Status::InvalidArgument(field, bytes.status().message());
+  if (!bytes.ok()) return Status::InvalidArgument(Field(field), bytes.status().message());
   DecodeOptions decode;
   decode.max_pixels = kMaxTexturePixels;
   Result<Image> image = decode_image(*bytes, decode);
   if (!image.ok())
-    return Status::InvalidArgument(field, "'" + path + "': " + image.status().message());
+    return Status::InvalidArgument(Field(field), "'" + path + "': " + image.status().message());
   return image;
 }
 

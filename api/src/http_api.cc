@@ -117,7 +117,7 @@ std::multimap<std::string, std::string> params_of(const Request& req) {
 
 Status body_too_large(size_t limit) {
   return Status::TooLarge(
-      "the request body is over the limit of " + std::to_string(limit) + " bytes", "body");
+      "body", "the request body is over the limit of " + std::to_string(limit) + " bytes");
 }
 
 // Why a body could not be read: over the limit (declared or counted), or cut off.
@@ -484,11 +484,13 @@ class Routes {
 
   Result<std::shared_ptr<const Image>> texture_param(const Query& q, const char* name) {
     if (!q.has(name)) {
-      return Status::Malformed(name, "is required: the id of an uploaded texture");
+      return Status::Malformed(Field(std::string_view(name)),
+                               "is required: the id of an uploaded texture");
     }
     const std::string id = q.text(name, "");
     if (!is_hex_id(id, 64)) {
-      return Status::InvalidArgument(name, "must be a texture id: 64 lowercase hex digits");
+      return Status::InvalidArgument(Field(std::string_view(name)),
+                                     "must be a texture id: 64 lowercase hex digits");
     }
     Result<std::shared_ptr<const Image>> image = backend_.decoded_texture(id);
     if (!image.ok() && image.status().code() == StatusCode::kNotFound) {
@@ -505,7 +507,7 @@ class Routes {
     }
     for (const auto& [name, part] : parts) {
       if (name != "image" && name != "recipe") {
-        return Status::Malformed(name, "unknown part; the parts are 'image' and 'recipe'");
+        return Status::Malformed(Field(name), "unknown part; the parts are 'image' and 'recipe'");
       }
     }
     const auto* data = reinterpret_cast<const unsigned char*>(image->second.data.data());
@@ -547,8 +549,8 @@ class Routes {
     const int side = std::max(r.tile.width, r.tile.height);
     if (side > limits_.max_tile_side) {
       return Status::TooLarge(
-          "tiles are at most " + std::to_string(limits_.max_tile_side) + " pixels on a side here",
-          r.tile.width >= r.tile.height ? "width" : "height");
+          r.tile.width >= r.tile.height ? Field("width") : Field("height"),
+          "tiles are at most " + std::to_string(limits_.max_tile_side) + " pixels on a side here");
     }
     return Status::Ok();
   }

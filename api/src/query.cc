@@ -23,11 +23,11 @@ Result<Query> Query::from(const std::multimap<std::string, std::string>& params,
     if (!allowed.count(name)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      return Status::Malformed(name, "unknown query parameter; this route takes " +
-                                         (list.empty() ? std::string("none") : list));
+      return Status::Malformed(Field(name), "unknown query parameter; this route takes " +
+                                                (list.empty() ? std::string("none") : list));
     }
     if (!q.values_.emplace(name, value).second) {
-      return Status::Malformed(name, "given more than once");
+      return Status::Malformed(Field(name), "given more than once");
     }
   }
   return q;
@@ -47,7 +47,7 @@ Result<Parsed<T>> parse_whole(std::string_view name, const std::string& s, const
   T v{};
   auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (s.empty() || ec == std::errc::invalid_argument || end != s.data() + s.size()) {
-    return Status::Malformed(std::string(name), not_a(s, what));
+    return Status::Malformed(Field(name), not_a(s, what));
   }
   return Parsed<T>{v, ec == std::errc::result_out_of_range};
 }
@@ -62,8 +62,7 @@ Result<int64_t> Query::integer(std::string_view name, int64_t fallback, int64_t 
                              parse_whole<int64_t>(name, it->second, "an integer"));
   if (p.out_of_range || p.value < lo || p.value > hi) {
     return Status::InvalidArgument(
-        std::string(name),
-        "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi));
+        Field(name), "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi));
   }
   return p.value;
 }
@@ -73,7 +72,7 @@ Result<uint64_t> Query::unsigned_integer(std::string_view name, uint64_t fallbac
   if (it == values_.end()) return fallback;
   BLENDTILE_ASSIGN_OR_RETURN(Parsed<uint64_t> p,
                              parse_whole<uint64_t>(name, it->second, "a non-negative integer"));
-  if (p.out_of_range) return Status::InvalidArgument(std::string(name), "must be below 2^64");
+  if (p.out_of_range) return Status::InvalidArgument(Field(name), "must be below 2^64");
   return p.value;
 }
 
@@ -83,7 +82,7 @@ Result<double> Query::number(std::string_view name, double fallback, double lo, 
   BLENDTILE_ASSIGN_OR_RETURN(Parsed<double> p, parse_whole<double>(name, it->second, "a number"));
   if (p.out_of_range || !std::isfinite(p.value) || p.value < lo || p.value > hi) {
     return Status::InvalidArgument(
-        std::string(name),
+        Field(name),
         "must be a number from " + nlohmann::json(lo).dump() + " to " + nlohmann::json(hi).dump());
   }
   return p.value;

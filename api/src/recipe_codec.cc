@@ -49,7 +49,8 @@ Status read_enum(const json& o, const char* key, const EnumName<E> (&table)[N], 
   if (it == o.end()) return Status::Ok();
   std::string choices;
   for (const auto& e : table) choices += (choices.empty() ? "" : ", ") + std::string(e.name);
-  if (!it->is_string()) return Status::InvalidArgument(key, "must be one of " + choices);
+  if (!it->is_string())
+    return Status::InvalidArgument(Field(std::string_view(key)), "must be one of " + choices);
   for (const auto& e : table) {
     if (e.name == it->get_ref<const std::string&>()) {
       out = e.value;
@@ -57,7 +58,8 @@ Status read_enum(const json& o, const char* key, const EnumName<E> (&table)[N], 
     }
   }
   return Status::InvalidArgument(
-      key, "unknown value '" + it->get<std::string>() + "'; must be one of " + choices);
+      Field(std::string_view(key)),
+      "unknown value '" + it->get<std::string>() + "'; must be one of " + choices);
 }
 
 // An integer in [lo, hi]; a number with no fractional part (4.0) counts as an integer.
@@ -70,20 +72,21 @@ Status read_int(const json& o, const char* key, int64_t lo, int64_t hi, Int& out
   int64_t v = 0;
   if (it->is_number_unsigned()) {
     const uint64_t u = it->get<uint64_t>();
-    if (u > static_cast<uint64_t>(hi)) return Status::InvalidArgument(key, range);
+    if (u > static_cast<uint64_t>(hi))
+      return Status::InvalidArgument(Field(std::string_view(key)), range);
     v = static_cast<int64_t>(u);
   } else if (it->is_number_integer()) {
     v = it->get<int64_t>();
   } else if (it->is_number_float()) {
     const double d = it->get<double>();
     if (!(std::floor(d) == d && d >= static_cast<double>(lo) && d <= static_cast<double>(hi))) {
-      return Status::InvalidArgument(key, range);
+      return Status::InvalidArgument(Field(std::string_view(key)), range);
     }
     v = static_cast<int64_t>(d);
   } else {
-    return Status::InvalidArgument(key, range);
+    return Status::InvalidArgument(Field(std::string_view(key)), range);
   }
-  if (v < lo || v > hi) return Status::InvalidArgument(key, range);
+  if (v < lo || v > hi) return Status::InvalidArgument(Field(std::string_view(key)), range);
   out = static_cast<Int>(v);
   return Status::Ok();
 }
@@ -107,9 +110,9 @@ Status read_number(const json& o, const char* key, double lo, double hi, double&
   if (it == o.end()) return Status::Ok();
   const std::string range =
       "must be a number in (" + json(lo).dump() + ", " + json(hi).dump() + "]";
-  if (!it->is_number()) return Status::InvalidArgument(key, range);
+  if (!it->is_number()) return Status::InvalidArgument(Field(std::string_view(key)), range);
   const double v = it->get<double>();
-  if (!(v > lo && v <= hi)) return Status::InvalidArgument(key, range);
+  if (!(v > lo && v <= hi)) return Status::InvalidArgument(Field(std::string_view(key)), range);
   out = v;
   return Status::Ok();
 }
@@ -117,7 +120,8 @@ Status read_number(const json& o, const char* key, double lo, double hi, double&
 Status read_bool(const json& o, const char* key, bool& out) {
   auto it = o.find(key);
   if (it == o.end()) return Status::Ok();
-  if (!it->is_boolean()) return Status::InvalidArgument(key, "must be true or false");
+  if (!it->is_boolean())
+    return Status::InvalidArgument(Field(std::string_view(key)), "must be true or false");
   out = it->get<bool>();
   return Status::Ok();
 }
@@ -135,10 +139,10 @@ Status check_fields(const json& o, SourceKind source) {
     if (kCommonFields.count(key) || own.count(key)) continue;
     if (other.count(key)) {
       return Status::InvalidArgument(
-          key, std::string("applies to source '") +
-                   (source == SourceKind::kPerlin ? "texture" : "perlin") + "' only");
+          Field(key), std::string("applies to source '") +
+                          (source == SourceKind::kPerlin ? "texture" : "perlin") + "' only");
     }
-    return Status::InvalidArgument(key, "unknown field");
+    return Status::InvalidArgument(Field(key), "unknown field");
   }
   return Status::Ok();
 }
@@ -193,7 +197,7 @@ Result<Recipe> recipe_from_json(const json& o) {
 
 Result<json> parse_json_object(std::string_view text) {
   if (text.size() > kMaxRecipeBytes) {
-    return Status::TooLarge("a recipe is at most 64 KiB of JSON", "recipe");
+    return Status::TooLarge("recipe", "a recipe is at most 64 KiB of JSON");
   }
   bool too_deep = false;
   json::parser_callback_t depth_guard = [&](int depth, json::parse_event_t, json&) {

@@ -214,11 +214,10 @@ Status check_exr(std::span<const unsigned char> b, int64_t max_pixels) {
     const int64_t channels = std::max<int64_t>(1, p.channels);
     if (p.width > max_pixels / p.height ||
         p.width > 4 * max_pixels / (channels * std::min<int64_t>(lines, p.height))) {
-      return Status::TooLarge("the EXR image is " + std::to_string(p.width) + "x" +
-                                  std::to_string(p.height) + " with " + std::to_string(channels) +
-                                  " channels; the limit is " + std::to_string(max_pixels) +
-                                  " pixels",
-                              "image");
+      return Status::TooLarge("image", "the EXR image is " + std::to_string(p.width) + "x" +
+                                           std::to_string(p.height) + " with " +
+                                           std::to_string(channels) + " channels; the limit is " +
+                                           std::to_string(max_pixels) + " pixels");
     }
   }
   return Status::Ok();

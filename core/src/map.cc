@@ -23,9 +23,8 @@ Status validate(const MapOptions& o, int64_t max_pixels) {
   }
   const int64_t pixels = static_cast<int64_t>(o.width) * o.height;
   if (pixels > max_pixels) {
-    return Status::TooLarge("the map would have " + std::to_string(pixels) +
-                                " pixels; the limit is " + std::to_string(max_pixels),
-                            "width");
+    return Status::TooLarge("width", "the map would have " + std::to_string(pixels) +
+                                         " pixels; the limit is " + std::to_string(max_pixels));
   }
   return Status::Ok();
 }

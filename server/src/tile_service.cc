@@ -114,10 +114,9 @@ Result<api::Stored<api::TextureInfo>> TileService::put_texture(
   BLENDTILE_ASSIGN_OR_RETURN(ImageHeader header, read_header(bytes));
   const int64_t pixels = static_cast<int64_t>(header.width) * header.height;
   if (pixels > options_.max_source_pixels) {
-    return Status::TooLarge("the image is " + std::to_string(header.width) + "x" +
-                                std::to_string(header.height) + "; the limit is " +
-                                std::to_string(options_.max_source_pixels) + " pixels",
-                            "image");
+    return Status::TooLarge("image", "the image is " + std::to_string(header.width) + "x" +
+                                         std::to_string(header.height) + "; the limit is " +
+                                         std::to_string(options_.max_source_pixels) + " pixels");
   }
   // A full decode proves the bytes are a whole image before anything is acknowledged.
   std::optional<GenerationGate::Ticket> ticket = gate_.enter();
