@@ -1,9 +1,12 @@
 #include "blendtile/api/recipe_codec.h"
 
+#include <openssl/err.h>
 #include <openssl/evp.h>
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -269,13 +272,35 @@ std::string canonical_json(const Recipe& r) { return to_json(r).dump(); }
 
 std::string recipe_id(const Recipe& r) { return sha256_hex(canonical_json(r)).substr(0, 32); }
 
+namespace {
+
+// Ids and ETags name bytes by their hash; one made without it would name the wrong bytes, and
+// there is nothing to answer instead. So a digest OpenSSL cannot make (no SHA-256 provider) ends
+// the process, with OpenSSL's reason.
+[[noreturn]] void sha256_failed(const char* call) {
+  char reason[256] = "no reason given";
+  if (const unsigned long e = ERR_get_error(); e != 0) ERR_error_string_n(e, reason, sizeof reason);
+  std::fprintf(stderr, "blendtile: SHA-256 is not available (%s failed: %s)\n", call, reason);
+  std::abort();
+}
+
+// Fetched once: EVP_sha256() makes OpenSSL 3 look the algorithm up on every digest, which was
+// half the cost of a short one (an ETag on the cached-response path).
+const EVP_MD* sha256() {
+  static EVP_MD* const kSha256 = EVP_MD_fetch(nullptr, "SHA256", nullptr);
+  if (kSha256 == nullptr) sha256_failed("EVP_MD_fetch");
+  return kSha256;
+}
+
+}  // namespace
+
 std::string sha256_hex(std::span<const unsigned char> bytes) {
   std::array<unsigned char, EVP_MAX_MD_SIZE> digest{};
   unsigned int length = 0;
-  // Fetched once: EVP_sha256() makes OpenSSL 3 look the algorithm up on every digest, which was
-  // half the cost of a short one (an ETag on the cached-response path).
-  static EVP_MD* const kSha256 = EVP_MD_fetch(nullptr, "SHA256", nullptr);
-  EVP_Digest(bytes.data(), bytes.size(), digest.data(), &length, kSha256, nullptr);
+  if (EVP_Digest(bytes.data(), bytes.size(), digest.data(), &length, sha256(), nullptr) != 1) {
+    sha256_failed("EVP_Digest");
+  }
+  if (length != 32) sha256_failed("EVP_Digest (not 32 bytes)");
   static constexpr char kHex[] = "0123456789abcdef";
   std::string hex;
   hex.reserve(2 * length);

@@ -49,7 +49,8 @@ std::string canonical_json(const Recipe& recipe);
 // The first 32 hex digits of SHA-256 over the canonical form, which includes the texture's hash.
 std::string recipe_id(const Recipe& recipe);
 
-// Lowercase hex SHA-256 of bytes.
+// Lowercase hex SHA-256 of bytes. Aborts, with OpenSSL's reason on stderr, if OpenSSL cannot make
+// the digest: no id can be made without it.
 std::string sha256_hex(std::span<const unsigned char> bytes);
 std::string sha256_hex(std::string_view text);
 
