@@ -591,8 +591,8 @@ const RouteSpec kRoutes[] = {
 };
 
 // Whether `path` matches a route pattern: literal text, and "([^/]*)" for any one segment. What
-// std::regex_match would answer for these patterns, without a regex on every request (a test
-// holds the two together).
+// std::regex_match would answer for these patterns, as httplib matches them, without a regex on
+// every request (Routes.LabelsAreBounded holds route_of to a regex of each route).
 bool matches_route(std::string_view pattern, std::string_view path) {
   constexpr std::string_view kSegment = "([^/]*)";
   while (!pattern.empty()) {
@@ -612,18 +612,6 @@ bool matches_route(std::string_view pattern, std::string_view path) {
 std::string route_of(std::string_view path) {
   for (const RouteSpec& r : kRoutes) {
     if (matches_route(r.pattern, path)) return r.label;
-  }
-  return "other";
-}
-
-std::string route_of_by_regex(std::string_view path) {
-  static const std::vector<std::regex> patterns = [] {
-    std::vector<std::regex> v;
-    for (const RouteSpec& r : kRoutes) v.emplace_back(r.pattern);
-    return v;
-  }();
-  for (size_t i = 0; i < patterns.size(); ++i) {
-    if (std::regex_match(path.begin(), path.end(), patterns[i])) return kRoutes[i].label;
   }
   return "other";
 }

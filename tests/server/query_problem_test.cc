@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <string>
 
 #include "blendtile/api/http_api.h"
 #include "blendtile/api/problem.h"
@@ -8,6 +10,41 @@
 
 namespace blendtile::api {
 namespace {
+
+// The route of `path` by std::regex_match, as httplib matches its patterns, on the routes the
+// README lists with "{id}" as any one segment: the plain reference route_of is held to.
+std::string route_by_regex(std::string_view path) {
+  static const char* const kRoutes[] = {"/v1/textures",
+                                        "/v1/textures/{id}",
+                                        "/v1/tiles",
+                                        "/v1/tiles/{id}",
+                                        "/v1/tiles/{id}/image",
+                                        "/v1/tiles/{id}/source",
+                                        "/v1/tiles/{id}/map",
+                                        "/v1/tiles/{id}/blend",
+                                        "/healthz",
+                                        "/readyz",
+                                        "/metrics",
+                                        "/openapi.yaml",
+                                        "/",
+                                        "/playground.js",
+                                        "/playground.css"};
+  for (const char* route : kRoutes) {
+    std::string pattern;
+    for (std::string_view rest = route; !rest.empty();) {
+      if (rest.starts_with("{id}")) {
+        pattern += "[^/]*";
+        rest.remove_prefix(4);
+      } else {
+        if (rest[0] == '.') pattern += '\\';
+        pattern += rest[0];
+        rest.remove_prefix(1);
+      }
+    }
+    if (std::regex_match(path.begin(), path.end(), std::regex(pattern))) return route;
+  }
+  return "other";
+}
 
 Result<Query> query(std::multimap<std::string, std::string> params) {
   return Query::from(params, {"width", "x", "t", "seed", "format"});
@@ -105,7 +142,7 @@ TEST(Routes, LabelsAreBounded) {
                            "/readyz",
                            "/v1/texturesx",
                            "/v1/tiles/abc/map?x=1"}) {
-    EXPECT_EQ(route_of(path), route_of_by_regex(path)) << path;
+    EXPECT_EQ(route_of(path), route_by_regex(path)) << path;
   }
   EXPECT_NE(openapi_yaml().find("openapi: 3.1.0"), std::string_view::npos);
 }

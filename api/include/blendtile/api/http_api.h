@@ -31,9 +31,6 @@ void register_routes(httplib::Server& server, Backend& backend, const ApiOptions
 // The route pattern a path belongs to ("/v1/tiles/{id}/map", …, or "other"): a bounded label for
 // metrics and logs.
 std::string route_of(std::string_view path);
-// The same, by std::regex_match on the routes' patterns as httplib matches them: the plain path
-// route_of is tested against.
-std::string route_of_by_regex(std::string_view path);
 
 // The OpenAPI document and the playground's files (GET /), built into the binary.
 std::string_view openapi_yaml();
