@@ -1,5 +1,5 @@
 // The OpenImageIO codec module (oiio_backend.h): JPEG, TIFF and OpenEXR, PNG when asked for by
-// DecodeOptions::native_png = false, and resampling.
+// png_via_openimageio (DecodeOptions, EncodeOptions), and resampling.
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -59,15 +59,17 @@ int written_channels(Format f, int channels) {
 
 // OpenImageIO's readers may throw from inside (GIF's threw std::length_error on a damaged file,
 // fuzz/corpus/decode/gif-length-error, which would have ended the process). core never throws
-// across its API, so every decode runs under this.
+// across its API, so every call into OpenImageIO runs under this, returning `failure`: for a
+// decode the image's fault (kCorruptData), for an encode or a resize not (kInternal, kIoError).
 template <typename F>
-auto without_exceptions(F&& decode) -> decltype(decode()) {
+auto without_exceptions(F&& call, Status failure) -> decltype(call()) {
   try {
-    return decode();
+    return call();
   } catch (...) {
-    return Status::CorruptData("the image is damaged: its decoder failed");
+    return failure;
   }
 }
+const Status kDecoderFailed = Status::CorruptData("the image is damaged: its decoder failed");
 
 // Opens an OpenImageIO reader on in-memory bytes. The proxy must outlive the reader.
 Result<std::unique_ptr<oiio::ImageInput>> open_reader(const std::string& ext,
@@ -210,14 +212,25 @@ void set_limits(int64_t max_pixels) {
 const OiioBackend kBackend{
     kOiioBackendAbi,
     [](std::span<const unsigned char> b, const std::string& ext) {
-      return without_exceptions([&] { return read_header_of(b, ext); });
+      return without_exceptions([&] { return read_header_of(b, ext); }, kDecoderFailed);
     },
     [](std::span<const unsigned char> b, const std::string& ext, const DecodeOptions& o) {
-      return without_exceptions([&] { return decode_of(b, ext, o); });
+      return without_exceptions([&] { return decode_of(b, ext, o); }, kDecoderFailed);
     },
-    encode,
-    encode_to_file,
-    resize,
+    [](int width, int height, int channels, const RowSource& rows, const EncodeOptions& o) {
+      return without_exceptions([&] { return encode(width, height, channels, rows, o); },
+                                Status::Internal("OpenImageIO's encoder failed"));
+    },
+    [](const std::string& path, int width, int height, int channels, const RowSource& rows,
+       const EncodeOptions& o) {
+      return without_exceptions(
+          [&] { return encode_to_file(path, width, height, channels, rows, o); },
+          Status::IoError("cannot write the image: OpenImageIO's encoder failed"));
+    },
+    [](const Plane& plane, int width, int height) {
+      return without_exceptions([&] { return resize(plane, width, height); },
+                                Status::Internal("OpenImageIO's resize failed"));
+    },
     set_limits,
 };
 
