@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -164,14 +165,44 @@ TEST_F(Cli, MapPiecesJoin) {
   }
 }
 
+// With a hard edge (softness 0) every output pixel is a's or b's pixel at the same plane
+// coordinates (sampled periodically, gray spread to RGB), and a Perlin map at threshold 0.5 picks
+// each for a good share of the pixels: a blend that ignored either texture fails here.
 TEST_F(Cli, BlendUsesBothTextures) {
   const CliRun r =
       run_cli({"blend", "--perlin", "--a", image("brick.png"), "--b", image("coffee.png"),
                "--width", "300", "--height", "200", "--softness", "0", "-o", out("b.png")});
   ASSERT_EQ(r.status, 0) << r.err;
-  const Image b = decode(out("b.png"));
-  EXPECT_EQ(b.width(), 300);
-  EXPECT_EQ(b.channels(), 3);
+  const Image blend = decode(out("b.png"));
+  ASSERT_EQ(blend.width(), 300);
+  ASSERT_EQ(blend.height(), 200);
+  ASSERT_EQ(blend.channels(), 3);
+  const Image a = decode(image("brick.png")), b = decode(image("coffee.png"));
+  auto channel = [](const Image& image, int x, int y, int k) {
+    const float* p = image.pixel(x % image.width(), y % image.height());
+    return image.channels() < 3 ? p[0] : p[k];
+  };
+  auto same = [&](const Image& source, int x, int y) {
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(blend.pixel(x, y)[k] - channel(source, x, y, k)) > 0.5f / 255) return false;
+    }
+    return true;
+  };
+  int from_a = 0, from_b = 0, neither = 0;
+  for (int y = 0; y < 200; ++y) {
+    for (int x = 0; x < 300; ++x) {
+      const bool is_a = same(a, x, y), is_b = same(b, x, y);
+      if (is_a && is_b) continue;  // the two textures agree here: no evidence either way
+      from_a += is_a;
+      from_b += is_b;
+      neither += !is_a && !is_b;
+    }
+  }
+  EXPECT_EQ(neither, 0) << "pixels that are neither a's nor b's";
+  const int decided = from_a + from_b;
+  ASSERT_GT(decided, 300 * 200 / 2);
+  EXPECT_GT(from_a, decided / 5) << "a is hardly used";
+  EXPECT_GT(from_b, decided / 5) << "b is hardly used";
 }
 
 TEST_F(Cli, RecipeFileGivesTheSameTileAsFlags) {
