@@ -2,9 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstring>
-#include <regex>
+#include <map>
+#include <span>
+#include <string>
+#include <vector>
 
 #include "test_util.h"
 
@@ -62,20 +66,128 @@ TEST(Codec, LosslessFormatsRoundTrip) {
   }
 }
 
+// The parts of each container where a time of writing would be, read as the formats define
+// them (a text search would miss PNG's binary tIME chunk).
+
+// PNG: every chunk's type, and the keywords of its text chunks.
+std::vector<std::string> png_chunks(const Bytes& b, std::vector<std::string>& keywords) {
+  std::vector<std::string> types;
+  for (size_t at = 8; at + 12 <= b.size();) {
+    const uint32_t length =
+        uint32_t{b[at]} << 24 | uint32_t{b[at + 1]} << 16 | uint32_t{b[at + 2]} << 8 | b[at + 3];
+    const std::string type(b.begin() + at + 4, b.begin() + at + 8);
+    types.push_back(type);
+    if (type == "tEXt" || type == "zTXt" || type == "iTXt") {
+      const char* text = reinterpret_cast<const char*>(&b[at + 8]);
+      keywords.emplace_back(text, strnlen(text, length));
+    }
+    at += 12 + size_t{length};
+  }
+  return types;
+}
+
+// TIFF (and a JPEG's Exif block, which is TIFF): the tags of the first directory, and the ASCII
+// value of each.
+std::map<int, std::string> tiff_tags(std::span<const unsigned char> t) {
+  std::map<int, std::string> tags;
+  if (t.size() < 8) return tags;
+  const bool little = t[0] == 'I';
+  auto u16 = [&](size_t at) { return little ? t[at] | t[at + 1] << 8 : t[at] << 8 | t[at + 1]; };
+  auto u32 = [&](size_t at) {
+    return little ? uint32_t(u16(at)) | uint32_t(u16(at + 2)) << 16
+                  : uint32_t(u16(at)) << 16 | uint32_t(u16(at + 2));
+  };
+  const size_t ifd = u32(4);
+  if (ifd + 2 > t.size()) return tags;
+  for (int i = 0, n = u16(ifd); i < n && ifd + 2 + 12 * (i + 1) <= t.size(); ++i) {
+    const size_t e = ifd + 2 + 12 * i;
+    const int tag = u16(e), type = u16(e + 2);
+    const uint32_t count = u32(e + 4);
+    std::string value;
+    if (type == 2) {  // ASCII: in the entry when it fits in 4 bytes, else at the offset
+      const size_t at = count <= 4 ? e + 8 : u32(e + 8);
+      if (at + count <= t.size()) value.assign(t.begin() + at, t.begin() + at + count);
+      value = value.substr(0, value.find('\0'));
+    }
+    tags[tag] = value;
+  }
+  return tags;
+}
+
+// A JPEG's Exif block (APP1 "Exif\0\0" then TIFF), or nothing.
+std::span<const unsigned char> jpeg_exif(const Bytes& b) {
+  for (size_t at = 2; at + 4 <= b.size() && b[at] == 0xff;) {
+    const int marker = b[at + 1];
+    const size_t length = size_t{b[at + 2]} << 8 | b[at + 3];
+    if (marker == 0xda) break;  // start of scan: no more metadata
+    if (marker == 0xe1 && length >= 8 && std::memcmp(&b[at + 4], "Exif\0\0", 6) == 0) {
+      return std::span(b).subspan(at + 10, length - 8);
+    }
+    at += 2 + length;
+  }
+  return {};
+}
+
+// OpenEXR: the header's attributes, name to value bytes.
+std::map<std::string, std::string> exr_attributes(const Bytes& b) {
+  std::map<std::string, std::string> attributes;
+  size_t at = 8;  // magic number and version
+  while (at < b.size() && b[at] != 0) {
+    const std::string name(reinterpret_cast<const char*>(&b[at]));
+    at += name.size() + 1;
+    const std::string type(reinterpret_cast<const char*>(&b[at]));
+    at += type.size() + 1;
+    if (at + 4 > b.size()) break;
+    uint32_t size;
+    std::memcpy(&size, &b[at], 4);
+    at += 4;
+    if (at + size > b.size()) break;
+    attributes[name].assign(b.begin() + at, b.begin() + at + size);
+    at += size;
+  }
+  return attributes;
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
 TEST(Codec, OutputsCarryNoTimeOfWriting) {
   // A clock in the file would make the same recipe give other bytes a second later.
-  const std::regex timestamp("[0-9]{4}:[0-9]{2}:[0-9]{2} [0-9]{2}:[0-9]{2}:[0-9]{2}");
-  for (auto [format, bits] : {std::pair{Format::kPng, 8},
-                              {Format::kTiff, 8},
-                              {Format::kTiff, 32},
-                              {Format::kExr, 16},
-                              {Format::kJpeg, 8}}) {
+  const Plane plane = quantized_plane(16, 16, 255);
+  for (bool via_openimageio : {false, true}) {
     EncodeOptions o;
-    o.format = format;
+    o.png_via_openimageio = via_openimageio;
+    std::vector<std::string> keywords;
+    const std::vector<std::string> chunks = png_chunks(*encode_plane(plane, o), keywords);
+    ASSERT_TRUE(contains(chunks, "IHDR") && contains(chunks, "IEND")) << "not read as PNG";
+    EXPECT_FALSE(contains(chunks, "tIME")) << "openimageio " << via_openimageio;
+    EXPECT_FALSE(contains(keywords, "Creation Time")) << "openimageio " << via_openimageio;
+  }
+  for (int bits : {8, 32}) {
+    EncodeOptions o;
+    o.format = Format::kTiff;
     o.bits = bits;
-    const Bytes bytes = *encode_plane(quantized_plane(16, 16, 255), o);
-    const std::string text(bytes.begin(), bytes.end());
-    EXPECT_FALSE(std::regex_search(text, timestamp)) << format_name(format);
+    const std::map<int, std::string> tags = tiff_tags(*encode_plane(plane, o));
+    ASSERT_TRUE(tags.count(256)) << "no ImageWidth: not read as TIFF";
+    // DateTime (306) absent, or present with no time in it.
+    if (tags.count(306)) EXPECT_EQ(tags.at(306), "") << "bits " << bits;
+  }
+  {
+    EncodeOptions o;
+    o.format = Format::kJpeg;
+    const std::map<int, std::string> tags = tiff_tags(jpeg_exif(*encode_plane(plane, o)));
+    if (tags.count(306)) EXPECT_EQ(tags.at(306), "");
+  }
+  for (int bits : {16, 32}) {
+    EncodeOptions o;
+    o.format = Format::kExr;
+    o.bits = bits;
+    const std::map<std::string, std::string> a = exr_attributes(*encode_plane(plane, o));
+    ASSERT_TRUE(a.count("dataWindow") && a.count("channels")) << "not read as OpenEXR";
+    // capDate ("YYYY:MM:DD hh:mm:ss") absent, or present and empty.
+    if (a.count("capDate")) EXPECT_EQ(a.at("capDate"), "") << "bits " << bits;
+    EXPECT_FALSE(a.count("DateTime")) << "bits " << bits;
   }
 }
 
