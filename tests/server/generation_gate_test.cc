@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
+#include <vector>
 
 namespace blendtile::server {
 namespace {
@@ -26,11 +30,17 @@ TEST(GenerationGate, RefusesAtOnceWhenWorkersAndQueueAreFull) {
   EXPECT_EQ(gate.running(), 0);
 }
 
-TEST(GenerationGate, NeverRunsMoreThanItsWorkers) {
-  GenerationGate gate(3, 100);
+// Generations that hold their slot until the test lets them go: exactly `workers` get in (a gate
+// that ran fewer at a time would never get there), the rest wait, and none gets in beyond.
+TEST(GenerationGate, RunsAsManyAsItsWorkersAndNeverMore) {
+  constexpr int kWorkers = 3, kCallers = 12;
+  GenerationGate gate(kWorkers, 100);
   std::atomic<int> now{0}, peak{0};
+  std::mutex mutex;
+  std::condition_variable released_cv;
+  bool released = false;
   std::vector<std::thread> threads;
-  for (int i = 0; i < 12; ++i) {
+  for (int i = 0; i < kCallers; ++i) {
     threads.emplace_back([&] {
       auto t = gate.enter();
       ASSERT_TRUE(t.has_value());
@@ -38,13 +48,31 @@ TEST(GenerationGate, NeverRunsMoreThanItsWorkers) {
       int p = peak.load();
       while (n > p && !peak.compare_exchange_weak(p, n)) {
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      std::unique_lock<std::mutex> lock(mutex);
+      released_cv.wait(lock, [&] { return released; });
       --now;
     });
   }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while ((now.load() < kWorkers || gate.waiting() < kCallers - kWorkers) &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_EQ(now.load(), kWorkers) << "not as many generations at once as there are workers";
+  EXPECT_EQ(gate.running(), kWorkers);
+  EXPECT_EQ(gate.waiting(), kCallers - kWorkers);
+  // Time for a gate that let in a fourth to show it.
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(now.load(), kWorkers);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    released = true;
+  }
+  released_cv.notify_all();
   for (auto& t : threads) t.join();
-  EXPECT_LE(peak.load(), 3);
-  EXPECT_GE(peak.load(), 1);
+  EXPECT_EQ(peak.load(), kWorkers);
+  EXPECT_EQ(gate.running(), 0);
+  EXPECT_EQ(gate.waiting(), 0);
 }
 
 }  // namespace
