@@ -1,6 +1,9 @@
 find_package(benchmark REQUIRED)
-add_executable(blendtile_bench core_bench.cc)
-target_link_libraries(blendtile_bench PRIVATE blendtile_core benchmark::benchmark)
+add_executable(blendtile_bench core_bench.cc deflate_bench.cc)
+# deflate_bench.cc measures the deflater inside the library (core/src) beside libdeflate's.
+target_include_directories(blendtile_bench PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+target_link_libraries(blendtile_bench PRIVATE blendtile_core benchmark::benchmark
+  PkgConfig::libdeflate ZLIB::ZLIB)
 # libnoise (Debian's libnoise-dev, installed by `scripts/install-deps.sh --bench`) is what the
 # Perlin benchmark is measured beside; without it that one comparison is left out.
 find_library(LIBNOISE_LIBRARY noise)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Issue targets 4 and 6 from the Google Benchmark programs (medians of REPS repetitions): Perlin
 # fBm beside libnoise's Perlin module, the map encoder's cost per pixel from 1024² to 16384², the
-# pipeline's time per N² log N from 256² to 2048², and a cold map request against a cached one.
+# pipeline's time per N² log N from 256² to 2048², the hinted deflater against libdeflate level 1
+# on the same map rows, and a cold map request against a cached one.
 #   bench/core_ratios.sh [REPS]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -40,6 +41,11 @@ print(f"    4096² in process: fast path {t('BM_MapEncode/4096/real_time')*1e3:.
 norm = {n: t(f"BM_TilePipeline/{n}/real_time") / (n * n * math.log2(n)) for n in (256, 512, 1024, 2048)}
 print("6b. tile pipeline, ns per N² log2 N: " + ", ".join(f"{n}²: {v*1e9:.2f}" for n, v in norm.items())
       + f"; ratio 2048²/256² = {norm[2048]/norm[256]:.2f} (target: no growth, <= 1)")
+for size, tile in ((4096, 128), (512, 256)):
+    h, l = f"BM_DeflateMapRowsHinted/{size}/{tile}/real_time", f"BM_DeflateMapRowsLibdeflate1/{size}/{tile}/real_time"
+    print(f"6d. deflate of a {size}² map's rows ({tile}² tile): hinted {t(h)*1e3:.2f} ms, "
+          f"libdeflate level 1 {t(l)*1e3:.2f} ms; time ratio {t(h)/t(l):.2f}, size ratio "
+          f"{med[h]['compressed_bytes']/med[l]['compressed_bytes']:.2f}")
 cold, cached = t("BM_MapRequestNewTile/iterations:200/real_time"), t("BM_MapRequestCached/real_time")
 print(f"6c. 512² map over one kept-alive connection: cold (a new tile's first map) {cold*1e3:.2f} ms, cached {cached*1e6:.0f} us; "
       f"ratio {cold/cached:.1f} (target <= 5)")
