@@ -1,5 +1,6 @@
-// The filters of DESIGN §2.1 written as plainly as possible, for tests to hold the optimized code
-// against: 2-D sums over both axes at once (not separable passes), in double, periodic indices.
+// The filters of docs/design.md §2.1 written as plainly as possible, for tests to hold the
+// optimized code against: 2-D sums over both axes at once (not separable passes), in double,
+// periodic indices.
 #pragma once
 
 #include "blendtile/filters.h"

@@ -1,4 +1,5 @@
-// A map row as runs of tile rows (DESIGN §2.3), shared by render_map_row and the map encoder.
+// A map row as runs of tile rows (docs/design.md §2.3), shared by render_map_row and the map
+// encoder.
 #pragma once
 
 #include <algorithm>

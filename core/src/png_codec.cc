@@ -190,7 +190,8 @@ void store_png_samples(const float* samples, size_t n, int bits, uint8_t* out) {
 #if defined(__SSE2__)
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), half = _mm_set1_ps(0.5f);
   const __m128 scale = _mm_set1_ps(bits == 8 ? 255.0f : 65535.0f);
-  // max(x, 0) is x > 0 ? x : 0, so NaN becomes 0 as in clamp_unit; then min(·, 1).
+  // _mm_max_ps(x, 0) is x > 0 ? x : 0, so NaN becomes 0 as in quantize_u8 and quantize_u16
+  // (png_codec.h); then min(·, 1), scale, + 0.5 and truncate, as they do.
   auto quantized = [&](const float* at) {
     const __m128 clamped = _mm_min_ps(_mm_max_ps(_mm_loadu_ps(at), zero), one);
     return _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(clamped, scale), half));

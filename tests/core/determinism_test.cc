@@ -1,4 +1,4 @@
-// The same recipe gives byte-identical output on every run and thread count (DESIGN §3).
+// The same recipe gives byte-identical output on every run and thread count (docs/design.md §3).
 #include <gtest/gtest.h>
 
 #include "blendtile/codec.h"

@@ -14,7 +14,7 @@ using test::random_plane;
 
 using test::wrap;
 
-// The definitions of DESIGN §2.1, written as plainly as possible.
+// The definitions of docs/design.md §2.1, written as plainly as possible.
 std::vector<float> plain_down(const std::vector<float>& x) {
   const int n = static_cast<int>(x.size());
   std::vector<float> d(n / 2, 0.0f);

@@ -1,8 +1,8 @@
 // Periodic analysis (down) and refinement (up) filters of the quadratic B-spline basis, and the
-// multi-level low-pass of a tile in any basis (DESIGN §2.1). All indices wrap (periodic_index).
-// Rules for every function here: inputs are not modified, outputs are new values; sizes that a
-// function cannot take are reported as a Status by lowpass() and are preconditions elsewhere;
-// results are the same for any thread count. Thread-safe.
+// multi-level low-pass of a tile in any basis (docs/design.md §2.1). All indices wrap
+// (periodic_index). Rules for every function here: inputs are not modified, outputs are new values;
+// sizes that a function cannot take are reported as a Status by lowpass() and are preconditions
+// elsewhere; results are the same for any thread count. Thread-safe.
 #pragma once
 
 #include <array>

@@ -1,6 +1,6 @@
 // Integer hashing for everything that must be random-looking yet reproducible: Perlin gradients,
-// variant seeds, crop offsets and map arrangements. The values are part of the output format:
-// changing them changes every tile. Pure functions; thread-safe.
+// variant seeds, crop offsets and map arrangements (docs/design.md §2.7). The values are part of
+// the output format: changing them changes every tile. Pure functions; thread-safe.
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,5 @@
-// Blend maps: windows of the infinite plane tiled by a tile's variants (DESIGN §2.3). The cell
-// (cx, cy) uses variant hash(seed, cx, cy) mod K, so a map fetched in pieces at offsets joins
+// Blend maps: windows of the infinite plane tiled by a tile's variants (docs/design.md §2.3). The
+// cell (cx, cy) uses variant hash(seed, cx, cy) mod K, so a map fetched in pieces at offsets joins
 // exactly into the whole. Rows are rendered one at a time, for encoders that stream. Thread-safe.
 #pragma once
 

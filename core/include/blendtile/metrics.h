@@ -1,5 +1,5 @@
-// Seam and repetition metrics (DESIGN §2.5). Tests, benchmarks and the service all report these
-// same definitions. Computed in double precision in a fixed order. Thread-safe.
+// Seam and repetition metrics (docs/design.md §2.5). Tests, benchmarks and the service all report
+// these same definitions. Computed in double precision in a fixed order. Thread-safe.
 #pragma once
 
 #include "blendtile/plane.h"

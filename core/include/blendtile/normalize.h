@@ -1,6 +1,6 @@
-// Normalization of a tile and its variants with one shared mapping (DESIGN §2.2 step 4). Sharing
-// the mapping is what keeps the border band of all variants bit-identical after normalization;
-// each mapping is a function of the sample value alone. Thread-safe.
+// Normalization of a tile and its variants with one shared mapping (docs/design.md §2.2 step 4).
+// Sharing the mapping is what keeps the border band of all variants bit-identical after
+// normalization; each mapping is a function of the sample value alone. Thread-safe.
 #pragma once
 
 #include <vector>

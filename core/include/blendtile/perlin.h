@@ -1,6 +1,7 @@
-// Periodic Perlin gradient noise and its fBm sum (DESIGN §2.4): every octave has a whole number of
-// lattice cells across the tile and gradients hashed from the lattice point modulo that count, so
-// each octave, and so the sum, tiles exactly. Thread-safe; deterministic for any thread count.
+// Periodic Perlin gradient noise and its fBm sum (docs/design.md §2.4): every octave has a whole
+// number of lattice cells across the tile and gradients hashed from the lattice point modulo that
+// count, so each octave, and so the sum, tiles exactly. Thread-safe; deterministic for any thread
+// count.
 #pragma once
 
 #include <cstdint>

@@ -1,6 +1,6 @@
-// Turning an uploaded texture into a source tile (DESIGN §2.4): pick one channel, then fit it to
-// the tile size by centre crop or resize. Values are those of the decoded image (codec.h scales
-// integer formats to [0, 1]). Thread-safe.
+// Turning an uploaded texture into a source tile (docs/design.md §2.4): pick one channel, then fit
+// it to the tile size by centre crop or resize. Values are those of the decoded image (codec.h
+// scales integer formats to [0, 1]). Thread-safe.
 #pragma once
 
 #include "blendtile/plane.h"

@@ -1,4 +1,4 @@
-// The repeatable tile pipeline (DESIGN §2.2, §2.3): source tile R → periodic component →
+// The repeatable tile pipeline (docs/design.md §2.2, §2.3): source tile R → periodic component →
 // low-pass (or band-pass) in a refinable basis → variants sharing T's border band → one shared
 // normalization. A TileRecipe with every field set describes a tile completely; the same recipe
 // and source give byte-identical tiles on every run and thread count. Thread-safe.

@@ -1,6 +1,6 @@
-// Variants against visible repetition (DESIGN §2.3): another instance S of the tile mixed into the
-// inside of the tile T through a window that is 0 on a border band, so every variant keeps T's
-// border band bit for bit and any arrangement of variants is seamless. Thread-safe.
+// Variants against visible repetition (docs/design.md §2.3): another instance S of the tile mixed
+// into the inside of the tile T through a window that is 0 on a border band, so every variant keeps
+// T's border band bit for bit and any arrangement of variants is seamless. Thread-safe.
 #pragma once
 
 #include "blendtile/plane.h"

@@ -1,6 +1,6 @@
 // The recipe codec: recipe JSON ⇄ core TileRecipe, with every default filled in, unknown fields
 // and out-of-range values rejected with the field named, and the canonical form and id of
-// DESIGN §3. Shared by the CLI and the HTTP API; knows nothing of HTTP. Never throws.
+// docs/design.md §3. Shared by the CLI and the HTTP API; knows nothing of HTTP. Never throws.
 // Thread-safe: pure functions.
 //
 // A recipe is a flat JSON object:
