@@ -216,7 +216,7 @@ Status MemoryStore::put(std::string_view kind, std::string_view name,
                         std::span<const unsigned char> bytes) {
   BLENDTILE_RETURN_IF_ERROR(check_names(kind, name));
   std::lock_guard lock(mutex_);
-  if (fail_) return Status::IoError("store failing (test)");
+  if (fail_) return Status::IoError("store failing");
   blobs_.try_emplace(std::string(kind) + "/" + std::string(name), bytes.begin(), bytes.end());
   return Status::Ok();
 }
@@ -224,7 +224,7 @@ Status MemoryStore::put(std::string_view kind, std::string_view name,
 Result<Bytes> MemoryStore::get(std::string_view kind, std::string_view name) {
   BLENDTILE_RETURN_IF_ERROR(check_names(kind, name));
   std::lock_guard lock(mutex_);
-  if (fail_) return Status::IoError("store failing (test)");
+  if (fail_) return Status::IoError("store failing");
   auto it = blobs_.find(std::string(kind) + "/" + std::string(name));
   if (it == blobs_.end())
     return Status::NotFound(std::string(kind) + " '" + std::string(name) + "' not found");
@@ -232,7 +232,9 @@ Result<Bytes> MemoryStore::get(std::string_view kind, std::string_view name) {
 }
 
 bool MemoryStore::exists(std::string_view kind, std::string_view name) {
+  if (!check_names(kind, name).ok()) return false;
   std::lock_guard lock(mutex_);
+  if (fail_) return false;
   return blobs_.count(std::string(kind) + "/" + std::string(name)) > 0;
 }
 

@@ -31,9 +31,14 @@ void exercise(Store& store) {
 TEST(Store, MemoryStore) {
   MemoryStore store;
   exercise(store);
+  EXPECT_FALSE(store.exists("textures", "../abc")) << "a name the store refuses";
   store.set_failing(true);
   EXPECT_EQ(store.get("textures", "abc").status().code(), StatusCode::kIoError);
+  EXPECT_EQ(store.put("textures", "def", kHello).code(), StatusCode::kIoError);
+  EXPECT_FALSE(store.exists("textures", "abc")) << "exists while failing";
   EXPECT_FALSE(store.check().ok());
+  store.set_failing(false);
+  EXPECT_TRUE(store.exists("textures", "abc"));
 }
 
 TEST(Store, FileStoreWritesWholeFilesUnderRealNames) {

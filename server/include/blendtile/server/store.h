@@ -1,7 +1,7 @@
 // The store: named blobs in a few kinds ("textures", "tiles"), written so that a crash never leaves
 // a half file under a real name. Names are content hashes, so replicas sharing one directory agree
 // and a second write of a name is a no-op. FileStore is the real one (a data directory);
-// MemoryStore is the fake the tests use. Thread-safe.
+// MemoryStore keeps them in memory (and is the tests' fake). Thread-safe.
 #pragma once
 
 #include <atomic>
@@ -25,10 +25,14 @@ class Store {
   // built.
   virtual Status put(std::string_view kind, std::string_view name,
                      std::span<const unsigned char> bytes) = 0;
-  // kNotFound when absent.
+  // The bytes; kNotFound when absent, kInvalidArgument for a name the store refuses, kIoError when
+  // the store cannot be read.
   virtual Result<Bytes> get(std::string_view kind, std::string_view name) = 0;
+  // True if kind/name is stored; false if it is absent, if the name is one the store refuses, and
+  // when the store cannot be read (any error of access(2) for FileStore; while failing for
+  // MemoryStore): a caller that needs the difference calls get().
   virtual bool exists(std::string_view kind, std::string_view name) = 0;
-  // Ok when the store can be read and written now.
+  // Ok when the store can be read and written now; kIoError otherwise.
   virtual Status check() = 0;
 };
 
@@ -57,14 +61,17 @@ class FileStore : public Store {
   std::string dir_;
 };
 
+// Blobs in memory: a supported store (a process that needs none on disk), and the tests' fake.
+// It obeys the same rules as FileStore, names included, and set_failing() fails every call.
 class MemoryStore : public Store {
  public:
   Status put(std::string_view kind, std::string_view name,
              std::span<const unsigned char> bytes) override;
   Result<Bytes> get(std::string_view kind, std::string_view name) override;
   bool exists(std::string_view kind, std::string_view name) override;
-  Status check() override { return fail_ ? Status::IoError("store failing (test)") : Status::Ok(); }
-  // Makes every later call fail with kIoError, as a broken disk would.
+  Status check() override { return fail_ ? Status::IoError("store failing") : Status::Ok(); }
+  // Makes every later call fail, as a broken disk would: put, get and check with kIoError, and
+  // exists answers false.
   void set_failing(bool fail) { fail_ = fail; }
 
  private:
