@@ -1,7 +1,8 @@
 // Blending two textures through a blend map (the paper's Fig. 4, docs/design.md §2.6):
 // out = A·(1 − w) + B·w with w = smoothstep(t − s/2, t + s/2, M). Both textures are sampled
 // periodically in the map's plane coordinates, so a blend fetched in pieces joins like its map.
-// Thread-safe.
+// Thread-safe. Rules: blend_weight and blend_row take options that passed validate(), blend_row
+// images that already have the output's channels (to_channels); neither fails nor throws.
 #pragma once
 
 #include <cstdint>

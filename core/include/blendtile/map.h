@@ -1,6 +1,9 @@
 // Blend maps: windows of the infinite plane tiled by a tile's variants (docs/design.md §2.3). The
 // cell (cx, cy) uses variant hash(seed, cx, cy) mod K, so a map fetched in pieces at offsets joins
 // exactly into the whole. Rows are rendered one at a time, for encoders that stream. Thread-safe.
+// Rules: render_map_row and render_map take options that passed validate() and variants of one
+// size, and never fail; render_map is render_map_row for every row, the same samples for any thread
+// count.
 #pragma once
 
 #include <cstdint>
