@@ -124,7 +124,7 @@ std::multimap<std::string, std::string> params_of(const Request& req) {
 
 Status body_too_large(size_t limit) {
   return Status::TooLarge(
-      "the request body is over the limit of " + std::to_string(limit) + " bytes", "body");
+      "body", "the request body is over the limit of " + std::to_string(limit) + " bytes");
 }
 
 // Why a body could not be read: over the limit (declared or counted), or cut off.
@@ -499,11 +499,13 @@ class Routes {
 
   Result<std::shared_ptr<const Image>> texture_param(const Query& q, const char* name) {
     if (!q.has(name)) {
-      return Status::Malformed(name, "is required: the id of an uploaded texture");
+      return Status::Malformed(Field(std::string_view(name)),
+                               "is required: the id of an uploaded texture");
     }
     const std::string id = q.text(name, "");
     if (!is_hex_id(id, 64)) {
-      return Status::InvalidArgument(name, "must be a texture id: 64 lowercase hex digits");
+      return Status::InvalidArgument(Field(std::string_view(name)),
+                                     "must be a texture id: 64 lowercase hex digits");
     }
     Result<std::shared_ptr<const Image>> image = backend_.decoded_texture(id);
     if (!image.ok() && image.status().code() == StatusCode::kNotFound) {
@@ -520,7 +522,7 @@ class Routes {
     }
     for (const auto& [name, part] : parts) {
       if (name != "image" && name != "recipe") {
-        return Status::Malformed(name, "unknown part; the parts are 'image' and 'recipe'");
+        return Status::Malformed(Field(name), "unknown part; the parts are 'image' and 'recipe'");
       }
     }
     const auto* data = reinterpret_cast<const unsigned char*>(image->second.data.data());
@@ -562,8 +564,8 @@ class Routes {
     const int side = std::max(r.tile.width, r.tile.height);
     if (side > limits_.max_tile_side) {
       return Status::TooLarge(
-          "tiles are at most " + std::to_string(limits_.max_tile_side) + " pixels on a side here",
-          r.tile.width >= r.tile.height ? "width" : "height");
+          r.tile.width >= r.tile.height ? Field("width") : Field("height"),
+          "tiles are at most " + std::to_string(limits_.max_tile_side) + " pixels on a side here");
     }
     return Status::Ok();
   }
@@ -604,8 +606,8 @@ const RouteSpec kRoutes[] = {
 };
 
 // Whether `path` matches a route pattern: literal text, and "([^/]*)" for any one segment. What
-// std::regex_match would answer for these patterns, without a regex on every request (a test
-// holds the two together).
+// std::regex_match would answer for these patterns, as httplib matches them, without a regex on
+// every request (Routes.LabelsAreBounded holds route_of to a regex of each route).
 bool matches_route(std::string_view pattern, std::string_view path) {
   constexpr std::string_view kSegment = "([^/]*)";
   while (!pattern.empty()) {
@@ -633,18 +635,6 @@ std::vector<RouteInfo> route_table() {
   std::vector<RouteInfo> table;
   for (const RouteSpec& r : kRoutes) table.push_back({r.label, r.allow});
   return table;
-}
-
-std::string route_of_by_regex(std::string_view path) {
-  static const std::vector<std::regex> patterns = [] {
-    std::vector<std::regex> v;
-    for (const RouteSpec& r : kRoutes) v.emplace_back(r.pattern);
-    return v;
-  }();
-  for (size_t i = 0; i < patterns.size(); ++i) {
-    if (std::regex_match(path.begin(), path.end(), patterns[i])) return kRoutes[i].label;
-  }
-  return "other";
 }
 
 void register_routes(httplib::Server& server, Backend& backend, const ApiOptions& limits) {

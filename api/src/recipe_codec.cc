@@ -1,9 +1,12 @@
 #include "blendtile/api/recipe_codec.h"
 
+#include <openssl/err.h>
 #include <openssl/evp.h>
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -51,7 +54,8 @@ Status read_enum(const json& o, const char* key, const EnumName<E> (&table)[N], 
   if (it == o.end()) return Status::Ok();
   std::string choices;
   for (const auto& e : table) choices += (choices.empty() ? "" : ", ") + std::string(e.name);
-  if (!it->is_string()) return Status::InvalidArgument(key, "must be one of " + choices);
+  if (!it->is_string())
+    return Status::InvalidArgument(Field(std::string_view(key)), "must be one of " + choices);
   for (const auto& e : table) {
     if (e.name == it->get_ref<const std::string&>()) {
       out = e.value;
@@ -59,7 +63,8 @@ Status read_enum(const json& o, const char* key, const EnumName<E> (&table)[N], 
     }
   }
   return Status::InvalidArgument(
-      key, "unknown value '" + it->get<std::string>() + "'; must be one of " + choices);
+      Field(std::string_view(key)),
+      "unknown value '" + it->get<std::string>() + "'; must be one of " + choices);
 }
 
 // An integer in [lo, hi]; a number with no fractional part (4.0) counts as an integer.
@@ -72,20 +77,21 @@ Status read_int(const json& o, const char* key, int64_t lo, int64_t hi, Int& out
   int64_t v = 0;
   if (it->is_number_unsigned()) {
     const uint64_t u = it->get<uint64_t>();
-    if (u > static_cast<uint64_t>(hi)) return Status::InvalidArgument(key, range);
+    if (u > static_cast<uint64_t>(hi))
+      return Status::InvalidArgument(Field(std::string_view(key)), range);
     v = static_cast<int64_t>(u);
   } else if (it->is_number_integer()) {
     v = it->get<int64_t>();
   } else if (it->is_number_float()) {
     const double d = it->get<double>();
     if (!(std::floor(d) == d && d >= static_cast<double>(lo) && d <= static_cast<double>(hi))) {
-      return Status::InvalidArgument(key, range);
+      return Status::InvalidArgument(Field(std::string_view(key)), range);
     }
     v = static_cast<int64_t>(d);
   } else {
-    return Status::InvalidArgument(key, range);
+    return Status::InvalidArgument(Field(std::string_view(key)), range);
   }
-  if (v < lo || v > hi) return Status::InvalidArgument(key, range);
+  if (v < lo || v > hi) return Status::InvalidArgument(Field(std::string_view(key)), range);
   out = static_cast<Int>(v);
   return Status::Ok();
 }
@@ -109,9 +115,9 @@ Status read_number(const json& o, const char* key, double lo, double hi, double&
   if (it == o.end()) return Status::Ok();
   const std::string range =
       "must be a number in (" + json(lo).dump() + ", " + json(hi).dump() + "]";
-  if (!it->is_number()) return Status::InvalidArgument(key, range);
+  if (!it->is_number()) return Status::InvalidArgument(Field(std::string_view(key)), range);
   const double v = it->get<double>();
-  if (!(v > lo && v <= hi)) return Status::InvalidArgument(key, range);
+  if (!(v > lo && v <= hi)) return Status::InvalidArgument(Field(std::string_view(key)), range);
   out = v;
   return Status::Ok();
 }
@@ -119,7 +125,8 @@ Status read_number(const json& o, const char* key, double lo, double hi, double&
 Status read_bool(const json& o, const char* key, bool& out) {
   auto it = o.find(key);
   if (it == o.end()) return Status::Ok();
-  if (!it->is_boolean()) return Status::InvalidArgument(key, "must be true or false");
+  if (!it->is_boolean())
+    return Status::InvalidArgument(Field(std::string_view(key)), "must be true or false");
   out = it->get<bool>();
   return Status::Ok();
 }
@@ -151,10 +158,10 @@ Status check_fields(const json& o, SourceKind source) {
     if (kCommonFields.count(key) || own.count(key)) continue;
     if (other.count(key)) {
       return Status::InvalidArgument(
-          key, std::string("applies to source '") +
-                   (source == SourceKind::kPerlin ? "texture" : "perlin") + "' only");
+          Field(key), std::string("applies to source '") +
+                          (source == SourceKind::kPerlin ? "texture" : "perlin") + "' only");
     }
-    return Status::InvalidArgument(key, "unknown field");
+    return Status::InvalidArgument(Field(key), "unknown field");
   }
   return Status::Ok();
 }
@@ -210,7 +217,7 @@ Result<Recipe> recipe_from_json(const json& o) {
 
 Result<json> parse_json_object(std::string_view text) {
   if (text.size() > kMaxRecipeBytes) {
-    return Status::TooLarge("a recipe is at most 64 KiB of JSON", "recipe");
+    return Status::TooLarge("recipe", "a recipe is at most 64 KiB of JSON");
   }
   bool too_deep = false;
   json::parser_callback_t depth_guard = [&](int depth, json::parse_event_t, json&) {
@@ -297,13 +304,35 @@ std::string canonical_json(const Recipe& r) { return to_json(r).dump(); }
 
 std::string recipe_id(const Recipe& r) { return sha256_hex(canonical_json(r)).substr(0, 32); }
 
+namespace {
+
+// Ids and ETags name bytes by their hash; one made without it would name the wrong bytes, and
+// there is nothing to answer instead. So a digest OpenSSL cannot make (no SHA-256 provider) ends
+// the process, with OpenSSL's reason.
+[[noreturn]] void sha256_failed(const char* call) {
+  char reason[256] = "no reason given";
+  if (const unsigned long e = ERR_get_error(); e != 0) ERR_error_string_n(e, reason, sizeof reason);
+  std::fprintf(stderr, "blendtile: SHA-256 is not available (%s failed: %s)\n", call, reason);
+  std::abort();
+}
+
+// Fetched once: EVP_sha256() makes OpenSSL 3 look the algorithm up on every digest, which was
+// half the cost of a short one (an ETag on the cached-response path).
+const EVP_MD* sha256() {
+  static EVP_MD* const kSha256 = EVP_MD_fetch(nullptr, "SHA256", nullptr);
+  if (kSha256 == nullptr) sha256_failed("EVP_MD_fetch");
+  return kSha256;
+}
+
+}  // namespace
+
 std::string sha256_hex(std::span<const unsigned char> bytes) {
   std::array<unsigned char, EVP_MAX_MD_SIZE> digest{};
   unsigned int length = 0;
-  // Fetched once: EVP_sha256() makes OpenSSL 3 look the algorithm up on every digest, which was
-  // half the cost of a short one (an ETag on the cached-response path).
-  static EVP_MD* const kSha256 = EVP_MD_fetch(nullptr, "SHA256", nullptr);
-  EVP_Digest(bytes.data(), bytes.size(), digest.data(), &length, kSha256, nullptr);
+  if (EVP_Digest(bytes.data(), bytes.size(), digest.data(), &length, sha256(), nullptr) != 1) {
+    sha256_failed("EVP_Digest");
+  }
+  if (length != 32) sha256_failed("EVP_Digest (not 32 bytes)");
   static constexpr char kHex[] = "0123456789abcdef";
   std::string hex;
   hex.reserve(2 * length);

@@ -1,6 +1,6 @@
 // The recipe codec: recipe JSON ⇄ core TileRecipe, with every default filled in, unknown fields
 // and out-of-range values rejected with the field named, and the canonical form and id of
-// DESIGN §3. Shared by the CLI and the HTTP API; knows nothing of HTTP. Never throws.
+// docs/design.md §3. Shared by the CLI and the HTTP API; knows nothing of HTTP. Never throws.
 // Thread-safe: pure functions.
 //
 // A recipe is a flat JSON object:
@@ -57,7 +57,8 @@ nlohmann::json metrics_json(const TileMetrics& metrics);
 // The metrics of such an object; a missing or non-numeric field reads as 0.
 TileMetrics metrics_from_json(const nlohmann::json& object);
 
-// Lowercase hex SHA-256 of bytes.
+// Lowercase hex SHA-256 of bytes. Aborts, with OpenSSL's reason on stderr, if OpenSSL cannot make
+// the digest: no id can be made without it.
 std::string sha256_hex(std::span<const unsigned char> bytes);
 std::string sha256_hex(std::string_view text);
 
