@@ -259,7 +259,7 @@ Result<Output> output_of(const Query& q) {
 Status check_encodable(const EncodeOptions& e, int64_t width, int64_t height) {
   const int64_t limit = e.format == Format::kJpeg ? 65500 : e.format == Format::kPng ? 1000000 : 0;
   if (limit == 0 || (width <= limit && height <= limit)) return Status::Ok();
-  return Status::InvalidArgument(width > limit ? "width" : "height",
+  return Status::InvalidArgument(width > limit ? Field("width") : Field("height"),
                                  std::string(format_name(e.format)) + " images are at most " +
                                      std::to_string(limit) + " pixels on a side");
 }
