@@ -75,6 +75,10 @@ f.texRgba = bodyJson(await upload("upload an RGBA PNG", f.rgba)).id;
 f.tile = bodyJson(await request({ name: "a Perlin tile", method: "POST", target: "/v1/tiles",
                                   headers: { "Content-Type": "application/json" },
                                   body: f.perlinRecipe, expect: 201 })).id;
+// Validators as the server gives them (an ETag is opaque: it hashes the output contract too).
+const etagOf = async (name, target) => (await request({ name, method: "GET", target, expect: 200 })).headers.etag;
+f.texEtag = await etagOf("a texture's validator", `/v1/textures/${f.tex}`);
+f.tileEtag = await etagOf("a tile's validator", `/v1/tiles/${f.tile}`);
 
 // Which operations got a 2xx, and the statuses each got.
 const seen = new Map(api.operations.map((o) => [o.id, new Set()]));

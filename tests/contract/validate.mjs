@@ -92,6 +92,8 @@ async function render(html, screenshot) {
   try {
     const tab = await browser.newPage({ viewport: { width: 1280, height: 900 } });
     const foreign = [], errors = [];
+    // Nothing leaves the machine: every request past the page itself is aborted here, unsent.
+    await tab.route(/^(https?|wss?):/, (route) => route.abort());
     tab.on("request", (r) => {
       if (!/^(file|data|blob|about):/.test(r.url()) && !kAttributionLogo.test(r.url())) {
         foreign.push(r.url());
