@@ -71,10 +71,30 @@ Bytes raw_bytes(int width, int height, int channels, const RowSource& rows) {
   return bytes;
 }
 
+// How a person names a format read by extension: "JPEG", "TIFF", "OpenEXR".
+std::string display_name(std::string_view ext) {
+  if (ext == "exr") return "OpenEXR";
+  if (ext == "jpg" || ext == "jpeg") return "JPEG";
+  if (ext == "tif" || ext == "tiff") return "TIFF";
+  std::string upper(ext);
+  std::transform(upper.begin(), upper.end(), upper.begin(),
+                 [](unsigned char c) { return std::toupper(c); });
+  return upper;
+}
+
 // The module, loaded on first use; its decode limit follows set_codec_limits from then on.
+// Without it (a PNG-only build, such as the slim container image) a request for another format
+// is a 415 that names the format, not a fault.
 std::atomic<bool> g_backend_ready{false};
-Result<const OiioBackend*> backend() {
-  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, oiio_backend());
+Result<const OiioBackend*> backend(std::string_view format, std::string field = "") {
+  Result<const OiioBackend*> loaded = oiio_backend();
+  if (!loaded.ok()) {
+    return Status::Unsupported("this build has no " + std::string(format) +
+                                   " codec: it reads and writes PNG only (" +
+                                   loaded.status().message() + ")",
+                               std::move(field));
+  }
+  const OiioBackend* oiio = *loaded;
   static std::once_flag once;
   std::call_once(once, [&] {
     oiio->set_limits(g_header_pixel_limit.load());
@@ -153,14 +173,14 @@ std::string_view content_type(Format f) {
 Result<ImageHeader> read_header(std::span<const unsigned char> bytes) {
   BLENDTILE_ASSIGN_OR_RETURN(std::string ext, checked_extension(bytes));
   if (ext == "png") return png_read_header(bytes);
-  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, backend());
+  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, backend(display_name(ext)));
   return oiio->read_header(bytes, ext);
 }
 
 Result<Image> decode_image(std::span<const unsigned char> bytes, const DecodeOptions& options) {
   BLENDTILE_ASSIGN_OR_RETURN(std::string ext, checked_extension(bytes));
   if (ext == "png" && !options.png_via_openimageio) return png_decode(bytes, options);
-  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, backend());
+  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, backend(display_name(ext)));
   return oiio->decode(bytes, ext, options);
 }
 
@@ -220,7 +240,8 @@ Result<Bytes> encode_rows(int width, int height, int channels, const RowSource& 
     BLENDTILE_RETURN_IF_ERROR(png_encode(width, height, channels, rows, o, append_to(buffer)));
     return buffer;
   }
-  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, backend());
+  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio,
+                             backend(display_name(format_name(o.format)), "format"));
   return oiio->encode(width, height, channels, rows, o);
 }
 
@@ -233,7 +254,8 @@ Status encode_rows_to_file(const std::string& path, int width, int height, int c
       return png_encode(width, height, channels, rows, o, sink);
     });
   }
-  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, backend());
+  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio,
+                             backend(display_name(format_name(o.format)), "format"));
   return oiio->encode_to_file(path, width, height, channels, rows, o);
 }
 
@@ -269,7 +291,7 @@ void set_codec_limits(int64_t max_pixels) {
   if (g_backend_ready) (*oiio_backend())->set_limits(max_pixels);
 }
 
-Status load_codec_module() { return backend().status(); }
+Status load_codec_module() { return backend("JPEG, TIFF or OpenEXR").status(); }
 
 Status find_codec_module() { return oiio_module_path().status(); }
 

@@ -60,8 +60,13 @@ Result<Plane> fit_to_size(const Plane& plane, int width, int height, Fit fit) {
     return crop(plane, (plane.width() - width) / 2, (plane.height() - height) / 2, width, height);
   }
   // Resampling is OpenImageIO's (one thread: it must not depend on the machine's thread count).
-  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, oiio_backend());
-  return oiio->resize(plane, width, height);
+  Result<const OiioBackend*> oiio = oiio_backend();
+  if (!oiio.ok()) {
+    return Status::Unsupported("this build has no resampler for fit 'resize': it is PNG only (" +
+                                   oiio.status().message() + "); use fit 'crop'",
+                               "fit");
+  }
+  return (*oiio)->resize(plane, width, height);
 }
 
 }  // namespace blendtile

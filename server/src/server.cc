@@ -111,6 +111,7 @@ class Log {
     logger_->info(message);
     logger_->flush();
   }
+  void warn(const std::string& message) { line("warn", message); }
   void error(const std::string& message) { line("error", message); }
   // Access lines wait in the buffer until this (or another line) writes them out.
   void flush() { logger_->flush(); }
@@ -216,11 +217,11 @@ int run_server(const ServerConfig& config) {
                           ? config.generation_workers
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   set_codec_limits(config.max_source_pixels);
-  // JPEG, TIFF and EXR uploads need OpenImageIO's module: a server without it does not start.
-  // It is loaded on the first such upload, so a server of PNG alone never pays for its libraries.
+  // JPEG, TIFF and EXR need OpenImageIO's module, loaded on the first such request, so a server
+  // of PNG alone never pays for its libraries. Without it (the slim image) the server is PNG
+  // only: those requests get a 415 that says so.
   if (Status codecs = find_codec_module(); !codecs.ok()) {
-    log.error(codecs.message());
-    return 1;
+    log.warn("PNG only, JPEG, TIFF and OpenEXR requests get 415: " + codecs.message());
   }
   RequestMetrics requests;
   ServiceOptions service_options;
