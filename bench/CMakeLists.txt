@@ -1,4 +1,8 @@
-find_package(benchmark REQUIRED)
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(FATAL_ERROR "Google Benchmark is missing: apt-get install libbenchmark-dev "
+                      "(or scripts/install-deps.sh; -DBLENDTILE_BUILD_BENCH=OFF builds without the benchmarks)")
+endif()
 add_executable(blendtile_bench core_bench.cc)
 target_link_libraries(blendtile_bench PRIVATE blendtile_core benchmark::benchmark)
 # libnoise (Debian's libnoise-dev, installed by `scripts/install-deps.sh --bench`) is what the

@@ -12,6 +12,7 @@ shift || true
 targets=("$@")
 [[ ${#targets[@]} -gt 0 ]] || targets=(recipe query decode)
 
+scripts/install-deps.sh --fuzz >/dev/null
 CC=clang CXX=clang++ scripts/build.sh build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DBLENDTILE_BUILD_FUZZ=ON -DBLENDTILE_SANITIZE=address -DBLENDTILE_BUILD_TESTS=OFF \
   -DBLENDTILE_BUILD_BENCH=OFF >/dev/null

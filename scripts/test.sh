@@ -13,10 +13,13 @@ scripts/fetch-test-images.sh build/testdata
 echo "== clang-format"
 git ls-files '*.cc' '*.h' | xargs clang-format --dry-run --Werror
 
+# The docker label (scripts/docker-test.sh, a container engine and some 20 minutes) is left out:
+# .ci/run runs that script once after this one.
 run_ctest() {  # DIR [ctest args…]
   local dir=$1
   shift
-  BLENDTILE_TESTDATA="$root/build/testdata" ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" "$@"
+  BLENDTILE_TESTDATA="$root/build/testdata" ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" \
+    -LE docker "$@"
 }
 
 echo "== Release"

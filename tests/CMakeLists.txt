@@ -1,4 +1,9 @@
-find_package(GTest REQUIRED)
+# A missing test tool stops the configure with the package to install, not CMake's own message.
+find_package(GTest QUIET)
+if(NOT GTest_FOUND)
+  message(FATAL_ERROR "GoogleTest is missing: apt-get install libgtest-dev libgmock-dev "
+                      "(or scripts/install-deps.sh; -DBLENDTILE_BUILD_TESTS=OFF builds without the tests)")
+endif()
 include(GoogleTest)
 
 set(BLENDTILE_TESTDATA_DIR ${CMAKE_BINARY_DIR}/testdata)
@@ -76,7 +81,15 @@ add_test(NAME deploy_metrics
 add_test(NAME deploy_storage_faults
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/storage_faults_test.sh $<TARGET_FILE:blendtile-server>
           $<TARGET_FILE:blendtile>)
+# Exit 77: no mount namespace can be had here (a container), said in the test's output.
+set_tests_properties(deploy_storage_faults PROPERTIES SKIP_RETURN_CODE 77)
 
-# What docker/ promises, checked as text (no container engine runs here).
+# What docker/ promises, checked as text (quick, no engine needed).
 add_test(NAME deploy_dockerfile
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/dockerfile_test.sh ${PROJECT_SOURCE_DIR})
+
+# The same for real with a container engine: both images, the README's first command on a bare
+# Debian and the compose topology (scripts/docker-test.sh). Some 20 minutes on 2 cores, so
+# scripts/test.sh leaves the label out and .ci/run calls the script itself once: `ctest -L docker`.
+add_test(NAME docker COMMAND ${PROJECT_SOURCE_DIR}/scripts/docker-test.sh)
+set_tests_properties(docker PROPERTIES LABELS docker SKIP_RETURN_CODE 77 TIMEOUT 3600 RUN_SERIAL TRUE)
