@@ -1,13 +1,24 @@
 #!/usr/bin/env bash
 # A full and then a read-only data directory: writes answer 507 and then 503 problems, nothing
 # half-written appears, and what is cached or already stored keeps being served. The data
-# directory is a 1 MiB tmpfs in a private mount namespace (unshare: no root needed).
+# directory is a 1 MiB tmpfs in a private mount namespace: a user namespace where the kernel
+# allows one (no root needed), else root's own mount namespace; where neither can be had (a
+# container without CAP_SYS_ADMIN) it prints why and exits 77, which CTest counts as skipped.
 #   storage_faults_test.sh SERVER_BIN CLI_BIN
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 server_bin=$(realpath "$1") cli_bin=$(realpath "$2")
 if [[ "${IN_NAMESPACE:-}" != 1 ]]; then
-  exec env IN_NAMESPACE=1 unshare --user --map-root-user --mount "$0" "$@"
+  # Each way is tried with a tmpfs mount, which is what the test needs of it.
+  probe='d=$(mktemp -d) && mount -t tmpfs -o size=1m probe "$d" && umount "$d"; s=$?; rmdir "$d"; exit $s'
+  if unshare --user --map-root-user --mount sh -c "$probe" 2>/dev/null; then
+    exec env IN_NAMESPACE=1 unshare --user --map-root-user --mount "$0" "$@"
+  elif [[ $(id -u) == 0 ]] && unshare --mount sh -c "$probe" 2>/dev/null; then
+    exec env IN_NAMESPACE=1 unshare --mount "$0" "$@"
+  fi
+  echo "SKIP: no private mount namespace with a tmpfs here (user namespaces refused, and" \
+    "$([[ $(id -u) == 0 ]] && echo "root lacks CAP_SYS_ADMIN" || echo "not root")): nothing to test the faults on"
+  exit 77
 fi
 source "$here/../server_lib.sh"
 tmp=$(mktemp -d)
