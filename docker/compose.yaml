@@ -1,6 +1,8 @@
-# nginx in front of two blendtile replicas that share one data volume. From the repository's root:
-#   docker compose -f docker/compose.yaml up --build
+# nginx in front of two blendtile replicas that share one data volume, all built from Debian's
+# packages (no image registry needed beyond a debian:bookworm base). From the repository's root:
+#   docker-compose -f docker/compose.yaml up --build      (or `docker compose`)
 # then http://localhost:8080/ (the playground) and the API as in the README.
+# BLENDTILE_PUBLISH=127.0.0.1:18080 publishes elsewhere (scripts/docker-test.sh does).
 x-blendtile: &blendtile
   image: blendtile:latest
   environment:
@@ -23,9 +25,12 @@ services:
       blendtile-1:
         condition: service_started   # built once, by blendtile-1
   nginx:
-    image: nginx:1.27-bookworm
+    image: blendtile-nginx:latest
+    build:
+      context: .
+      dockerfile: nginx.Dockerfile
     ports:
-      - "8080:8080"
+      - "${BLENDTILE_PUBLISH:-8080}:8080"
     volumes:
       - ./nginx.conf:/etc/nginx/nginx.conf:ro
       - nginx-cache:/var/cache/nginx
