@@ -46,8 +46,13 @@ if(BLENDTILE_SANITIZE STREQUAL "")
   # The container's runtime stage has every library the (unsanitized) binaries load.
   add_test(NAME deploy_runtime_libraries
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/runtime_libs_test.sh
-            ${PROJECT_SOURCE_DIR}/scripts/install-deps.sh $<TARGET_FILE:blendtile-server>
+            ${PROJECT_SOURCE_DIR}/scripts/install-deps.sh --runtime $<TARGET_FILE:blendtile-server>
             $<TARGET_FILE:blendtile> $<TARGET_FILE:blendtile_oiio>)
+  # The slim image: the binaries without the module, on the list without OpenImageIO.
+  add_test(NAME deploy_runtime_libraries_slim
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/runtime_libs_test.sh
+            ${PROJECT_SOURCE_DIR}/scripts/install-deps.sh --runtime-slim
+            $<TARGET_FILE:blendtile-server> $<TARGET_FILE:blendtile>)
   # 180 s of bench/soak.sh's mixed load (the 10-minute run is `bench/soak.sh 600`). The memory
   # outside the caches swings by some 4 MiB over a minute and settles over the first few: windows
   # of 15 s (a 60 s run) saw up to 6.9 % "growth" from that alone, windows of 45 s (180 s) up to

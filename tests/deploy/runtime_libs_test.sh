@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# The container's runtime stage installs only `scripts/install-deps.sh --runtime`. Checks that
-# every shared library the built binaries load directly comes from a package on that list, or from
-# one every Debian image has (apt itself needs them).
-#   runtime_libs_test.sh INSTALL_DEPS BINARY…
+# The container's runtime stages install only `scripts/install-deps.sh --runtime` (the full image)
+# or `--runtime-slim` (PNG only: the binaries without the OpenImageIO module). Checks that every
+# shared library the given binaries load directly comes from a package on that list, or from one
+# every Debian image has (apt itself needs them).
+#   runtime_libs_test.sh INSTALL_DEPS MODE BINARY…     MODE: --runtime or --runtime-slim
 set -euo pipefail
-install_deps=$1
-shift
-mapfile -t allowed < <("$install_deps" --runtime --print)
+install_deps=$1 mode=$2
+shift 2
+mapfile -t allowed < <("$install_deps" "$mode" --print)
 allowed+=(libc6 libgcc-s1 libstdc++6)
 
 status=0
@@ -21,7 +22,7 @@ for binary in "$@"; do
       echo "$binary: $lib ($path) belongs to no package"
       status=1
     elif [[ " ${allowed[*]} " != *" $package "* ]]; then
-      echo "$binary: $lib comes from $package, which install-deps.sh --runtime does not install"
+      echo "$binary: $lib comes from $package, which install-deps.sh $mode does not install"
       status=1
     else
       echo "$(basename "$binary"): $lib from $package"
