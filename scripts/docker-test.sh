@@ -266,7 +266,7 @@ if [[ -z $only || $only == fresh ]]; then
   "$docker" create --name "$name" --label "$run_id" -w /root/blendtile \
     ${NODE_EXTRA_CA_CERTS:+-e NODE_EXTRA_CA_CERTS="$NODE_EXTRA_CA_CERTS"} \
     debian:bookworm sleep infinity >/dev/null
-  "$docker" cp "$src" "$name:/root/blendtile"
+  "$docker" cp "$src/." "$name:/root/blendtile"
   "$docker" start "$name" >/dev/null
   # The README's command as written: it serves on the container's own 127.0.0.1:8080.
   healthz='exec 3<>/dev/tcp/127.0.0.1/8080 && printf "GET /healthz HTTP/1.0\r\n\r\n" >&3 && grep -q "^HTTP/1.1 200" <&3'
