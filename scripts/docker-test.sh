@@ -211,9 +211,12 @@ check_image() {  # IMAGE KIND (full|slim)
     echo "slim: jpeg, tiff and exr maps 415 problems ($(jq -r .detail "$work/body" | cut -c1-40)…)"
   fi
 
-  # A large map, read slowly, so that docker stop arrives while it is being sent.
+  # A large map, read slowly, so that docker stop arrives while it is being sent. It is made
+  # first (a cache hit then starts at once: curl's rate is an average since the request began,
+  # and a wait for the map would let the whole body through at full speed).
   local big="/v1/tiles/$tile/map?width=8192&height=8192&compression=0"
-  curl -sS --max-time 300 --limit-rate 16M -D "$work/big.headers" -o "$work/big.png" "$url$big" &
+  curl -sSf -o /dev/null --max-time 300 "$url$big" || fail "$kind: the large map"
+  curl -sS --max-time 300 --limit-rate 8M -D "$work/big.headers" -o "$work/big.png" "$url$big" &
   local reader=$!
   for _ in $(seq 600); do
     [[ -s $work/big.png ]] && break
@@ -226,6 +229,7 @@ check_image() {  # IMAGE KIND (full|slim)
   local length
   length=$(tr -d '\r' <"$work/big.headers" | sed -n 's/^[Cc]ontent-[Ll]ength: //p')
   [[ $length == $(stat -c %s "$work/big.png") ]] || fail "$kind: the large map is $(stat -c %s "$work/big.png") of $length bytes"
+  ((stopped_at < (length >> 20) / 2)) || fail "$kind: docker stop came after the map was sent (MiB $stopped_at)"
   local code
   code=$("$docker" inspect -f '{{.State.ExitCode}}' "$name")
   [[ $code == 0 ]] || fail "$kind: the server exited $code on docker stop"
