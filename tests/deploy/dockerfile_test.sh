@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# docker/ cannot be built here (no container engine), so its promises are checked as text:
-# both stages install with the script CI runs, the server runs as an unprivileged user with a
-# health check and a data volume, compose shares one volume between two replicas behind nginx,
-# and nginx's body limit is the server's default.
+# docker/'s promises checked as text, in a second and with no engine (scripts/docker-test.sh
+# builds and runs it all for real): both stages install with the script CI runs, the server runs
+# as an unprivileged user with a health check and a data volume, the slim target has no
+# OpenImageIO, compose shares one volume between two replicas behind an nginx built from Debian's
+# package, and nginx's body limit is the server's default.
 #   dockerfile_test.sh SOURCE_DIR
 set -euo pipefail
 src=$1
@@ -28,6 +29,13 @@ user=$(sed -n 's/^USER \([^:]*\).*/\1/p' "$dockerfile" | tail -1)
 require "$joined" '^HEALTHCHECK .*CMD .*/healthz' "no HEALTHCHECK on /healthz"
 require "$dockerfile" '^COPY --from=build /opt/blendtile/lib/blendtile/ /usr/local/lib/blendtile/' \
   "the runtime stage lacks the OpenImageIO codec module beside the binaries (../lib/blendtile/)"
+require "$dockerfile" '^FROM debian:bookworm-slim AS slim' "no slim target"
+slim=$(sed -n '/^FROM debian:bookworm-slim AS slim/,/^FROM /p' "$dockerfile")
+grep -q 'install-deps\.sh --runtime-slim' <<<"$slim" || fail "the slim stage does not use --runtime-slim"
+if grep -q 'lib/blendtile' <<<"$slim"; then fail "the slim stage copies the OpenImageIO module"; fi
+if "$src/scripts/install-deps.sh" --runtime-slim --print | grep -qi openimageio; then
+  fail "install-deps.sh --runtime-slim installs OpenImageIO"
+fi
 require "$dockerfile" '^VOLUME /data' "no /data volume"
 require "$dockerfile" 'BLENDTILE_DATA_DIR=/data' "the data directory is not the volume"
 require "$dockerfile" 'BLENDTILE_HOST=0\.0\.0\.0' "the server would listen on loopback only"
@@ -38,6 +46,9 @@ for replica in blendtile-1 blendtile-2; do
   grep -q "server $replica:8080" "$nginx" || fail "nginx.conf: no upstream $replica"
 done
 grep -q 'nginx.conf:/etc/nginx/nginx.conf' "$compose" || fail "compose: nginx does not use docker/nginx.conf"
+grep -q 'dockerfile: nginx.Dockerfile' "$compose" || fail "compose: nginx is not built from docker/nginx.Dockerfile"
+grep -Eq '^  *image: *(nginx|[a-z.]+/)' "$compose" && fail "compose: an image pulled from a registry"
+grep -Eq '^FROM debian:bookworm' "$src/docker/nginx.Dockerfile" || fail "nginx.Dockerfile: not on debian:bookworm"
 
 server_mb=$(sed -n 's/^ *int max_body_mb = \([0-9]*\);.*/\1/p' "$src/server/include/blendtile/server/config.h")
 nginx_mb=$(sed -n 's/^ *client_max_body_size \([0-9]*\)m;.*/\1/p' "$nginx")
