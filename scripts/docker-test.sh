@@ -213,10 +213,11 @@ check_image() {  # IMAGE KIND (full|slim)
 
   # A large map, read slowly, so that docker stop arrives while it is being sent. It is made
   # first (a cache hit then starts at once: curl's rate is an average since the request began,
-  # and a wait for the map would let the whole body through at full speed).
+  # and a wait for the map would let the whole body through at full speed). The drain waits up
+  # to the write timeout and a second (11 s): 16 MiB/s sends the 64 MiB well within it.
   local big="/v1/tiles/$tile/map?width=8192&height=8192&compression=0"
   curl -sSf -o /dev/null --max-time 300 "$url$big" || fail "$kind: the large map"
-  curl -sS --max-time 300 --limit-rate 8M -D "$work/big.headers" -o "$work/big.png" "$url$big" &
+  curl -sS --max-time 300 --limit-rate 16M -D "$work/big.headers" -o "$work/big.png" "$url$big" &
   local reader=$!
   for _ in $(seq 600); do
     [[ -s $work/big.png ]] && break
