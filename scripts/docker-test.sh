@@ -211,13 +211,21 @@ check_image() {  # IMAGE KIND (full|slim)
     echo "slim: jpeg, tiff and exr maps 415 problems ($(jq -r .detail "$work/body" | cut -c1-40)…)"
   fi
 
-  # A large map, read slowly, so that docker stop arrives while it is being sent. It is made
-  # first (a cache hit then starts at once: curl's rate is an average since the request began,
-  # and a wait for the map would let the whole body through at full speed). The drain waits up
-  # to the write timeout and a second (11 s): 16 MiB/s sends the 64 MiB well within it.
+  # A large map, read at 16 MiB/s from its first byte, so that docker stop arrives while it is
+  # being sent; the drain waits up to the write timeout and a second (11 s), well over the 4 s
+  # the 64 MiB take. It is made first, so that the read starts at once.
   local big="/v1/tiles/$tile/map?width=8192&height=8192&compression=0"
   curl -sSf -o /dev/null --max-time 300 "$url$big" || fail "$kind: the large map"
-  curl -sS --max-time 300 --limit-rate 16M -D "$work/big.headers" -o "$work/big.png" "$url$big" &
+  rm -f "$work/big.png" "$work/big.length"
+  python3 - "$url$big" "$work/big.png" "$work/big.length" <<'READER' &
+import sys, time, urllib.request
+with urllib.request.urlopen(sys.argv[1], timeout=120) as answer, open(sys.argv[2], "wb") as out:
+    open(sys.argv[3], "w").write(answer.headers["Content-Length"])
+    while chunk := answer.read(1 << 20):  # a body cut short raises IncompleteRead
+        out.write(chunk)
+        out.flush()
+        time.sleep(1 / 16)
+READER
   local reader=$!
   for _ in $(seq 600); do
     [[ -s $work/big.png ]] && break
@@ -228,7 +236,7 @@ check_image() {  # IMAGE KIND (full|slim)
   "$docker" stop -t 60 "$name" >/dev/null
   wait "$reader" || fail "$kind: the large map was cut by docker stop"
   local length
-  length=$(tr -d '\r' <"$work/big.headers" | sed -n 's/^[Cc]ontent-[Ll]ength: //p')
+  length=$(cat "$work/big.length")
   [[ $length == $(stat -c %s "$work/big.png") ]] || fail "$kind: the large map is $(stat -c %s "$work/big.png") of $length bytes"
   ((stopped_at < (length >> 20) / 2)) || fail "$kind: docker stop came after the map was sent (MiB $stopped_at)"
   local code
