@@ -323,7 +323,8 @@ if [[ -z $only || $only == compose ]]; then
   port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
   export BLENDTILE_PUBLISH=127.0.0.1:$port
   project=$run_id
-  compose=(docker-compose -p "$project" -f "$src/docker/compose.yaml")
+  # compose builds with the docker on PATH: the same client as above, so it finds the layers.
+  compose=(env PATH="$(dirname "$docker"):$PATH" docker-compose -p "$project" -f "$src/docker/compose.yaml")
   # The nginx image's packages come through the host's network, as every build here; compose then
   # finds both images' layers in the cache.
   "$docker" build -q --network host -f "$src/docker/nginx.Dockerfile" -t blendtile-nginx:latest "$src/docker" >/dev/null ||
