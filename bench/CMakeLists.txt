@@ -1,4 +1,8 @@
-find_package(benchmark REQUIRED)
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(FATAL_ERROR "Google Benchmark is missing: apt-get install libbenchmark-dev "
+                      "(or scripts/install-deps.sh; -DBLENDTILE_BUILD_BENCH=OFF builds without the benchmarks)")
+endif()
 add_executable(blendtile_bench core_bench.cc deflate_bench.cc)
 # deflate_bench.cc measures the deflater inside the I/O library (io/src) beside libdeflate's.
 target_include_directories(blendtile_bench PRIVATE ${PROJECT_SOURCE_DIR}/io/src)

@@ -1,4 +1,9 @@
-find_package(GTest REQUIRED)
+# A missing test tool stops the configure with the package to install, not CMake's own message.
+find_package(GTest QUIET)
+if(NOT GTest_FOUND)
+  message(FATAL_ERROR "GoogleTest is missing: apt-get install libgtest-dev libgmock-dev "
+                      "(or scripts/install-deps.sh; -DBLENDTILE_BUILD_TESTS=OFF builds without the tests)")
+endif()
 include(GoogleTest)
 
 set(BLENDTILE_TESTDATA_DIR ${CMAKE_BINARY_DIR}/testdata)
@@ -64,8 +69,13 @@ if(BLENDTILE_SANITIZE STREQUAL "")
   # The container's runtime stage has every library the (unsanitized) binaries load.
   add_test(NAME deploy_runtime_libraries
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/runtime_libs_test.sh
-            ${PROJECT_SOURCE_DIR}/scripts/install-deps.sh $<TARGET_FILE:blendtile-server>
+            ${PROJECT_SOURCE_DIR}/scripts/install-deps.sh --runtime $<TARGET_FILE:blendtile-server>
             $<TARGET_FILE:blendtile> $<TARGET_FILE:blendtile_oiio>)
+  # The slim image: the binaries without the module, on the list without OpenImageIO.
+  add_test(NAME deploy_runtime_libraries_slim
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/runtime_libs_test.sh
+            ${PROJECT_SOURCE_DIR}/scripts/install-deps.sh --runtime-slim
+            $<TARGET_FILE:blendtile-server> $<TARGET_FILE:blendtile>)
   # 180 s of bench/soak.sh's mixed load (the 10-minute run is `bench/soak.sh 600`). The memory
   # outside the caches swings by some 4 MiB over a minute and settles over the first few: windows
   # of 15 s (a 60 s run) saw up to 6.9 % "growth" from that alone, windows of 45 s (180 s) up to
@@ -99,8 +109,10 @@ add_test(NAME deploy_metrics
 add_test(NAME deploy_storage_faults
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/storage_faults_test.sh $<TARGET_FILE:blendtile-server>
           $<TARGET_FILE:blendtile>)
+# Exit 77: no mount namespace can be had here (a container), said in the test's output.
+set_tests_properties(deploy_storage_faults PROPERTIES SKIP_RETURN_CODE 77)
 
-# What docker/ promises, checked as text (no container engine runs here).
+# What docker/ promises, checked as text (quick, no engine needed).
 add_test(NAME deploy_dockerfile
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/dockerfile_test.sh ${PROJECT_SOURCE_DIR})
 
@@ -121,3 +133,8 @@ add_test(NAME contract_server
           $<TARGET_FILE:blendtile-server> ${BLENDTILE_TESTDATA_DIR} ${CMAKE_BINARY_DIR}/artifacts)
 set_tests_properties(contract_server PROPERTIES FIXTURES_REQUIRED "contract_tools;testdata"
   TIMEOUT 300)
+# The same for real with a container engine: both images, the README's first command on a bare
+# Debian and the compose topology (scripts/docker-test.sh). Some 20 minutes on 2 cores, so
+# scripts/test.sh leaves the label out and .ci/run calls the script itself once: `ctest -L docker`.
+add_test(NAME docker COMMAND ${PROJECT_SOURCE_DIR}/scripts/docker-test.sh)
+set_tests_properties(docker PROPERTIES LABELS docker SKIP_RETURN_CODE 77 TIMEOUT 3600 RUN_SERIAL TRUE)
