@@ -89,10 +89,9 @@ std::atomic<bool> g_backend_ready{false};
 Result<const OiioBackend*> backend(std::string_view format, std::string field = "") {
   Result<const OiioBackend*> loaded = oiio_backend();
   if (!loaded.ok()) {
-    return Status::Unsupported("this build has no " + std::string(format) +
-                                   " codec: it reads and writes PNG only (" +
-                                   loaded.status().message() + ")",
-                               std::move(field));
+    return Status::Unsupported(Field(field), "this build has no " + std::string(format) +
+                                                 " codec: it reads and writes PNG only (" +
+                                                 loaded.status().message() + ")");
   }
   const OiioBackend* oiio = *loaded;
   static std::once_flag once;

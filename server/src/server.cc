@@ -310,6 +310,11 @@ int run_server(const ServerConfig& config) {
     if (in_flight.load() > 0) {
       log.info(std::to_string(in_flight.load()) + " request(s) still in flight at the deadline");
     }
+    // A response is done for the server once the kernel has it; it is done for the client once
+    // the client has acknowledged it (see unsent_bytes_on_port), within the same deadline.
+    while (unsent_bytes_on_port(port) > 0 && Clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
     http.stop();
   });
 

@@ -1,9 +1,12 @@
 #include "blendtile/server/http_server.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <unistd.h>
+
+#include <vector>
 
 namespace blendtile::server {
 namespace {
@@ -55,6 +58,50 @@ TEST(HttpServer, RaisesTheBacklogOfItsOwnSocketOnly) {
   }
   EXPECT_EQ(own_backlog, 200);
   ::close(foreign);
+}
+
+// A connection on loopback whose server side writes until the kernel takes no more, while the
+// client reads nothing: those bytes are unsent for the server's port, and none once read.
+TEST(HttpServer, CountsTheBytesItsPeersHaveNotAcknowledged) {
+  const int listener = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(listener, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  ASSERT_EQ(::listen(listener, 1), 0);
+  socklen_t length = sizeof address;
+  ASSERT_EQ(::getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length), 0);
+  const int port = ntohs(address.sin_port);
+  EXPECT_EQ(unsent_bytes_on_port(port), 0u);
+
+  const int client = ::socket(AF_INET, SOCK_STREAM, 0);
+  int small = 4096;  // a small receive window, so the sender's queue fills
+  ASSERT_EQ(::setsockopt(client, SOL_SOCKET, SO_RCVBUF, &small, sizeof small), 0);
+  ASSERT_EQ(::connect(client, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  const int served = ::accept(listener, nullptr, nullptr);
+  ASSERT_GE(served, 0);
+  ::fcntl(served, F_SETFL, ::fcntl(served, F_GETFL) | O_NONBLOCK);
+  std::vector<char> chunk(65536, 'x');
+  size_t written = 0;
+  for (ssize_t n; (n = ::write(served, chunk.data(), chunk.size())) > 0;) written += n;
+  ASSERT_GT(written, 0u);
+  const size_t unsent = unsent_bytes_on_port(port);
+  EXPECT_GT(unsent, 0u);
+  EXPECT_LE(unsent, written);
+
+  size_t read = 0;
+  while (read < written) {
+    const ssize_t n = ::read(client, chunk.data(), chunk.size());
+    ASSERT_GT(n, 0);
+    read += n;
+  }
+  // The last acknowledgement may trail the last read by a moment.
+  size_t left = unsent;
+  for (int i = 0; i < 200 && (left = unsent_bytes_on_port(port)) > 0; ++i) ::usleep(5000);
+  EXPECT_EQ(left, 0u);
+  ::close(client);
+  ::close(served);
+  ::close(listener);
 }
 
 }  // namespace
