@@ -146,6 +146,7 @@ paths:
         "400": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
         "414": {$ref: "#/components/responses/UriTooLong"}
+        "415": {$ref: "#/components/responses/Unsupported"}
         "422": {$ref: "#/components/responses/Problem"}
         "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
@@ -164,6 +165,7 @@ paths:
         "400": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
         "414": {$ref: "#/components/responses/UriTooLong"}
+        "415": {$ref: "#/components/responses/Unsupported"}
         "422": {$ref: "#/components/responses/Problem"}
         "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
@@ -188,6 +190,7 @@ paths:
         "404": {$ref: "#/components/responses/Problem"}
         "413": {$ref: "#/components/responses/Problem"}
         "414": {$ref: "#/components/responses/UriTooLong"}
+        "415": {$ref: "#/components/responses/Unsupported"}
         "422": {$ref: "#/components/responses/Problem"}
         "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
@@ -216,6 +219,7 @@ paths:
         "404": {$ref: "#/components/responses/Problem"}
         "413": {$ref: "#/components/responses/Problem"}
         "414": {$ref: "#/components/responses/UriTooLong"}
+        "415": {$ref: "#/components/responses/Unsupported"}
         "422": {$ref: "#/components/responses/Problem"}
         "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
@@ -337,6 +341,10 @@ components:
         ETag: {schema: {type: string}}
     Problem:
       description: A problem (RFC 9457)
+      content:
+        application/problem+json: {schema: {$ref: "#/components/schemas/Problem"}}
+    Unsupported:
+      description: The format asked for is one this build has no codec for (a PNG-only build, such as the slim container image, has no JPEG, TIFF or OpenEXR)
       content:
         application/problem+json: {schema: {$ref: "#/components/schemas/Problem"}}
     UriTooLong:

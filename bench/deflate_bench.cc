@@ -1,4 +1,4 @@
-// The hinted deflater (core/src/hinted_deflate.h) beside libdeflate at level 1, its fastest
+// The hinted deflater (io/src/hinted_deflate.h) beside libdeflate at level 1, its fastest
 // search, on the same bytes: the filtered rows of a PNG map as encode_map deflates them (taken
 // from a map it made), with the hints it gives for a one-variant map. The hinted stream must be
 // the map's own, byte for byte, or the benchmark fails: the hints are the encoder's. Counters:

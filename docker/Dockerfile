@@ -1,6 +1,6 @@
 # blendtile-server in a container. Build from the repository's root:
 #   docker build -f docker/Dockerfile -t blendtile .                  # PNG, JPEG, TIFF, OpenEXR
-#   docker build -f docker/Dockerfile --target slim -t blendtile:slim .   # PNG only, a tenth the size
+#   docker build -f docker/Dockerfile --target slim -t blendtile:slim .   # PNG only, a fifth the size
 #   docker run -p 8080:8080 -v blendtile-data:/data blendtile
 # Both stages install their packages with the script CI uses (scripts/install-deps.sh);
 # scripts/docker-test.sh builds and checks both images for real.

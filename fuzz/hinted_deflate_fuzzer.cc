@@ -1,4 +1,4 @@
-// libFuzzer target: the hinted deflater (core/src/hinted_deflate.h) on a stream the input
+// libFuzzer target: the hinted deflater (io/src/hinted_deflate.h) on a stream the input
 // describes: chunks of the input's own bytes, of pseudo-random bytes over a small alphabet, or of
 // earlier stream bytes copied from a distance with a few changed, each chunk with hints of random
 // ranges and distances (the true distance, a near one, or any, beyond the window too), and the

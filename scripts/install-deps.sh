@@ -35,7 +35,7 @@ test_packages=(
 bench_packages=(libvips-tools hyperfine libnoise-dev time)
 fuzz_packages=(clang libclang-rt-14-dev)
 # Debian's engine and compose; debootstrap makes the base images, as no registry is reachable.
-docker_packages=(docker.io docker-compose debootstrap git curl jq ca-certificates)
+docker_packages=(docker.io docker-compose debootstrap git curl jq ca-certificates python3)
 case "${1:-}" in
   "") packages=("${build_packages[@]}" "${test_packages[@]}") ;;
   --build) packages=("${build_packages[@]}") ;;

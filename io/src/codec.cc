@@ -89,9 +89,9 @@ std::atomic<bool> g_backend_ready{false};
 Result<const OiioBackend*> backend(std::string_view format, std::string field = "") {
   Result<const OiioBackend*> loaded = oiio_backend();
   if (!loaded.ok()) {
+    // The loader's own message names paths; it is logged once at start, not answered.
     return Status::Unsupported(Field(field), "this build has no " + std::string(format) +
-                                                 " codec: it reads and writes PNG only (" +
-                                                 loaded.status().message() + ")");
+                                                 " codec: it reads and writes PNG only");
   }
   const OiioBackend* oiio = *loaded;
   static std::once_flag once;

@@ -80,7 +80,8 @@ TEST(Resample, SameSizeIsTheIdentityAndConstantsStayConstant) {
   const Plane in = test::random_plane(19, 11, 3);
   EXPECT_EQ(resample(in, 19, 11).samples(), in.samples());
   const Plane flat(30, 20, 0.375f);
-  for (const float v : resample(flat, 7, 45).samples()) EXPECT_NEAR(v, 0.375f, 1e-6f);
+  const Plane stretched = resample(flat, 7, 45);
+  for (const float v : stretched.samples()) EXPECT_NEAR(v, 0.375f, 1e-6f);
 }
 
 TEST(Resample, SameSamplesForAnyThreadCount) {

@@ -82,7 +82,7 @@ TEST(Golden, OutputsMatchTheirContractVersion) {
                     gravel = upload("gravel.png");
   ASSERT_FALSE(astronaut.empty() || brick.empty() || gravel.empty());
 
-  // No "fit": "resize" here: its resampler is due to change.
+  // "texture-resize": brick (512²) shrunk by the library's resampler.
   const std::map<std::string, std::string> recipes = {
       {"perlin", R"({"source":"perlin","seed":7,"width":128,"height":128,"variants":3})"},
       {"perlin-sinc",
@@ -90,6 +90,8 @@ TEST(Golden, OutputsMatchTheirContractVersion) {
        R"("normalize":"histogram","levels":2,"variants":2,"frequency":3,"octaves":3})"},
       {"texture", R"({"source":"texture","texture":")" + astronaut +
                       R"(","width":128,"height":96,"channel":"g","variants":2})"},
+      {"texture-resize", R"({"source":"texture","texture":")" + brick +
+                             R"(","width":96,"height":64,"fit":"resize","variants":2})"},
   };
   std::map<std::string, std::string> got;
   for (const auto& [name, recipe] : recipes) {
