@@ -68,7 +68,10 @@ if ! "$docker" info >/dev/null 2>&1; then
   [[ $(id -u) == 0 ]] || { echo "SKIP: no container engine runs, and starting one needs root"; exit 77; }
   command -v dockerd >/dev/null || fail "dockerd is not installed"
   for driver in overlay2 vfs; do
-    dockerd --storage-driver "$driver" >"$work/dockerd.log" 2>&1 &
+    # No userland proxy: a published port on 127.0.0.1 is then NAT in the kernel, as it is for
+    # every other client, not a copy through docker-proxy, whose buffered bytes die with the
+    # container (a large map cut short by docker stop although the server had sent it whole).
+    dockerd --storage-driver "$driver" --userland-proxy=false >"$work/dockerd.log" 2>&1 &
     started_engine=$!
     for _ in $(seq 60); do
       "$docker" info >/dev/null 2>&1 && break 2
