@@ -100,31 +100,42 @@ TEST(LruCache, ErrorsReachEveryWaiterAndAreNotCached) {
 
 TEST(LruCache, AThrowingComputationFailsItsWaitersAndIsNotRemembered) {
   Cache c = make(1000);
-  std::atomic<bool> waiter_arrived{false};
-  Result<Cache::Value> waited = Status::Ok();
-  std::thread waiter;
-  auto throwing = [&]() -> Result<Cache::Value> {
-    // A second caller of the same key joins this computation before it throws.
-    waiter = std::thread([&] {
-      waiter_arrived = true;
-      waited = c.get_or_compute("k", [] { return Result<Cache::Value>(value(1)); });
-    });
-    while (!waiter_arrived) std::this_thread::yield();
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    throw std::runtime_error("out of luck");
-  };
-  Result<Cache::Value> first = Status::Ok();
-  EXPECT_NO_THROW(first = c.get_or_compute("k", throwing));
-  waiter.join();
-  EXPECT_EQ(first.status().code(), StatusCode::kInternal);
-  EXPECT_NE(first.status().message().find("out of luck"), std::string::npos);
-  EXPECT_EQ(waited.status().code(), StatusCode::kInternal);
-  // The key is free again: the next caller computes and gets its value.
-  Result<Cache::Value> later = Status::Ok();
-  EXPECT_NO_THROW(later =
-                      c.get_or_compute("k", [] { return Result<Cache::Value>(value(3, 'z')); }));
-  ASSERT_TRUE(later.ok());
-  EXPECT_EQ(**later, "zzz");
+  // A second caller of the same key must join the computation before it throws; on a loaded
+  // machine it may come too late and compute on its own, so the scene is played again.
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    const std::string key = "k" + std::to_string(attempt);
+    std::atomic<bool> waiter_arrived{false}, waiter_computed{false};
+    Result<Cache::Value> waited = Status::Internal("not set");
+    std::thread waiter;
+    auto throwing = [&]() -> Result<Cache::Value> {
+      waiter = std::thread([&] {
+        waiter_arrived = true;
+        waited = c.get_or_compute(key, [&] {
+          waiter_computed = true;
+          return Result<Cache::Value>(value(1));
+        });
+      });
+      while (!waiter_arrived) std::this_thread::yield();
+      std::this_thread::sleep_for(std::chrono::milliseconds(50 << std::min(attempt, 4)));
+      throw std::runtime_error("out of luck");
+    };
+    Result<Cache::Value> first = Status::Internal("not set");
+    EXPECT_NO_THROW(first = c.get_or_compute(key, throwing));
+    waiter.join();
+    EXPECT_EQ(first.status().code(), StatusCode::kInternal);
+    EXPECT_NE(first.status().message().find("out of luck"), std::string::npos);
+    if (waiter_computed) continue;
+    EXPECT_EQ(waited.status().code(), StatusCode::kInternal);
+    EXPECT_NE(waited.status().message().find("out of luck"), std::string::npos);
+    // The key is free again: the next caller computes and gets its value.
+    Result<Cache::Value> later = Status::Internal("not set");
+    EXPECT_NO_THROW(later =
+                        c.get_or_compute(key, [] { return Result<Cache::Value>(value(3, 'z')); }));
+    ASSERT_TRUE(later.ok());
+    EXPECT_EQ(**later, "zzz");
+    return;
+  }
+  FAIL() << "the second caller never joined the computation";
 }
 
 }  // namespace
