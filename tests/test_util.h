@@ -157,6 +157,15 @@ inline constexpr bool kSanitized = true;
 inline constexpr bool kSanitized = false;
 #endif
 
+// How much longer a timing bound may be in this build: ThreadSanitizer runs threads and their
+// switches some 5-15 times slower, and a server's first request beside many blocked threads can
+// take seconds; a starved request still waits a whole read timeout (10 s), past 3 x 2 s.
+#if defined(__SANITIZE_THREAD__)
+inline constexpr double kTimeScale = 3.0;
+#else
+inline constexpr double kTimeScale = 1.0;
+#endif
+
 // Peak resident memory of a process (VmHWM), in bytes; 0 if it cannot be read.
 inline int64_t peak_resident_bytes(pid_t pid = getpid()) {
   std::ifstream status("/proc/" + std::to_string(pid) + "/status");

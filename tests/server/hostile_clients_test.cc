@@ -82,7 +82,8 @@ TEST(HostileClients, StalledConnectionsDoNotStarveOthers) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ASSERT_TRUE(made) << "no answer beside 64 stalled connections";
     EXPECT_EQ(made->status, 201);
-    EXPECT_LT(seconds, 2.0) << "request " << i << " waited behind the stalled connections";
+    EXPECT_LT(seconds, 2.0 * test::kTimeScale)
+        << "request " << i << " waited behind the stalled connections";
     std::printf("  request %d beside 64 stalled connections: %.3f s\n", i, seconds);
   }
   for (int fd : stalled) close(fd);
@@ -106,7 +107,7 @@ TEST(HostileClients, AStalledRequestIsCutOffAtTheReadTimeout) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(n, 0) << "the connection was not closed by the server";
-  EXPECT_LT(seconds, 5.0);
+  EXPECT_LT(seconds, 5.0 * test::kTimeScale);
   std::printf("  a request stalled in its headers was cut off after %.1f s\n", seconds);
   close(fd);
 }
