@@ -19,11 +19,9 @@ size_t unsent_bytes_on_port(int port) {
     // Rows: "sl local_address rem_address st tx_queue:rx_queue …", addresses as HEXIP:HEXPORT.
     if (std::fgets(line, sizeof line, f) != nullptr) {  // the header
       while (std::fgets(line, sizeof line, f) != nullptr) {
-        char local[64];
         unsigned local_port = 0;
         unsigned long tx_queue = 0;
-        if (std::sscanf(line, " %*d: %63[0-9A-Fa-f]:%x %*s %*x %lx", local, &local_port,
-                        &tx_queue) == 3 &&
+        if (std::sscanf(line, " %*d: %*[0-9A-Fa-f]:%x %*s %*x %lx", &local_port, &tx_queue) == 2 &&
             static_cast<int>(local_port) == port) {
           unsent += tx_queue;
         }
