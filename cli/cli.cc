@@ -220,6 +220,9 @@ struct MapFlags {
   int width = 0, height = 0;
   int64_t x = 0, y = 0;
   uint64_t seed = 0;
+  std::string arrangement = "cells";
+  int patch = 0;
+  float sharpness = 1.0f;
 };
 
 void add_map_flags(CLI::App& app, MapFlags& m) {
@@ -228,10 +231,25 @@ void add_map_flags(CLI::App& app, MapFlags& m) {
   app.add_option("--x", m.x, "Plane x of the map's top-left pixel (0)");
   app.add_option("--y", m.y, "Plane y of the map's top-left pixel (0)");
   app.add_option("--arrangement-seed", m.seed, "Seed of the variant arrangement (0)");
+  app.add_option("--arrangement", m.arrangement,
+                 "cells (the tile's variants on a grid) or stochastic (blended patches that never "
+                 "repeat) (cells)");
+  app.add_option(
+      "--patch", m.patch,
+      "Stochastic: the triangles' side in pixels, 4-16384 (half the tile's shorter side)");
+  app.add_option("--sharpness", m.sharpness,
+                 "Stochastic: exponent of the blending weights, 0.5-16; larger shows each patch "
+                 "over more of its triangles (1)");
 }
 
 Result<MapOptions> map_options(const MapFlags& m) {
   MapOptions opts{m.width, m.height, m.x, m.y, m.seed};
+  if (!arrangement_from_name(m.arrangement, &opts.arrangement)) {
+    return Status::InvalidArgument("arrangement",
+                                   "must be cells or stochastic, not '" + m.arrangement + "'");
+  }
+  opts.patch = m.patch;
+  opts.sharpness = m.sharpness;
   BLENDTILE_RETURN_IF_ERROR(validate(opts, kMaxMapPixels));
   return opts;
 }

@@ -5,6 +5,7 @@ add_library(blendtile_core
   src/blend.cc
   src/fft.cc
   src/filters.cc
+  src/gaussian.cc
   src/map.cc
   src/metrics.cc
   src/normalize.cc
@@ -12,6 +13,7 @@ add_library(blendtile_core
   src/periodic_component.cc
   src/perlin.cc
   src/resample.cc
+  src/stochastic.cc
   src/texture.cc
   src/tile.cc
   src/variants.cc

@@ -61,8 +61,7 @@ void blend_row(const Image& a, const Image& b, const float* map_row, int width, 
 
 BlendRows::BlendRows(std::span<const Plane> variants, const MapOptions& map, const Image& a,
                      const Image& b, const BlendOptions& options)
-    : variants_(variants),
-      map_(map),
+    : map_(variants, map),
       options_(options),
       channels_(blend_channels(a, b)),
       a_(&a),
@@ -73,8 +72,9 @@ BlendRows::BlendRows(std::span<const Plane> variants, const MapOptions& map, con
 }
 
 void BlendRows::row(int row, float* out) {
-  render_map_row(variants_, map_, row, map_row_.data());
-  blend_row(*a_, *b_, map_row_.data(), map_.width, map_.x, map_.y + row, options_, out);
+  map_.row(row, map_row_.data());
+  const MapOptions& m = map_.options();
+  blend_row(*a_, *b_, map_row_.data(), m.width, m.x, m.y + row, options_, out);
 }
 
 }  // namespace blendtile

@@ -3,6 +3,7 @@
 #include <libdeflate.h>
 
 #include <cstring>
+#include <memory>
 #include <vector>
 
 #include "blendtile/map_layout.h"
@@ -218,7 +219,8 @@ bool samples_fit(const MapSamples& s, std::span<const Plane> variants, int bits)
 }
 
 RowSource map_rows(std::span<const Plane> variants, const MapOptions& map) {
-  return [variants, map](int y, float* row) { render_map_row(variants, map, y, row); };
+  auto rows = std::make_shared<const MapRows>(variants, map);
+  return [rows](int y, float* row) { rows->row(y, row); };
 }
 
 // encode_map: the fast path, with `stored` samples or without (null), or the plain one.
@@ -239,6 +241,7 @@ bool map_fast_path_applies(std::span<const Plane> variants, const MapOptions& ma
                            const EncodeOptions& e) {
   if (e.format != Format::kPng || e.png_via_openimageio || e.compression < 1) return false;
   if (variants.empty() || (e.bits != 8 && e.bits != 16)) return false;
+  if (map.arrangement != Arrangement::kCells) return false;
   const int tw = variants[0].width();
   return static_cast<int64_t>(tw) * (e.bits / 8) <= kWindow && map.width >= 2 * tw;
 }

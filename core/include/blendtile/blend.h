@@ -50,8 +50,7 @@ class BlendRows {
   void row(int row, float* out);
 
  private:
-  std::span<const Plane> variants_;
-  MapOptions map_;
+  MapRows map_;
   BlendOptions options_;
   int channels_;
   std::optional<Image> a_converted_, b_converted_;
