@@ -1,9 +1,9 @@
 #include "blendtile/gaussian.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
-#include <numeric>
 
 #include "blendtile/parallel.h"
 
@@ -59,29 +59,48 @@ double pooled_quantile(std::span<const float> sorted, double u) {
 
 GaussianTiles::GaussianTiles(std::span<const Plane> variants) {
   const size_t n = variants[0].size();
-  // The standard normal value of each rank, shared by every variant (they have n samples each).
+  const int count = static_cast<int>(variants.size());
+  // The standard normal value of each rank, shared by every variant (they have n samples each);
+  // Φ⁻¹ is odd, so the upper half mirrors the lower.
   std::vector<float> of_rank(n);
-  for (size_t k = 0; k < n; ++k) {
-    of_rank[k] = static_cast<float>(normal_quantile((static_cast<double>(k) + 0.5) / n));
-  }
-  gaussian_.resize(variants.size());
-  parallel_for(static_cast<int>(variants.size()), 1, [&](int begin, int end) {
-    std::vector<uint32_t> order(n);
+  parallel_for(static_cast<int>((n + 1) / 2), 4096, [&](int begin, int end) {
+    for (int k = begin; k < end; ++k) {
+      const float g = static_cast<float>(normal_quantile((k + 0.5) / static_cast<double>(n)));
+      of_rank[k] = g;
+      of_rank[n - 1 - k] = -g;
+    }
+  });
+  // Each variant's samples sorted, by value then position: one 64-bit key per sample, the float's
+  // bits made to order as unsigned integers above, the position below.
+  std::vector<float> pooled(n * count);
+  gaussian_.resize(count);
+  parallel_for(count, 1, [&](int begin, int end) {
+    std::vector<uint64_t> keys(n);
     for (int v = begin; v < end; ++v) {
       const float* s = variants[v].data();
-      std::iota(order.begin(), order.end(), 0u);
-      std::sort(order.begin(), order.end(),
-                [s](uint32_t i, uint32_t j) { return s[i] < s[j] || (s[i] == s[j] && i < j); });
+      for (size_t i = 0; i < n; ++i) {
+        const uint32_t bits = std::bit_cast<uint32_t>(s[i]);
+        const uint32_t ordered = (bits & 0x80000000u) ? ~bits : bits | 0x80000000u;
+        keys[i] = (uint64_t{ordered} << 32) | i;
+      }
+      std::sort(keys.begin(), keys.end());
       Plane g(variants[v].width(), variants[v].height());
-      for (size_t k = 0; k < n; ++k) g.data()[order[k]] = of_rank[k];
+      float* sorted = pooled.data() + n * v;
+      for (size_t k = 0; k < n; ++k) {
+        const uint32_t i = static_cast<uint32_t>(keys[k]);
+        g.data()[i] = of_rank[k];
+        sorted[k] = s[i];
+      }
       gaussian_[v] = std::move(g);
     }
   });
-  std::vector<float> pooled;
-  pooled.reserve(n * variants.size());
-  for (const Plane& v : variants)
-    pooled.insert(pooled.end(), v.samples().begin(), v.samples().end());
-  std::sort(pooled.begin(), pooled.end());
+  // All variants' values in one order: merge the sorted runs pairwise.
+  for (size_t run = n; run < pooled.size(); run *= 2) {
+    for (size_t begin = 0; begin + run < pooled.size(); begin += 2 * run) {
+      std::inplace_merge(pooled.begin() + begin, pooled.begin() + begin + run,
+                         pooled.begin() + std::min(begin + 2 * run, pooled.size()));
+    }
+  }
   table_.resize(kTableSize);
   for (int i = 0; i < kTableSize; ++i) {
     const double g = -kTableRange + i * (2.0 * kTableRange / (kTableSize - 1));
