@@ -61,7 +61,12 @@ void blend_row(const Image& a, const Image& b, const float* map_row, int width, 
 
 BlendRows::BlendRows(std::span<const Plane> variants, const MapOptions& map, const Image& a,
                      const Image& b, const BlendOptions& options)
-    : map_(variants, map),
+    : BlendRows(variants, map, a, b, options, nullptr) {}
+
+BlendRows::BlendRows(std::span<const Plane> variants, const MapOptions& map, const Image& a,
+                     const Image& b, const BlendOptions& options,
+                     std::shared_ptr<const GaussianTiles> gaussian)
+    : map_(gaussian ? MapRows(variants, map, std::move(gaussian)) : MapRows(variants, map)),
       options_(options),
       channels_(blend_channels(a, b)),
       a_(&a),

@@ -218,16 +218,19 @@ bool samples_fit(const MapSamples& s, std::span<const Plane> variants, int bits)
   return s.row_bytes == static_cast<size_t>(variants[0].width()) * (bits / 8);
 }
 
-RowSource map_rows(std::span<const Plane> variants, const MapOptions& map) {
-  auto rows = std::make_shared<const MapRows>(variants, map);
+RowSource map_rows(std::span<const Plane> variants, const MapOptions& map,
+                   std::shared_ptr<const GaussianTiles> gaussian = nullptr) {
+  auto rows = gaussian ? std::make_shared<const MapRows>(variants, map, std::move(gaussian))
+                       : std::make_shared<const MapRows>(variants, map);
   return [rows](int y, float* row) { rows->row(y, row); };
 }
 
 // encode_map: the fast path, with `stored` samples or without (null), or the plain one.
 Result<Bytes> encode_to_bytes(std::span<const Plane> variants, const MapSamples* stored,
-                              const MapOptions& map, const EncodeOptions& e) {
+                              const MapOptions& map, const EncodeOptions& e,
+                              std::shared_ptr<const GaussianTiles> gaussian = nullptr) {
   if (!map_fast_path_applies(variants, map, e)) {
-    return encode_rows(map.width, map.height, 1, map_rows(variants, map), e);
+    return encode_rows(map.width, map.height, 1, map_rows(variants, map, std::move(gaussian)), e);
   }
   BLENDTILE_RETURN_IF_ERROR(validate(e, 1));
   Bytes out;
@@ -255,6 +258,13 @@ Result<Bytes> encode_map(std::span<const Plane> variants, const MapSamples* stor
                          const MapOptions& map, const EncodeOptions& e) {
   if (stored != nullptr && !samples_fit(*stored, variants, e.bits)) stored = nullptr;
   return encode_to_bytes(variants, stored, map, e);
+}
+
+Result<Bytes> encode_map(std::span<const Plane> variants, const MapSamples* stored,
+                         const MapOptions& map, const EncodeOptions& e,
+                         std::shared_ptr<const GaussianTiles> gaussian) {
+  if (stored != nullptr && !samples_fit(*stored, variants, e.bits)) stored = nullptr;
+  return encode_to_bytes(variants, stored, map, e, std::move(gaussian));
 }
 
 Status encode_map_to_file(const std::string& path, std::span<const Plane> variants,

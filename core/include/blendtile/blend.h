@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
@@ -45,6 +46,10 @@ class BlendRows {
  public:
   BlendRows(std::span<const Plane> variants, const MapOptions& map, const Image& a, const Image& b,
             const BlendOptions& options);
+  // The same with the variants Gaussianized already, for a stochastic map (MapRows); null makes
+  // them here.
+  BlendRows(std::span<const Plane> variants, const MapOptions& map, const Image& a, const Image& b,
+            const BlendOptions& options, std::shared_ptr<const GaussianTiles> gaussian);
   int channels() const { return channels_; }
   // Row `row` (0 ≤ row < map.height) of the blend: map.width × channels() floats.
   void row(int row, float* out);

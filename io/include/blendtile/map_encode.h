@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -46,6 +47,12 @@ MapSamples store_map_samples(std::span<const Plane> variants, int bits);
 // bytes either way.
 Result<Bytes> encode_map(std::span<const Plane> variants, const MapSamples* stored,
                          const MapOptions& map, const EncodeOptions& options);
+
+// encode_map with the variants Gaussianized already (a server keeps them with its tiles), used by
+// a stochastic map and ignored when null: the same bytes either way.
+Result<Bytes> encode_map(std::span<const Plane> variants, const MapSamples* stored,
+                         const MapOptions& map, const EncodeOptions& options,
+                         std::shared_ptr<const GaussianTiles> gaussian);
 
 // Whether encode_map takes the fast path for these arguments.
 bool map_fast_path_applies(std::span<const Plane> variants, const MapOptions& map,
