@@ -92,10 +92,9 @@ void BM_MapRenderNewTile(benchmark::State& state) {
   size_t next = 0;
   for (auto _ : state) {
     const std::string& id = ids[next++];
-    auto r = server().service.render("bench/" + id, id,
-                                     [&](const TileSet& t, const MapSamples* samples) {
-                                       return encode_map(t.variants, samples, map, EncodeOptions{});
-                                     });
+    auto r = server().service.render("bench/" + id, id, [&](const api::RenderInputs& in) {
+      return encode_map(in.tiles.variants, in.map_samples, map, EncodeOptions{});
+    });
     if (!r.ok() || r->cache_hit) state.SkipWithError("not a first render");
   }
 }

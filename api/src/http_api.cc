@@ -264,6 +264,13 @@ Status check_encodable(const EncodeOptions& e, int64_t width, int64_t height) {
                                      std::to_string(limit) + " pixels on a side");
 }
 
+// The backend's Gaussianized tiles when a stochastic map can use them; null otherwise (a
+// stochastic map then makes its own).
+std::shared_ptr<const GaussianTiles> gaussian_of(const RenderInputs& in, const MapOptions& map) {
+  if (map.arrangement != Arrangement::kStochastic || !in.gaussian) return nullptr;
+  return in.gaussian();
+}
+
 const std::set<std::string, std::less<>> kOutputParams = {"format", "bits", "compression"};
 
 std::set<std::string, std::less<>> with_output(std::initializer_list<const char*> names) {
@@ -362,8 +369,8 @@ class Routes {
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
             BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, tile.width, tile.height));
             key += out.key + "&variant=" + std::to_string(variant);
-            return Backend::Renderer([variant, out](const TileSet& t, const MapSamples*) {
-              return encode_plane(t.variants[variant], out.encode);
+            return Backend::Renderer([variant, out](const RenderInputs& in) {
+              return encode_plane(in.tiles.variants[variant], out.encode);
             });
           });
   }
@@ -375,8 +382,8 @@ class Routes {
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
             BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, tile.width, tile.height));
             key += out.key;
-            return Backend::Renderer([out](const TileSet& t, const MapSamples*) {
-              return encode_plane(t.source, out.encode);
+            return Backend::Renderer([out](const RenderInputs& in) {
+              return encode_plane(in.tiles.source, out.encode);
             });
           });
   }
@@ -390,8 +397,9 @@ class Routes {
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
             BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, map.width, map.height));
             key += "&" + out.key;
-            return Backend::Renderer([map, out](const TileSet& t, const MapSamples* samples) {
-              return encode_map(t.variants, samples, map, out.encode);
+            return Backend::Renderer([map, out](const RenderInputs& in) {
+              return encode_map(in.tiles.variants, in.map_samples, map, out.encode,
+                                gaussian_of(in, map));
             });
           });
   }
@@ -414,8 +422,8 @@ class Routes {
             key += "&a=" + q.text("a", "") + "&b=" + q.text("b", "") +
                    "&threshold=" + json(blend.threshold).dump() +
                    "&softness=" + json(blend.softness).dump() + "&" + out.key;
-            return Backend::Renderer([map, out, blend, a, b](const TileSet& t, const MapSamples*) {
-              BlendRows rows(t.variants, map, *a, *b, blend);
+            return Backend::Renderer([map, out, blend, a, b](const RenderInputs& in) {
+              BlendRows rows(in.tiles.variants, map, *a, *b, blend, gaussian_of(in, map));
               return encode_rows(
                   map.width, map.height, rows.channels(),
                   [&](int y, float* row) { rows.row(y, row); }, out.encode);

@@ -19,8 +19,15 @@ size_t bytes_of(const TileSet& t, const MapSamples& samples) {
   return n * sizeof(float) + sizeof(TileSet) + samples.bytes() + sizeof(MapSamples);
 }
 
-size_t processed_size(const std::variant<CachedTiles, Image>& v) {
+size_t bytes_of(const GaussianTiles& g) {
+  size_t n = g.table().size();
+  for (int v = 0; v < g.count(); ++v) n += g.gaussian(v).size();
+  return n * sizeof(float) + sizeof(GaussianTiles) + g.count() * sizeof(Plane);
+}
+
+size_t processed_size(const std::variant<CachedTiles, Image, GaussianTiles>& v) {
   if (const auto* t = std::get_if<CachedTiles>(&v)) return bytes_of(t->tiles, t->map_samples);
+  if (const auto* g = std::get_if<GaussianTiles>(&v)) return bytes_of(*g);
   const Image& i = std::get<Image>(v);
   return static_cast<size_t>(i.width()) * i.height() * i.channels() * sizeof(float) + sizeof(Image);
 }
@@ -216,6 +223,19 @@ Result<std::shared_ptr<const CachedTiles>> TileService::tiles_admitted(const std
   return std::shared_ptr<const CachedTiles>(v, &std::get<CachedTiles>(*v));
 }
 
+// The tile's variants Gaussianized for stochastic maps, from the cache or made now (a sort of
+// all their samples), once however many maps ask; the caller holds a generation ticket.
+std::shared_ptr<const GaussianTiles> TileService::gaussian_admitted(const std::string& tile_id,
+                                                                    const TileSet& tiles) {
+  Result<LruCache<Processed>::Value> v =
+      processed_.get_or_compute("gaussian/" + tile_id, [&]() -> Result<LruCache<Processed>::Value> {
+        return std::make_shared<const Processed>(std::in_place_type<GaussianTiles>,
+                                                 std::span<const Plane>(tiles.variants));
+      });
+  if (!v.ok()) return nullptr;  // the renderer makes its own
+  return std::shared_ptr<const GaussianTiles>(*v, &std::get<GaussianTiles>(**v));
+}
+
 Result<api::Stored<api::TileInfo>> TileService::put_tile(const api::Recipe& recipe) {
   const std::string id = api::recipe_id(recipe);
   if (has_tile(id)) {
@@ -277,7 +297,10 @@ Result<api::Rendered> TileService::render(const std::string& key, const std::str
               return busy();
             }
             BLENDTILE_ASSIGN_OR_RETURN(auto tiles, tiles_admitted(tile_id, nullptr));
-            BLENDTILE_ASSIGN_OR_RETURN(Bytes bytes, render(tiles->tiles, &tiles->map_samples));
+            const api::RenderInputs inputs{tiles->tiles, &tiles->map_samples, [&] {
+                                             return gaussian_admitted(tile_id, tiles->tiles);
+                                           }};
+            BLENDTILE_ASSIGN_OR_RETURN(Bytes bytes, render(inputs));
             return std::make_shared<const Bytes>(std::move(bytes));
           },
           &hit));

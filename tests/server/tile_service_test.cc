@@ -5,6 +5,8 @@
 
 #include <atomic>
 #include <latch>
+#include <mutex>
+#include <set>
 #include <thread>
 
 #include "test_util.h"
@@ -69,9 +71,9 @@ TEST_F(TileServiceTest, TilesAreMadeOnceAndServedFromTheCache) {
   EXPECT_TRUE(service->has_tile(made->info.id));
 
   int renders = 0;
-  auto renderer = [&](const TileSet& t, const MapSamples*) {
+  auto renderer = [&](const api::RenderInputs& in) {
     ++renders;
-    return encode_plane(t.variants[0], EncodeOptions{});
+    return encode_plane(in.tiles.variants[0], EncodeOptions{});
   };
   Result<api::Rendered> a = service->render("image/x", made->info.id, renderer);
   Result<api::Rendered> b = service->render("image/x", made->info.id, renderer);
@@ -97,17 +99,61 @@ TEST_F(TileServiceTest, RenderersGetTheTilesStoredMapSamples) {
   const MapOptions map{300, 130, -20, 7, 9};
   Bytes from_variants;
   Result<api::Rendered> rendered =
-      service->render("map/samples", id, [&](const TileSet& t, const MapSamples* samples) {
-        EXPECT_NE(samples, nullptr);
-        if (samples != nullptr) {
-          EXPECT_EQ(samples->bits, 8);
-          EXPECT_EQ(samples->raw.size(), t.variants.size());
+      service->render("map/samples", id, [&](const api::RenderInputs& in) {
+        EXPECT_NE(in.map_samples, nullptr);
+        if (in.map_samples != nullptr) {
+          EXPECT_EQ(in.map_samples->bits, 8);
+          EXPECT_EQ(in.map_samples->raw.size(), in.tiles.variants.size());
         }
-        from_variants = *encode_map(t.variants, map, EncodeOptions{});
-        return encode_map(t.variants, samples, map, EncodeOptions{});
+        from_variants = *encode_map(in.tiles.variants, map, EncodeOptions{});
+        return encode_map(in.tiles.variants, in.map_samples, map, EncodeOptions{});
       });
   ASSERT_TRUE(rendered.ok()) << rendered.status().ToString();
   EXPECT_TRUE(*rendered->body == from_variants);
+}
+
+// Stochastic maps of one tile share its Gaussianized variants: made once however many maps ask
+// at the same time, held in the processed cache and counted in its bytes, and giving the bytes a
+// map that makes its own gives.
+TEST_F(TileServiceTest, StochasticMapsShareTheTilesGaussianizedVariants) {
+  api::Recipe r = perlin_recipe(6);
+  r.tile.variants = 3;
+  r.tile.border = 8;
+  const std::string id = service->put_tile(r)->info.id;
+  MapOptions map{200, 90, -31, 5, 4};
+  map.arrangement = Arrangement::kStochastic;
+  map.patch = 20;
+  const CacheStats before = service->processed_stats();
+  std::mutex mutex;
+  std::set<const GaussianTiles*> made;
+  std::vector<Bytes> own(8), shared(8);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 8; ++i) {
+    threads.emplace_back([&, i] {
+      MapOptions m = map;
+      m.x += 13 * i;
+      Result<api::Rendered> rendered = service->render(
+          "map/stochastic/" + std::to_string(i), id,
+          [&](const api::RenderInputs& in) -> Result<Bytes> {
+            std::shared_ptr<const GaussianTiles> g = in.gaussian();
+            EXPECT_NE(g, nullptr);
+            {
+              std::lock_guard lock(mutex);
+              made.insert(g.get());
+            }
+            own[i] = *encode_map(in.tiles.variants, m, EncodeOptions{});
+            return encode_map(in.tiles.variants, in.map_samples, m, EncodeOptions{}, g);
+          });
+      ASSERT_TRUE(rendered.ok()) << rendered.status().ToString();
+      shared[i] = *rendered->body;
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(made.size(), 1u);
+  for (int i = 0; i < 8; ++i) EXPECT_TRUE(shared[i] == own[i]) << i;
+  const CacheStats after = service->processed_stats();
+  EXPECT_EQ(after.entries, before.entries + 1);
+  EXPECT_GE(after.bytes - before.bytes, 3u * 64 * 64 * sizeof(float));
 }
 
 TEST_F(TileServiceTest, ConcurrentMissesRenderOnce) {
@@ -116,12 +162,11 @@ TEST_F(TileServiceTest, ConcurrentMissesRenderOnce) {
   std::vector<std::thread> threads;
   for (int i = 0; i < 8; ++i) {
     threads.emplace_back([&] {
-      Result<api::Rendered> r =
-          service->render("map/y", id, [&](const TileSet& t, const MapSamples*) {
-            ++renders;
-            std::this_thread::sleep_for(std::chrono::milliseconds(30));
-            return encode_plane(t.variants[0], EncodeOptions{});
-          });
+      Result<api::Rendered> r = service->render("map/y", id, [&](const api::RenderInputs& in) {
+        ++renders;
+        std::this_thread::sleep_for(std::chrono::milliseconds(30));
+        return encode_plane(in.tiles.variants[0], EncodeOptions{});
+      });
       EXPECT_TRUE(r.ok());
     });
   }
@@ -134,8 +179,8 @@ TEST_F(TileServiceTest, AFullQueueIsRefusedAtOnceButHitsStillServe) {
   options.generation_queue = 0;
   start();
   const std::string id = service->put_tile(perlin_recipe(3))->info.id;
-  auto plain = [](const TileSet& t, const MapSamples*) {
-    return encode_plane(t.variants[0], EncodeOptions{});
+  auto plain = [](const api::RenderInputs& in) {
+    return encode_plane(in.tiles.variants[0], EncodeOptions{});
   };
   ASSERT_TRUE(service->render("cached", id, plain).ok());
 
@@ -143,10 +188,10 @@ TEST_F(TileServiceTest, AFullQueueIsRefusedAtOnceButHitsStillServe) {
   std::thread slow([&] {
     EXPECT_TRUE(service
                     ->render("slow", id,
-                             [&](const TileSet& t, const MapSamples*) {
+                             [&](const api::RenderInputs& in) {
                                started.count_down();
                                release.wait();
-                               return encode_plane(t.variants[0], EncodeOptions{});
+                               return encode_plane(in.tiles.variants[0], EncodeOptions{});
                              })
                     .ok());
   });
@@ -174,9 +219,9 @@ TEST_F(TileServiceTest, CachesStayWithinTheirBounds) {
   for (int i = 0; i < 40; ++i) {
     ASSERT_TRUE(service
                     ->render("k" + std::to_string(i), id,
-                             [](const TileSet& t, const MapSamples*) {
+                             [](const api::RenderInputs& in) {
                                return encode_plane(
-                                   t.variants[0],
+                                   in.tiles.variants[0],
                                    EncodeOptions{.format = Format::kRaw, .bits = 32});
                              })
                     .ok());

@@ -11,6 +11,7 @@
 
 #include "blendtile/api/recipe_codec.h"
 #include "blendtile/codec.h"
+#include "blendtile/gaussian.h"
 #include "blendtile/map_encode.h"
 #include "blendtile/status.h"
 #include "blendtile/tile.h"
@@ -45,6 +46,17 @@ struct Rendered {
   bool cache_hit = false;
 };
 
+// What a renderer is given: a tile's planes and what a backend may keep made of them, so that
+// the maps of one tile share that work.
+struct RenderInputs {
+  const TileSet& tiles;
+  // The tiles' samples as a PNG map stores them (encode_map); may be null.
+  const MapSamples* map_samples = nullptr;
+  // The variants Gaussianized, for stochastic maps: made on first use and kept by a backend that
+  // caches them. May be empty, or give null: the renderer then makes its own.
+  std::function<std::shared_ptr<const GaussianTiles>()> gaussian;
+};
+
 class Backend {
  public:
   virtual ~Backend() = default;
@@ -62,9 +74,7 @@ class Backend {
 
   // The response stored under `key` (which must describe the output completely), or renders it
   // with `render` from the tile's planes, once however many callers ask at the same time.
-  // `map_samples` (may be null) are the tiles' samples as a PNG map stores them (encode_map).
-  using Renderer =
-      std::function<Result<Bytes>(const TileSet& tiles, const MapSamples* map_samples)>;
+  using Renderer = std::function<Result<Bytes>(const RenderInputs& inputs)>;
   virtual Result<Rendered> render(const std::string& key, const std::string& tile_id,
                                   const Renderer& render) = 0;
 

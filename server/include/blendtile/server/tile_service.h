@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "blendtile/api/backend.h"
+#include "blendtile/gaussian.h"
 #include "blendtile/map_encode.h"
 #include "blendtile/server/generation_gate.h"
 #include "blendtile/server/lru_cache.h"
@@ -58,11 +59,13 @@ class TileService : public api::Backend {
   CacheStats response_stats() const { return responses_.stats(); }
 
  private:
-  using Processed = std::variant<CachedTiles, Image>;
+  using Processed = std::variant<CachedTiles, Image, GaussianTiles>;
 
   Result<std::shared_ptr<const CachedTiles>> tiles_admitted(const std::string& tile_id,
                                                             const api::Recipe* recipe);
   Result<std::shared_ptr<const Image>> decoded_admitted(const std::string& id);
+  std::shared_ptr<const GaussianTiles> gaussian_admitted(const std::string& tile_id,
+                                                         const TileSet& tiles);
   Status busy() const;
 
   Store& store_;
