@@ -177,11 +177,14 @@ paths:
       - {$ref: "#/components/parameters/X"}
       - {$ref: "#/components/parameters/Y"}
       - {$ref: "#/components/parameters/Seed"}
+      - {$ref: "#/components/parameters/Arrangement"}
+      - {$ref: "#/components/parameters/Patch"}
+      - {$ref: "#/components/parameters/Sharpness"}
       - {$ref: "#/components/parameters/Format"}
       - {$ref: "#/components/parameters/Bits"}
       - {$ref: "#/components/parameters/Compression"}
     get:
-      summary: A window of the infinite plane tiled by the tile's variants
+      summary: A window of the infinite plane made of the tile's variants, in cells or stochastic
       operationId: getTileMap
       responses:
         "200": {$ref: "#/components/responses/Image"}
@@ -191,7 +194,7 @@ paths:
         "413": {$ref: "#/components/responses/Problem"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/Unsupported"}
-        "422": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/InvalidMapParameter"}
         "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
   /v1/tiles/{id}/blend:
@@ -206,6 +209,9 @@ paths:
       - {$ref: "#/components/parameters/X"}
       - {$ref: "#/components/parameters/Y"}
       - {$ref: "#/components/parameters/Seed"}
+      - {$ref: "#/components/parameters/Arrangement"}
+      - {$ref: "#/components/parameters/Patch"}
+      - {$ref: "#/components/parameters/Sharpness"}
       - {$ref: "#/components/parameters/Format"}
       - {$ref: "#/components/parameters/Bits"}
       - {$ref: "#/components/parameters/Compression"}
@@ -220,7 +226,7 @@ paths:
         "413": {$ref: "#/components/responses/Problem"}
         "414": {$ref: "#/components/responses/UriTooLong"}
         "415": {$ref: "#/components/responses/Unsupported"}
-        "422": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/InvalidMapParameter"}
         "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
   /healthz:
@@ -320,8 +326,32 @@ components:
     Seed:
       name: seed
       in: query
-      description: arrangement seed of the variants
+      description: the arrangement seed (cells, the variant of each cell; stochastic, each patch's variant and offset)
       schema: {type: integer, minimum: 0, maximum: 18446744073709551615, default: 0}
+    Arrangement:
+      name: arrangement
+      in: query
+      description: |
+        cells: the tile's variants on a grid of tile-sized cells, which repeats. stochastic: a
+        triangle grid whose corners each show the tile at a hashed offset, blended so that the map
+        keeps the tile's histogram and contrast and never repeats. Any other value gets 422.
+      schema: {type: string, enum: [cells, stochastic], default: cells}
+    Patch:
+      name: patch
+      in: query
+      description: |
+        arrangement=stochastic only (else 422): the triangles' side in pixels; left out, half the
+        tile's shorter side. An integer outside the range gets 422, a value that is not an
+        integer 400.
+      schema: {type: integer, minimum: 4, maximum: 16384}
+    Sharpness:
+      name: sharpness
+      in: query
+      description: |
+        arrangement=stochastic only (else 422): the exponent of the blending weights; 1 is plain
+        barycentric, larger shows each patch over more of its triangles, for textures with strong
+        features. Outside the range 422, not a number 400.
+      schema: {type: number, minimum: 0.5, maximum: 16, default: 1}
   responses:
     Image:
       description: Image bytes (immutable, content-addressed)
@@ -341,6 +371,13 @@ components:
         ETag: {schema: {type: string}}
     Problem:
       description: A problem (RFC 9457)
+      content:
+        application/problem+json: {schema: {$ref: "#/components/schemas/Problem"}}
+    InvalidMapParameter:
+      description: |
+        A parameter out of its range or refused with the others (an unknown arrangement; patch or
+        sharpness with arrangement cells; a format that lacks the bits or the size asked for);
+        `field` names the parameter
       content:
         application/problem+json: {schema: {$ref: "#/components/schemas/Problem"}}
     Unsupported:

@@ -2,6 +2,7 @@
 
 #include <httplib.h>
 
+#include <charconv>
 #include <set>
 
 #include "blendtile/api/output_contract.h"
@@ -271,6 +272,14 @@ std::shared_ptr<const GaussianTiles> gaussian_of(const RenderInputs& in, const M
   return in.gaussian();
 }
 
+// A float in the shortest form that reads back as the same float ("2.5", "0.3"): one text per
+// value.
+std::string shortest(float value) {
+  char text[32];
+  const auto [end, ec] = std::to_chars(text, text + sizeof text, value);
+  return std::string(text, ec == std::errc() ? end : text);
+}
+
 const std::set<std::string, std::less<>> kOutputParams = {"format", "bits", "compression"};
 
 std::set<std::string, std::less<>> with_output(std::initializer_list<const char*> names) {
@@ -389,10 +398,11 @@ class Routes {
   }
 
   void get_map(const Request& req, Response& res) {
-    static const auto kAllowed = with_output({"width", "height", "x", "y", "seed"});
+    static const auto kAllowed =
+        with_output({"width", "height", "x", "y", "seed", "arrangement", "patch", "sharpness"});
     serve(req, res, "map", kAllowed,
-          [&](const Query& q, const TileInfo&, std::string& key) -> Result<Backend::Renderer> {
-            BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_of(q, key));
+          [&](const Query& q, const TileInfo& tile, std::string& key) -> Result<Backend::Renderer> {
+            BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_of(q, tile, key));
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
             BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
             BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, map.width, map.height));
@@ -406,10 +416,11 @@ class Routes {
 
   void get_blend(const Request& req, Response& res) {
     static const auto kAllowed =
-        with_output({"a", "b", "threshold", "softness", "width", "height", "x", "y", "seed"});
+        with_output({"a", "b", "threshold", "softness", "width", "height", "x", "y", "seed",
+                     "arrangement", "patch", "sharpness"});
     serve(req, res, "blend", kAllowed,
-          [&](const Query& q, const TileInfo&, std::string& key) -> Result<Backend::Renderer> {
-            BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_of(q, key));
+          [&](const Query& q, const TileInfo& tile, std::string& key) -> Result<Backend::Renderer> {
+            BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_of(q, tile, key));
             BlendOptions blend;
             BLENDTILE_ASSIGN_OR_RETURN(blend.threshold, q.number("threshold", 0.5, 0.0, 1.0));
             BLENDTILE_ASSIGN_OR_RETURN(blend.softness, q.number("softness", 0.2, 0.0, 1.0));
@@ -489,7 +500,7 @@ class Routes {
     send_body(res, r->body, content_type(*format));
   }
 
-  Result<MapOptions> map_of(const Query& q, std::string& key) {
+  Result<MapOptions> map_of(const Query& q, const TileInfo& tile, std::string& key) {
     MapOptions m;
     BLENDTILE_ASSIGN_OR_RETURN(int64_t w, q.integer("width", 1024, 1, 1 << 20));
     BLENDTILE_ASSIGN_OR_RETURN(int64_t h, q.integer("height", 1024, 1, 1 << 20));
@@ -498,11 +509,45 @@ class Routes {
     BLENDTILE_ASSIGN_OR_RETURN(m.seed, q.unsigned_integer("seed", 0));
     m.width = static_cast<int>(w);
     m.height = static_cast<int>(h);
+    BLENDTILE_RETURN_IF_ERROR(arrangement_of(q, m));
     BLENDTILE_RETURN_IF_ERROR(validate(m, limits_.max_map_pixels));
     key += "width=" + std::to_string(m.width) + "&height=" + std::to_string(m.height) +
            "&x=" + std::to_string(m.x) + "&y=" + std::to_string(m.y) +
            "&seed=" + std::to_string(m.seed);
+    // Cells keys stay as they were before there was another arrangement: their URLs keep their
+    // ETags. The patch is keyed as rendered, so leaving it out and giving its default agree.
+    if (m.arrangement == Arrangement::kStochastic) {
+      key += "&arrangement=stochastic&patch=" +
+             std::to_string(effective_patch(m, tile.width, tile.height)) +
+             "&sharpness=" + shortest(m.sharpness);
+    }
     return m;
+  }
+
+  // The arrangement and its parameters; patch and sharpness belong to stochastic only (with
+  // cells they would be silently ignored, so they are refused).
+  static Status arrangement_of(const Query& q, MapOptions& m) {
+    const std::string name = q.text("arrangement", "cells");
+    if (!arrangement_from_name(name, &m.arrangement)) {
+      std::string detail = "must be cells or stochastic, not '";
+      detail.append(name, 0, 40).append("'");
+      return Status::InvalidArgument("arrangement", detail);
+    }
+    if (m.arrangement == Arrangement::kCells) {
+      for (const char* param : {"patch", "sharpness"}) {
+        if (q.has(param)) {
+          return Status::InvalidArgument(Field(std::string_view(param)),
+                                         "applies to arrangement=stochastic only");
+        }
+      }
+      return Status::Ok();
+    }
+    BLENDTILE_ASSIGN_OR_RETURN(int64_t patch, q.integer("patch", 0, kMinPatch, kMaxPatch));
+    BLENDTILE_ASSIGN_OR_RETURN(double sharpness,
+                               q.number("sharpness", 1.0, kMinSharpness, kMaxSharpness));
+    m.patch = static_cast<int>(patch);
+    m.sharpness = static_cast<float>(sharpness);
+    return Status::Ok();
   }
 
   Result<std::shared_ptr<const Image>> texture_param(const Query& q, const char* name) {

@@ -26,6 +26,13 @@ const kQueryContext = {
   height: { maximum: { format: "tiff" } },
 };
 
+// Parameters valid only beside another's value, in every probe of them (left out or given).
+const kQueryAlongside = {
+  // With arrangement cells, patch and sharpness are refused whatever their value.
+  patch: { arrangement: "stochastic" },
+  sharpness: { arrangement: "stochastic" },
+};
+
 // Recipe bounds whose probe needs more than the base recipe, and the ones left out (with why).
 const kBodyContext = {
   levels: { maximum: { skip: "12 levels need sides that are multiples of 4096 (a 4096x4096 tile)" } },
@@ -121,7 +128,7 @@ export function queryProbes(op, base) {
       continue;
     }
     if (p.in !== "query") continue;
-    const without = { ...base.query };
+    const without = { ...base.query, ...kQueryAlongside[p.name] };
     delete without[p.name];
     if (p.required) {
       add(`${p.name} left out (required)`, without, "4xx");
