@@ -1,6 +1,7 @@
 #include "cli.h"
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -222,7 +223,7 @@ struct MapFlags {
   uint64_t seed = 0;
   std::string arrangement = "cells";
   int patch = 0;
-  float sharpness = 1.0f;
+  std::string sharpness = "1";
 };
 
 void add_map_flags(CLI::App& app, MapFlags& m) {
@@ -249,7 +250,15 @@ Result<MapOptions> map_options(const MapFlags& m) {
                                    "must be cells or stochastic, not '" + m.arrangement + "'");
   }
   opts.patch = m.patch;
-  opts.sharpness = m.sharpness;
+  // Read as the server reads its query (a double, then to float), so the same text gives the
+  // same float, and the same bytes, on both.
+  double sharpness = 0.0;
+  const char* end = m.sharpness.data() + m.sharpness.size();
+  if (auto [p, ec] = std::from_chars(m.sharpness.data(), end, sharpness);
+      ec != std::errc() || p != end) {
+    return Status::InvalidArgument("sharpness", "'" + m.sharpness + "' is not a number");
+  }
+  opts.sharpness = static_cast<float>(sharpness);
   BLENDTILE_RETURN_IF_ERROR(validate(opts, kMaxMapPixels));
   return opts;
 }
@@ -261,10 +270,14 @@ Status run_map(const TileFlags& f, const OutputFlags& o, const MapFlags& m) {
   BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
   BLENDTILE_RETURN_IF_ERROR(encode_map_to_file(o.out, set.variants, opts, e));
   if (o.json) {
-    std::cout << json{{"id", src.id}, {"width", opts.width}, {"height", opts.height},
-                      {"x", opts.x},  {"y", opts.y},         {"output", o.out}}
-                     .dump(2)
-              << "\n";
+    json out{{"id", src.id}, {"width", opts.width}, {"height", opts.height},
+             {"x", opts.x},  {"y", opts.y},         {"output", o.out}};
+    if (opts.arrangement == Arrangement::kStochastic) {
+      out["arrangement"] = arrangement_name(opts.arrangement);
+      out["patch"] = effective_patch(opts, set.variants[0].width(), set.variants[0].height());
+      out["sharpness"] = opts.sharpness;
+    }
+    std::cout << out.dump(2) << "\n";
   }
   return Status::Ok();
 }
