@@ -3,6 +3,10 @@
 
 const $ = (id) => document.getElementById(id);
 let tile = null;  // the tile made last: {id, width, height, metrics, recipe}
+let tileRequests = 0;  // a tile answered after a newer request was sent is dropped
+
+// Rejects an image load that a newer one on the same element replaced; callers ignore it.
+class Superseded extends Error {}
 
 function setStatus(text, isError) {
   $("status").textContent = text;
@@ -31,9 +35,11 @@ async function uploadTexture(blob) {
 }
 
 function loadImage(img, url) {
+  if (img.cancelLoad) img.cancelLoad();
   return new Promise((resolve, reject) => {
-    img.onload = () => resolve(img);
-    img.onerror = () => reject(new Error("could not load " + url));
+    img.cancelLoad = () => reject(new Superseded(url));
+    img.onload = () => { img.cancelLoad = null; resolve(img); };
+    img.onerror = () => { img.cancelLoad = null; reject(new Error("could not load " + url)); };
     img.src = url;
   });
 }
@@ -70,7 +76,8 @@ function recipeFromForm() {
 }
 
 async function makeTile(event) {
-  event.preventDefault();
+  if (event) event.preventDefault();
+  const request = ++tileRequests;
   const recipe = recipeFromForm();
   setStatus("making the tile…");
   try {
@@ -88,13 +95,15 @@ async function makeTile(event) {
       form.append("recipe", JSON.stringify(recipe));
       response = await fetch("/v1/tiles", {method: "POST", body: form});
     }
-    tile = await expectOk(response);
+    const made = await expectOk(response);
+    if (request !== tileRequests) return;
+    tile = made;
     await showTile();
-    await showMap();
     setStatus("tile " + tile.id + ": " + tile.width + "×" + tile.height + ", " +
               tile.recipe.variants + " variant(s)");
+    await showMap();
   } catch (error) {
-    setStatus(error.message, true);
+    if (!(error instanceof Superseded) && request === tileRequests) setStatus(error.message, true);
   }
 }
 
@@ -117,9 +126,26 @@ async function showTile() {
   for (const id of ["tiles", "map", "blend"]) $(id).hidden = false;
 }
 
+function arrangement() {
+  return document.querySelector("input[name=arrangement]:checked").value;
+}
+
+// The cells arrangement is the server's default and sends no arrangement parameters; an empty
+// patch or sharpness is left to the server's default too.
 function mapQuery() {
-  return "width=" + Number($("map-width").value) + "&height=" + Number($("map-height").value) +
-         "&seed=" + Number($("map-seed").value);
+  let query = "width=" + Number($("map-width").value) + "&height=" + Number($("map-height").value) +
+              "&seed=" + Number($("map-seed").value);
+  if (arrangement() === "stochastic") {
+    query += "&arrangement=stochastic";
+    if ($("map-patch").value !== "") query += "&patch=" + Number($("map-patch").value);
+    if ($("map-sharpness").value !== "") query += "&sharpness=" + Number($("map-sharpness").value);
+  }
+  return query;
+}
+
+function toggleArrangement() {
+  $("stochastic-fields").hidden = arrangement() !== "stochastic";
+  showMap();
 }
 
 async function showMap(event) {
@@ -130,7 +156,7 @@ async function showMap(event) {
     await loadImage($("map-img"), url);
     $("map-download").href = url;
   } catch (error) {
-    setStatus(error.message, true);
+    if (!(error instanceof Superseded)) setStatus(error.message, true);
   }
 }
 
@@ -184,11 +210,16 @@ async function showBlend(event) {
     $("blend-download").href = url;
     setStatus("blend of " + a.id.slice(0, 12) + "… and " + b.id.slice(0, 12) + "…");
   } catch (error) {
-    setStatus(error.message, true);
+    if (!(error instanceof Superseded)) setStatus(error.message, true);
   }
 }
 
 $("tile-form").addEventListener("submit", makeTile);
 $("map-form").addEventListener("submit", showMap);
 $("blend-form").addEventListener("submit", showBlend);
+for (const input of document.querySelectorAll("input[name=arrangement]")) {
+  input.addEventListener("change", toggleArrangement);
+}
 document.documentElement.dataset.ready = "true";
+// The page opens with the form's default tile and its map shown.
+makeTile();
