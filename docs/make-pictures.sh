@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Makes the README's pictures with the CLI: a photograph's centre crop and its repeatable tile,
-# each alone and tiled 2×2, and a Perlin map with variants. docs/make-pictures.sh [BLENDTILE]
+# each alone and tiled 2×2, a Perlin map with variants, and a gravel tile's map in cells against
+# stochastic (joined and halved with vips, libvips-tools). docs/make-pictures.sh [BLENDTILE]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bin=${1:-$root/build/cli/blendtile}
@@ -8,6 +9,9 @@ img="$root/docs/images"
 "$root/scripts/fetch-test-images.sh" "$root/build/testdata" >/dev/null
 photo="$root/build/testdata/astronaut.png"
 mkdir -p "$img"
+command -v vips >/dev/null || { echo "vips is missing: apt-get install libvips-tools" >&2; exit 1; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
 common=(--texture "$photo" --size 256 --compression 9)
 "$bin" tile "${common[@]}" -o "$img/tile.png" --source-out "$img/source.png"
 "$bin" map "${common[@]}" --levels 0 --no-periodize --normalize none --width 512 --height 512 \
@@ -15,5 +19,13 @@ common=(--texture "$photo" --size 256 --compression 9)
 "$bin" map "${common[@]}" --width 512 --height 512 -o "$img/tile-2x2.png"
 "$bin" map --perlin --seed 7 --variants 6 --compression 9 --width 1024 --height 384 \
   -o "$img/perlin-map.png"
+# The same 128x128 gravel tile as 1024x1024 maps: its repeats in cells, none in stochastic.
+for arrangement in cells stochastic; do
+  "$bin" map --texture "$root/build/testdata/gravel.png" --size 128 --width 1024 --height 1024 \
+    --arrangement "$arrangement" --compression 1 -o "$tmp/$arrangement.png"
+done
+vips join "$tmp/cells.png" "$tmp/stochastic.png" "$tmp/joined.v" horizontal --shim 16 \
+  --background 255
+vips resize "$tmp/joined.v" "$img/cells-stochastic.png[compression=9,filter=all,strip]" 0.5
 "$bin" score "$img/source-2x2.png" | grep seam_score
 "$bin" score "$img/tile.png" | grep seam_score
