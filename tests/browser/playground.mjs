@@ -11,7 +11,7 @@ const [base, screenshot, texture] = process.argv.slice(2);
 // Whether the server renders arrangement=stochastic on /map and /blend. While false, only the
 // URLs the page asks for are checked, and the server must still refuse them: a server that takes
 // them fails here until this is true, which checks the images the page shows too.
-const serverTakesArrangement = false;
+const serverTakesArrangement = true;
 const browser = await chromium.launch({
   executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
   args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
