@@ -114,6 +114,18 @@ export function multipart(parts) {
 
 // An 8-bit RGBA PNG of a smooth pattern: a texture that has every channel, made here. Its header
 // may declare another size than its pixels have (a decompression bomb's header).
+
+// CRC-32 of PNG chunks (ISO 3309). Debian 12's Node 18 has no zlib.crc32 (Node 20.15 added it).
+const crcTable = Array.from({ length: 256 }, (_, n) => {
+  let c = n;
+  for (let k = 0; k < 8; k++) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
+  return c >>> 0;
+});
+function crc32(bytes) {
+  let c = 0xffffffff;
+  for (const b of bytes) c = crcTable[(c ^ b) & 0xff] ^ (c >>> 8);
+  return (c ^ 0xffffffff) >>> 0;
+}
 export function rgbaPng(width, height, declared = { width, height }) {
   const rows = [];
   for (let y = 0; y < height; y++) {
@@ -128,7 +140,7 @@ export function rgbaPng(width, height, declared = { width, height }) {
     head.writeUInt32BE(data.length, 0);
     head.write(type, 4, "latin1");
     const crc = Buffer.alloc(4);
-    crc.writeUInt32BE(zlib.crc32(Buffer.concat([head.subarray(4), data])), 0);
+    crc.writeUInt32BE(crc32(Buffer.concat([head.subarray(4), data])), 0);
     return Buffer.concat([head, data, crc]);
   };
   const ihdr = Buffer.alloc(13);
