@@ -263,11 +263,19 @@ Result<MapOptions> map_options(const MapFlags& m) {
   return opts;
 }
 
+// The tile set's size against what a stochastic map takes.
+Status check_map_tiles(const TileSet& set, const MapOptions& opts) {
+  if (opts.arrangement != Arrangement::kStochastic) return Status::Ok();
+  return check_stochastic_tiles(set.variants[0].width(), set.variants[0].height(),
+                                static_cast<int>(set.variants.size()));
+}
+
 Status run_map(const TileFlags& f, const OutputFlags& o, const MapFlags& m) {
   BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
   BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
   BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
   BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+  BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
   BLENDTILE_RETURN_IF_ERROR(encode_map_to_file(o.out, set.variants, opts, e));
   if (o.json) {
     json out{{"id", src.id}, {"width", opts.width}, {"height", opts.height},
@@ -308,6 +316,7 @@ Status run_blend(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
   BLENDTILE_ASSIGN_OR_RETURN(Image a, load_image(bf.a, "a"));
   BLENDTILE_ASSIGN_OR_RETURN(Image b, load_image(bf.b, "b"));
   BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+  BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
   BlendRows rows(set.variants, opts, a, b, blend);
   return encode_rows_to_file(
       o.out, opts.width, opts.height, rows.channels(), [&](int y, float* row) { rows.row(y, row); },

@@ -511,6 +511,10 @@ class Routes {
     m.height = static_cast<int>(h);
     BLENDTILE_RETURN_IF_ERROR(arrangement_of(q, m));
     BLENDTILE_RETURN_IF_ERROR(validate(m, limits_.max_map_pixels));
+    if (m.arrangement == Arrangement::kStochastic) {
+      BLENDTILE_RETURN_IF_ERROR(
+          check_stochastic_tiles(tile.width, tile.height, tile.recipe.value("variants", 1)));
+    }
     key += "width=" + std::to_string(m.width) + "&height=" + std::to_string(m.height) +
            "&x=" + std::to_string(m.x) + "&y=" + std::to_string(m.y) +
            "&seed=" + std::to_string(m.seed);

@@ -79,7 +79,8 @@ GaussianTiles::GaussianTiles(std::span<const Plane> variants) {
     for (int v = begin; v < end; ++v) {
       const float* s = variants[v].data();
       for (size_t i = 0; i < n; ++i) {
-        const uint32_t bits = std::bit_cast<uint32_t>(s[i]);
+        // + 0.0f makes −0 into +0: equal values, so ranked by position like any other tie.
+        const uint32_t bits = std::bit_cast<uint32_t>(s[i] + 0.0f);
         const uint32_t ordered = (bits & 0x80000000u) ? ~bits : bits | 0x80000000u;
         keys[i] = (uint64_t{ordered} << 32) | i;
       }

@@ -62,6 +62,16 @@ bool arrangement_from_name(std::string_view name, Arrangement* a) {
   return true;
 }
 
+Status check_stochastic_tiles(int tile_width, int tile_height, int variants) {
+  const int64_t samples = int64_t{tile_width} * tile_height * variants;
+  if (samples <= kMaxStochasticSamples) return Status::Ok();
+  return Status::InvalidArgument(
+      "arrangement",
+      "stochastic maps take tile sets of at most 2^24 samples (width x height x "
+      "variants); this one has " +
+          std::to_string(samples));
+}
+
 int effective_patch(const MapOptions& o, int tile_width, int tile_height) {
   if (o.patch != 0) return o.patch;
   return std::max(kMinPatch, std::min(tile_width, tile_height) / 2);

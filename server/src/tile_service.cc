@@ -227,6 +227,13 @@ Result<std::shared_ptr<const CachedTiles>> TileService::tiles_admitted(const std
 // all their samples), once however many maps ask; the caller holds a generation ticket.
 std::shared_ptr<const GaussianTiles> TileService::gaussian_admitted(const std::string& tile_id,
                                                                     const TileSet& tiles) {
+  // Kept only beside the tile set it comes from: where the two do not fit in the cache together,
+  // each would evict the other and every map would make both again.
+  size_t tile_bytes = 0;
+  for (const Plane& p : tiles.variants) tile_bytes += p.size() * sizeof(float);
+  if (2 * (2 * tile_bytes) > processed_.stats().capacity) {
+    return std::make_shared<const GaussianTiles>(std::span<const Plane>(tiles.variants));
+  }
   Result<LruCache<Processed>::Value> v =
       processed_.get_or_compute("gaussian/" + tile_id, [&]() -> Result<LruCache<Processed>::Value> {
         return std::make_shared<const Processed>(std::in_place_type<GaussianTiles>,

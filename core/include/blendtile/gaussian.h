@@ -2,8 +2,9 @@
 // normal quantile of its rank, and a table that maps a standard normal value back through the
 // quantiles of all variants' samples together. Blending Gaussian values with a variance-preserving
 // operator and mapping back keeps the tile's histogram (Heitz & Neyret, HPG 2018).
-// Rules: variants share one size; ties in value are broken by position, so the ranks, and every
-// output, are the same on every run. Immutable once made; share between threads freely.
+// Rules: variants share one size and hold finite samples (decoders and sources give nothing else);
+// ties in value are broken by position, so the ranks, and every output, are the same on every run.
+// Immutable once made; share between threads freely.
 #pragma once
 
 #include <span>

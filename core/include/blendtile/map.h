@@ -49,6 +49,12 @@ bool arrangement_from_name(std::string_view name, Arrangement* arrangement);
 // defaults with arrangement cells is an error too: they would be silently ignored.
 Status validate(const MapOptions& options, int64_t max_pixels);
 
+// A stochastic map Gaussianizes every sample of its tile set, a sort and two copies of them: at
+// most kMaxStochasticSamples (width × height × variants: 4096² × 1, 2048² × 4, 1024² × 16) keeps
+// that to seconds and a few hundred MB. Ok, or kInvalidArgument naming "arrangement".
+inline constexpr int64_t kMaxStochasticSamples = int64_t{1} << 24;
+Status check_stochastic_tiles(int tile_width, int tile_height, int variants);
+
 // The stochastic triangles' side for a tile of tile_width × tile_height: options.patch, or its
 // default.
 int effective_patch(const MapOptions& options, int tile_width, int tile_height);
