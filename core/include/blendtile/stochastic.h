@@ -107,4 +107,10 @@ void for_each_triangle_run(const MapOptions& o, const TriangleGrid& g, int row, 
 void render_stochastic_row(const GaussianTiles& tiles, const MapOptions& options, int row,
                            float* out);
 
+// The same row computed plainly, one pixel at a time as the comments above define it: the
+// reference that render_stochastic_row (each vertex hashed once per row, runs cut where a tile
+// row wraps, four pixels at a time) is held to, float for float, by a test.
+void render_stochastic_row_plain(const GaussianTiles& tiles, const MapOptions& options, int row,
+                                 float* out);
+
 }  // namespace blendtile
