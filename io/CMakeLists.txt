@@ -6,6 +6,7 @@ add_library(blendtile_io
   src/hinted_deflate.cc
   src/map_encode.cc
   src/oiio_loader.cc
+  src/png_bands.cc
   src/png_codec.cc
 )
 add_library(blendtile::io ALIAS blendtile_io)

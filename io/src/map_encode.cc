@@ -8,6 +8,7 @@
 
 #include "blendtile/map_layout.h"
 #include "hinted_deflate.h"
+#include "png_bands.h"
 #include "png_codec.h"
 
 namespace blendtile {
@@ -15,32 +16,6 @@ namespace {
 
 constexpr uint32_t kWindow = 32768;
 constexpr size_t kChunkBytes = 256 << 10;  // IDAT chunks of about this size
-
-// PNG's Paeth filter (filter type 4) of bytes [begin, end) of a row, `above` the row above (none
-// at the image's top); `pixel` bytes per pixel. Left of the row and above the image are 0, where
-// Paeth predicts the byte above (the row's first pixel) or the byte to the left (the top row).
-void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t end, size_t pixel,
-                  uint8_t* out) {
-  if (above == nullptr) {
-    for (size_t i = begin; i < end; ++i) {
-      out[i] = static_cast<uint8_t>(row[i] - (i >= pixel ? row[i - pixel] : 0));
-    }
-    return;
-  }
-  size_t i = begin;
-  for (; i < end && i < pixel; ++i) out[i] = static_cast<uint8_t>(row[i] - above[i]);
-  // The predictor with its three distances written out, branch-free, so the loop vectorizes; in
-  // 16 bits (|a + b - 2c| <= 510), which the compiler then uses for its lanes instead of 32.
-  for (; i < end; ++i) {
-    const int16_t a = row[i - pixel], b = above[i], c = above[i - pixel];
-    const int16_t pa = static_cast<int16_t>(b > c ? b - c : c - b);
-    const int16_t pb = static_cast<int16_t>(a > c ? a - c : c - a);
-    const int16_t sum = static_cast<int16_t>(a + b - 2 * c);
-    const int16_t pc = static_cast<int16_t>(sum > 0 ? sum : -sum);
-    const int16_t predicted = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
-    out[i] = static_cast<uint8_t>(row[i] - predicted);
-  }
-}
 
 }  // namespace
 
@@ -81,20 +56,6 @@ void put_u32(std::vector<unsigned char>& out, uint32_t v) {
     out.push_back(static_cast<unsigned char>(v >> shift));
 }
 
-Status write_chunk(const ByteSink& sink, const char* type, std::span<const unsigned char> data) {
-  std::vector<unsigned char> head;
-  put_u32(head, static_cast<uint32_t>(data.size()));
-  head.insert(head.end(), type, type + 4);
-  uint32_t crc = libdeflate_crc32(0, type, 4);
-  // Not with an empty span: a null buffer makes libdeflate answer 0, whatever the CRC so far.
-  if (!data.empty()) crc = libdeflate_crc32(crc, data.data(), data.size());
-  std::vector<unsigned char> tail;
-  put_u32(tail, crc);
-  BLENDTILE_RETURN_IF_ERROR(sink(head));
-  if (!data.empty()) BLENDTILE_RETURN_IF_ERROR(sink(data));
-  return sink(tail);
-}
-
 // Where a variant's tile row last appeared in the current map row: the stream position of its
 // byte 0, and which of its bytes [lo, hi) were there.
 struct Seen {
@@ -122,7 +83,7 @@ Status encode_fast(std::span<const Plane> variants, const MapSamples* stored, co
   put_u32(ihdr, static_cast<uint32_t>(o.width));
   put_u32(ihdr, static_cast<uint32_t>(o.height));
   ihdr.insert(ihdr.end(), {static_cast<unsigned char>(e.bits), 0 /* gray */, 0, 0, 0});
-  BLENDTILE_RETURN_IF_ERROR(write_chunk(sink, "IHDR", ihdr));
+  BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IHDR", ihdr));
 
   HintedDeflater deflater(static_cast<size_t>(e.map_deflate_block_symbols));
   std::vector<unsigned char> idat = {0x78, 0x01};  // zlib header: deflate, 32 KiB window
@@ -193,15 +154,15 @@ Status encode_fast(std::span<const Plane> variants, const MapSamples* stored, co
     idat.insert(idat.end(), out.begin(), out.end());
     out.clear();
     if (idat.size() >= kChunkBytes) {
-      BLENDTILE_RETURN_IF_ERROR(write_chunk(sink, "IDAT", idat));
+      BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IDAT", idat));
       idat.clear();
     }
   }
   deflater.finish();
   idat.insert(idat.end(), deflater.output().begin(), deflater.output().end());
   put_u32(idat, adler);
-  BLENDTILE_RETURN_IF_ERROR(write_chunk(sink, "IDAT", idat));
-  return write_chunk(sink, "IEND", {});
+  BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IDAT", idat));
+  return write_png_chunk(sink, "IEND", {});
 }
 
 // Whether `s` have the shape store_map_samples(variants, bits) gives.
@@ -223,9 +184,28 @@ RowSource map_rows(std::span<const Plane> variants, const MapOptions& map) {
   return [rows](int y, float* row) { rows->row(y, row); };
 }
 
+// Stochastic maps never repeat, so no layout hints apply: their PNGs at levels 1–9 are rendered,
+// filtered and deflated in parallel bands instead (png_bands.h).
+bool bands_apply(const MapOptions& map, const EncodeOptions& e) {
+  return map.arrangement == Arrangement::kStochastic && e.format == Format::kPng &&
+         !e.png_via_openimageio && e.compression >= 1 && (e.bits == 8 || e.bits == 16);
+}
+
+Status encode_bands(std::span<const Plane> variants, const MapOptions& map, const EncodeOptions& e,
+                    const ByteSink& sink) {
+  const MapRows rows(variants, map);
+  return png_encode_bands(
+      map.width, map.height, 1, [&rows](int y, float* row) { rows.row(y, row); }, e, sink);
+}
+
 // encode_map: the fast path, with `stored` samples or without (null), or the plain one.
 Result<Bytes> encode_to_bytes(std::span<const Plane> variants, const MapSamples* stored,
                               const MapOptions& map, const EncodeOptions& e) {
+  if (bands_apply(map, e)) {
+    Bytes out;
+    BLENDTILE_RETURN_IF_ERROR(encode_bands(variants, map, e, append_to(out)));
+    return out;
+  }
   if (!map_fast_path_applies(variants, map, e)) {
     return encode_rows(map.width, map.height, 1, map_rows(variants, map), e);
   }
@@ -259,6 +239,10 @@ Result<Bytes> encode_map(std::span<const Plane> variants, const MapSamples* stor
 
 Status encode_map_to_file(const std::string& path, std::span<const Plane> variants,
                           const MapOptions& map, const EncodeOptions& e) {
+  if (bands_apply(map, e)) {
+    return write_streamed(
+        path, [&](const ByteSink& sink) { return encode_bands(variants, map, e, sink); });
+  }
   if (!map_fast_path_applies(variants, map, e)) {
     return encode_rows_to_file(path, map.width, map.height, 1, map_rows(variants, map), e);
   }

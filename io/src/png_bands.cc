@@ -1,0 +1,258 @@
+#include "png_bands.h"
+
+#include <libdeflate.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "blendtile/parallel.h"
+
+namespace blendtile {
+namespace {
+
+constexpr size_t kGroupBytes = size_t{2} << 20;  // raw rows rendered between two joins
+constexpr size_t kIdatBytes = 256 << 10;         // IDAT chunks of about this size
+constexpr int kMaxLevel = 9;
+
+// Each thread's coders, kept: a compressor costs a few hundred KB to set up.
+struct Coders {
+  libdeflate_compressor* compressors[kMaxLevel + 1] = {};
+  libdeflate_decompressor* decompressor = nullptr;
+  std::vector<unsigned char> compressed, decoded;
+  ~Coders() {
+    for (libdeflate_compressor* c : compressors) libdeflate_free_compressor(c);
+    libdeflate_free_decompressor(decompressor);
+  }
+  libdeflate_compressor* compressor(int level) {
+    if (compressors[level] == nullptr) compressors[level] = libdeflate_alloc_compressor(level);
+    return compressors[level];
+  }
+};
+thread_local Coders coders;
+
+// Whether `stream` (a piece's deflate data with an ending appended) decodes to `piece` exactly,
+// reading every byte: then the ending was read as written.
+bool decodes_to(std::span<const unsigned char> stream, std::span<const uint8_t> piece) {
+  if (coders.decompressor == nullptr) coders.decompressor = libdeflate_alloc_decompressor();
+  if (coders.decompressor == nullptr) return false;
+  coders.decoded.resize(piece.size() + 1);
+  size_t in = 0, out = 0;
+  const libdeflate_result r =
+      libdeflate_deflate_decompress_ex(coders.decompressor, stream.data(), stream.size(),
+                                       coders.decoded.data(), coders.decoded.size(), &in, &out);
+  return r == LIBDEFLATE_SUCCESS && in == stream.size() && out == piece.size() &&
+         std::equal(piece.begin(), piece.end(), coders.decoded.begin());
+}
+
+void put_u32(std::vector<unsigned char>& out, uint32_t v) {
+  for (int shift = 24; shift >= 0; shift -= 8)
+    out.push_back(static_cast<unsigned char>(v >> shift));
+}
+
+}  // namespace
+
+void append_stored_blocks(std::span<const uint8_t> data, bool last,
+                          std::vector<unsigned char>& out) {
+  size_t at = 0;
+  do {
+    const size_t n = std::min<size_t>(data.size() - at, 65535);
+    const bool final = last && at + n == data.size();
+    // BFINAL, BTYPE 00, then up to the byte boundary; LEN and its complement, little-endian.
+    out.insert(out.end(),
+               {static_cast<unsigned char>(final ? 1 : 0), static_cast<unsigned char>(n & 0xff),
+                static_cast<unsigned char>(n >> 8), static_cast<unsigned char>(~n & 0xff),
+                static_cast<unsigned char>((~n >> 8) & 0xff)});
+    out.insert(out.end(), data.begin() + at, data.begin() + at + n);
+    at += n;
+  } while (at < data.size());
+}
+
+PieceEnding append_deflate_piece(std::span<const uint8_t> piece, int level, bool last,
+                                 std::vector<unsigned char>& out) {
+  libdeflate_compressor* c = coders.compressor(level);
+  std::vector<unsigned char>& s = coders.compressed;
+  size_t n = 0;
+  if (c != nullptr) {
+    s.resize(std::max(s.size(), libdeflate_deflate_compress_bound(c, piece.size()) + 8));
+    n = libdeflate_deflate_compress(c, piece.data(), piece.size(), s.data(), s.size() - 8);
+  }
+  if (n == 0) {
+    append_stored_blocks(piece, last, out);
+    return PieceEnding::kStored;
+  }
+  if (last) {
+    out.insert(out.end(), s.begin(), s.begin() + n);
+    return PieceEnding::kFinal;
+  }
+  // One block, final: clear BFINAL, its first bit. The empty stored block after it (BFINAL 0,
+  // BTYPE 00, the byte boundary, LEN 0, NLEN 0xffff) has its 3 header bits in the last byte's
+  // zero padding when that has 3 or more, or in a zero byte of its own. An ending is decoded
+  // with a final empty block (fixed code: 0x03 0x00) after it: with the wrong one the stored
+  // block's LEN and NLEN do not match, and a stream of several blocks stops early. A last byte
+  // with any of its top 3 bits set has under 3 of padding: that ending is tried first.
+  s[0] &= 0xfe;
+  static constexpr unsigned char kInPadding[] = {0x00, 0x00, 0xff, 0xff, 0x03, 0x00};
+  static constexpr unsigned char kOwnByte[] = {0x00, 0x00, 0x00, 0xff, 0xff, 0x03, 0x00};
+  using Ending = std::pair<std::span<const unsigned char>, PieceEnding>;
+  Ending endings[] = {{kInPadding, PieceEnding::kHeaderInPadding},
+                      {kOwnByte, PieceEnding::kHeaderByte}};
+  if ((s[n - 1] & 0xe0) != 0) std::swap(endings[0], endings[1]);
+  for (const auto& [ending, kind] : endings) {
+    std::copy(ending.begin(), ending.end(), s.begin() + n);
+    if (decodes_to(std::span(s).first(n + ending.size()), piece)) {
+      out.insert(out.end(), s.begin(), s.begin() + n + ending.size() - 2);  // not the probe's block
+      return kind;
+    }
+  }
+  append_stored_blocks(piece, false, out);
+  return PieceEnding::kStored;
+}
+
+void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t end, size_t pixel,
+                  uint8_t* out) {
+  // Left of the row and above the image are 0, where Paeth predicts the byte above (the row's
+  // first pixel) or the byte to the left (the top row).
+  if (above == nullptr) {
+    for (size_t i = begin; i < end; ++i) {
+      out[i] = static_cast<uint8_t>(row[i] - (i >= pixel ? row[i - pixel] : 0));
+    }
+    return;
+  }
+  size_t i = begin;
+  for (; i < end && i < pixel; ++i) out[i] = static_cast<uint8_t>(row[i] - above[i]);
+  // The predictor with its three distances written out, branch-free, so the loop vectorizes; in
+  // 16 bits (|a + b - 2c| <= 510), which the compiler then uses for its lanes instead of 32.
+  for (; i < end; ++i) {
+    const int16_t a = row[i - pixel], b = above[i], c = above[i - pixel];
+    const int16_t pa = static_cast<int16_t>(b > c ? b - c : c - b);
+    const int16_t pb = static_cast<int16_t>(a > c ? a - c : c - a);
+    const int16_t sum = static_cast<int16_t>(a + b - 2 * c);
+    const int16_t pc = static_cast<int16_t>(sum > 0 ? sum : -sum);
+    const int16_t predicted = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+    out[i] = static_cast<uint8_t>(row[i] - predicted);
+  }
+}
+
+Status write_png_chunk(const ByteSink& sink, const char* type,
+                       std::span<const unsigned char> data) {
+  std::vector<unsigned char> head;
+  put_u32(head, static_cast<uint32_t>(data.size()));
+  head.insert(head.end(), type, type + 4);
+  uint32_t crc = libdeflate_crc32(0, type, 4);
+  // Not with an empty span: a null buffer makes libdeflate answer 0, whatever the CRC so far.
+  if (!data.empty()) crc = libdeflate_crc32(crc, data.data(), data.size());
+  std::vector<unsigned char> tail;
+  put_u32(tail, crc);
+  BLENDTILE_RETURN_IF_ERROR(sink(head));
+  if (!data.empty()) BLENDTILE_RETURN_IF_ERROR(sink(data));
+  return sink(tail);
+}
+
+namespace {
+
+// A chunk of filtered lines (a line: the filter type, then the row), deflated in pieces.
+struct Chunk {
+  std::vector<unsigned char> deflated;
+  uint32_t adler = 1;
+  size_t bytes = 0;  // filtered bytes
+};
+
+// The zlib header: deflate with a 32 KiB window, and the level's class as zlib gives it.
+void put_zlib_header(int level, std::vector<unsigned char>& out) {
+  const unsigned cmf = 0x78, flevel = level < 2 ? 0 : level < 6 ? 1 : level == 6 ? 2 : 3;
+  unsigned flg = flevel << 6;
+  flg += 31 - (cmf * 256 + flg) % 31;
+  out.push_back(static_cast<unsigned char>(cmf));
+  out.push_back(static_cast<unsigned char>(flg));
+}
+
+}  // namespace
+
+Status png_encode_bands(int width, int height, int channels, const ConcurrentRowSource& rows,
+                        const EncodeOptions& e, const ByteSink& sink) {
+  BLENDTILE_RETURN_IF_ERROR(validate(e, channels));
+  if (e.format != Format::kPng || e.compression < 1 || e.compression > kMaxLevel) {
+    return Status::InvalidArgument("compression", "the band writer takes PNG at levels 1 to 9");
+  }
+  const size_t samples = static_cast<size_t>(width) * channels;
+  const size_t pixel = static_cast<size_t>(channels) * (e.bits / 8);
+  const size_t row_bytes = static_cast<size_t>(width) * pixel, line = 1 + row_bytes;
+  // Rows rendered together, then filtered and deflated together in chunks of whole lines (one
+  // piece each, or one line in several pieces when a line is longer than a piece).
+  const int group_rows =
+      static_cast<int>(std::clamp<size_t>(kGroupBytes / row_bytes, 1, static_cast<size_t>(height)));
+  const int chunk_lines = static_cast<int>(std::max<size_t>(1, kPieceBytes / line));
+
+  static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  BLENDTILE_RETURN_IF_ERROR(sink(kSignature));
+  static constexpr unsigned char kColorTypes[] = {0, 4, 2, 6};  // gray, gray + alpha, RGB, RGBA
+  std::vector<unsigned char> ihdr;
+  put_u32(ihdr, static_cast<uint32_t>(width));
+  put_u32(ihdr, static_cast<uint32_t>(height));
+  ihdr.insert(ihdr.end(), {static_cast<unsigned char>(e.bits), kColorTypes[channels - 1], 0, 0, 0});
+  BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IHDR", ihdr));
+
+  std::vector<unsigned char> idat;
+  put_zlib_header(e.compression, idat);
+  uint32_t adler = 1;
+  // The group's rows after the row above them (the previous group's last; unused at the top).
+  std::vector<uint8_t> raw((group_rows + 1) * row_bytes);
+  std::vector<Chunk> chunks;
+  for (int y0 = 0; y0 < height; y0 += group_rows) {
+    const int n = std::min(group_rows, height - y0);
+    parallel_for(n, 8, [&](int begin, int end) {
+      std::vector<float> floats(samples);
+      for (int i = begin; i < end; ++i) {
+        rows(y0 + i, floats.data());
+        store_png_samples(floats.data(), samples, e.bits, raw.data() + (i + 1) * row_bytes);
+      }
+    });
+    const int chunk_count = (n + chunk_lines - 1) / chunk_lines;
+    chunks.assign(chunk_count, Chunk{});
+    parallel_for(chunk_count, 1, [&](int begin, int end) {
+      std::vector<uint8_t> filtered;
+      for (int c = begin; c < end; ++c) {
+        const int first = c * chunk_lines, count = std::min(chunk_lines, n - first);
+        filtered.resize(count * line);
+        for (int i = 0; i < count; ++i) {
+          const int r = first + i;
+          uint8_t* out = filtered.data() + i * line;
+          out[0] = 4;  // PNG filter type Paeth
+          const uint8_t* row = raw.data() + (r + 1) * row_bytes;
+          paeth_filter(row, y0 + r > 0 ? row - row_bytes : nullptr, 0, row_bytes, pixel, out + 1);
+        }
+        Chunk& chunk = chunks[c];
+        chunk.bytes = filtered.size();
+        chunk.adler = libdeflate_adler32(1, filtered.data(), filtered.size());
+        const bool last_chunk = y0 + first + count == height;
+        const size_t pieces = (filtered.size() + kPieceBytes - 1) / kPieceBytes;
+        for (size_t p = 0, at = 0; p < pieces; ++p) {
+          // Equal pieces, the first ones a byte longer.
+          const size_t size = filtered.size() / pieces + (p < filtered.size() % pieces ? 1 : 0);
+          append_deflate_piece(std::span(filtered).subspan(at, size), e.compression,
+                               last_chunk && p + 1 == pieces, chunk.deflated);
+          at += size;
+        }
+      }
+    });
+    for (const Chunk& chunk : chunks) {
+      adler = static_cast<uint32_t>(
+          adler32_combine(adler, chunk.adler, static_cast<z_off_t>(chunk.bytes)));
+      idat.insert(idat.end(), chunk.deflated.begin(), chunk.deflated.end());
+      if (idat.size() >= kIdatBytes) {
+        BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IDAT", idat));
+        idat.clear();
+      }
+    }
+    // The group's last row is the next group's row above.
+    std::copy_n(raw.data() + n * row_bytes, row_bytes, raw.data());
+  }
+  put_u32(idat, adler);
+  BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IDAT", idat));
+  return write_png_chunk(sink, "IEND", {});
+}
+
+}  // namespace blendtile

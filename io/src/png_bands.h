@@ -1,0 +1,56 @@
+// A PNG writer for images that do not repeat (stochastic maps, map.h): rows are rendered in
+// parallel bands, Paeth-filtered and deflated with libdeflate piece by piece on every thread,
+// and the pieces joined into one zlib stream. libdeflate only makes whole streams, each ending in
+// a final block; a piece small enough to be one block (libdeflate splits none under 20000 bytes)
+// has its final bit cleared and an empty stored block appended, which brings the stream to a
+// byte boundary for the next piece. Where that block's header goes depends on how many padding
+// bits the piece's last byte has, which libdeflate does not say: a decode of the piece with each
+// of the two possible endings tells, and checks the piece. A piece that passes neither is stored.
+// The pieces' bounds depend only on the image's size, so the bytes are the same for any thread
+// count. Rules as codec.h; thread-safe.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <span>
+
+#include "blendtile/codec.h"
+#include "blendtile/status.h"
+#include "png_codec.h"
+
+namespace blendtile {
+
+// Fills `row` with width × channels floats of row y; called for every row once, in any order and
+// on many threads at once.
+using ConcurrentRowSource = std::function<void(int y, float* row)>;
+
+// A PNG of `channels` (1–4) at options.bits 8 or 16, zlib level options.compression 1–9
+// (libdeflate's level of the same number), every row Paeth-filtered.
+Status png_encode_bands(int width, int height, int channels, const ConcurrentRowSource& rows,
+                        const EncodeOptions& options, const ByteSink& sink);
+
+// How a piece's deflate stream was joined to the next (png_bands.cc): its last byte's padding
+// held the stored block's header, or a byte was added for it, or the piece was stored.
+enum class PieceEnding { kFinal, kHeaderInPadding, kHeaderByte, kStored };
+
+// Appends `piece` deflated by `compressor` to `out`: a stream that ends with a final block when
+// `last`, else with non-final blocks that end on a byte boundary, where the next piece's stream
+// may start. Any size works; pieces over kPieceBytes may be stored.
+PieceEnding append_deflate_piece(std::span<const uint8_t> piece, int level, bool last,
+                                 std::vector<unsigned char>& out);
+inline constexpr size_t kPieceBytes = 16384;
+
+// Appends `data` as stored (uncompressed) deflate blocks, the last one final when `last`.
+void append_stored_blocks(std::span<const uint8_t> data, bool last,
+                          std::vector<unsigned char>& out);
+
+// PNG's Paeth filter (filter type 4) of bytes [begin, end) of a row, `above` the row above (none
+// at the image's top); `pixel` bytes per pixel.
+void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t end, size_t pixel,
+                  uint8_t* out);
+
+// One PNG chunk: its length, type, data and CRC.
+Status write_png_chunk(const ByteSink& sink, const char* type, std::span<const unsigned char> data);
+
+}  // namespace blendtile

@@ -1,0 +1,215 @@
+// The band writer (io/src/png_bands.h) against plain references: its joined deflate pieces
+// inflated by zlib, its PNGs decoded by libpng to the pixels encode_rows gives for the same rows,
+// and the same bytes for any thread count; and stochastic maps through encode_map.
+#include "png_bands.h"
+
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "blendtile/map.h"
+#include "blendtile/map_encode.h"
+#include "blendtile/parallel.h"
+#include "blendtile/tile.h"
+
+namespace blendtile {
+namespace {
+
+using ByteVector = std::vector<unsigned char>;
+
+// Raw-deflate decoding by zlib, the plain reference.
+ByteVector inflate_raw(const ByteVector& compressed, size_t expected) {
+  ByteVector out(expected + 1);
+  z_stream z{};
+  EXPECT_EQ(inflateInit2(&z, -15), Z_OK);
+  z.next_in = const_cast<Bytef*>(compressed.data());
+  z.avail_in = static_cast<uInt>(compressed.size());
+  z.next_out = out.data();
+  z.avail_out = static_cast<uInt>(out.size());
+  EXPECT_EQ(inflate(&z, Z_FINISH), Z_STREAM_END) << (z.msg ? z.msg : "");
+  EXPECT_EQ(z.avail_in, 0u) << "bytes after the final block";
+  out.resize(z.total_out);
+  inflateEnd(&z);
+  return out;
+}
+
+// Bytes of three kinds: noise (libdeflate may store it), runs, and small values around a slope,
+// like filtered rows.
+ByteVector piece_bytes(std::mt19937& rng, size_t n, int kind) {
+  ByteVector b(n);
+  std::uniform_int_distribution<int> byte(0, 255), small(-3, 3), run(1, 40);
+  for (size_t i = 0; i < n;) {
+    if (kind == 0) {
+      b[i++] = static_cast<unsigned char>(byte(rng));
+    } else if (kind == 1) {
+      const unsigned char v = static_cast<unsigned char>(byte(rng) & 7);
+      for (int k = run(rng); k > 0 && i < n; --k) b[i++] = v;
+    } else {
+      b[i] = static_cast<unsigned char>(i / 64 + small(rng));
+      ++i;
+    }
+  }
+  return b;
+}
+
+TEST(PngBands, JoinedPiecesInflateToTheirBytes) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<size_t> size(1, kPieceBytes);
+  for (const int level : {1, 2, 6, 9}) {
+    ByteVector all, stream;
+    int endings[4] = {};
+    for (int p = 0; p < 160; ++p) {
+      // Some tiny pieces: one byte, two, a handful.
+      const size_t n = p % 10 == 0 ? 1 + p % 7 : size(rng);
+      const ByteVector piece = piece_bytes(rng, n, p % 3);
+      all.insert(all.end(), piece.begin(), piece.end());
+      const PieceEnding e = append_deflate_piece(piece, level, p == 159, stream);
+      ++endings[static_cast<int>(e)];
+    }
+    EXPECT_EQ(inflate_raw(stream, all.size()), all) << "level " << level;
+    EXPECT_EQ(endings[static_cast<int>(PieceEnding::kFinal)], 1);
+    // Both endings are exercised, and compressed pieces are the rule.
+    EXPECT_GT(endings[static_cast<int>(PieceEnding::kHeaderInPadding)], 10) << level;
+    EXPECT_GT(endings[static_cast<int>(PieceEnding::kHeaderByte)], 10) << level;
+    EXPECT_LT(endings[static_cast<int>(PieceEnding::kStored)], 60) << level;
+  }
+}
+
+TEST(PngBands, PieceOfSeveralBlocksIsStored) {
+  // Far over a piece, libdeflate ends blocks on its own: clearing the first block's final bit
+  // would leave the last one final, which the check sees.
+  std::mt19937 rng(9);
+  ByteVector a = piece_bytes(rng, 400000, 2), b = piece_bytes(rng, 1000, 1);
+  ByteVector stream;
+  EXPECT_EQ(append_deflate_piece(a, 1, false, stream), PieceEnding::kStored);
+  append_deflate_piece(b, 1, true, stream);
+  a.insert(a.end(), b.begin(), b.end());
+  EXPECT_EQ(inflate_raw(stream, a.size()), a);
+}
+
+TEST(PngBands, StoredBlocksInflate) {
+  std::mt19937 rng(3);
+  for (const size_t n : {size_t{0}, size_t{1}, size_t{65535}, size_t{65536}, size_t{200001}}) {
+    const ByteVector data = piece_bytes(rng, n, 0);
+    ByteVector stream;
+    append_stored_blocks(data, false, stream);
+    append_stored_blocks({}, true, stream);
+    EXPECT_EQ(inflate_raw(stream, data.size()), data) << n;
+  }
+}
+
+// Rows of every kind of sample: a ramp, noise, and out of range (below 0, above 1, NaN).
+void test_row(int width, int channels, int y, float* row) {
+  std::mt19937 rng(static_cast<uint32_t>(y) * 7919u + static_cast<uint32_t>(width));
+  std::uniform_real_distribution<float> noise(-0.05f, 1.05f);
+  for (int i = 0; i < width * channels; ++i) {
+    const int kind = (i + y) % 5;
+    row[i] = kind == 0   ? static_cast<float>(i) / (width * channels)
+             : kind == 4 ? (i % 97 == 0 ? std::numeric_limits<float>::quiet_NaN() : noise(rng))
+                         : noise(rng);
+  }
+}
+
+Image decoded(const Bytes& png) {
+  DecodeOptions o;
+  o.max_side = 1 << 20;
+  Result<Image> img = decode_image(png, o);
+  EXPECT_TRUE(img.ok()) << img.status().ToString();
+  return img.ok() ? *img : Image();
+}
+
+bool same_pixels(const Image& a, const Image& b) {
+  return a.width() == b.width() && a.height() == b.height() && a.channels() == b.channels() &&
+         std::memcmp(a.data(), b.data(), sizeof(float) * a.width() * a.height() * a.channels()) ==
+             0;
+}
+
+Bytes bands_png(int w, int h, int channels, const EncodeOptions& e) {
+  Bytes out;
+  const Status s = png_encode_bands(
+      w, h, channels, [&](int y, float* row) { test_row(w, channels, y, row); }, e, append_to(out));
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  return out;
+}
+
+TEST(PngBands, DecodesToThePlainPathsPixelsForAnyThreadCount) {
+  struct Case {
+    int width, height, channels, bits, compression;
+  };
+  // Odd sizes; lines longer than a piece (18001 and 140001 bytes); groups of one row (a line
+  // over 2 MiB).
+  for (const Case c :
+       {Case{1, 1, 1, 8, 1}, Case{3, 5, 1, 16, 1}, Case{257, 3, 1, 8, 6}, Case{4099, 67, 1, 8, 1},
+        Case{9000, 5, 1, 16, 9}, Case{33, 700, 3, 8, 2}, Case{70000, 17, 1, 16, 1},
+        Case{61, 2000, 2, 16, 1}, Case{300000, 3, 4, 16, 1}}) {
+    EncodeOptions e;
+    e.bits = c.bits, e.compression = c.compression;
+    Result<Bytes> plain = encode_rows(
+        c.width, c.height, c.channels,
+        [&](int y, float* row) { test_row(c.width, c.channels, y, row); }, e);
+    ASSERT_TRUE(plain.ok());
+    set_thread_count(1);
+    const Bytes one = bands_png(c.width, c.height, c.channels, e);
+    set_thread_count(2);
+    const Bytes two = bands_png(c.width, c.height, c.channels, e);
+    set_thread_count(0);
+    EXPECT_TRUE(one == two) << c.width << "x" << c.height << ": bytes differ with the threads";
+    EXPECT_TRUE(same_pixels(decoded(one), decoded(*plain)))
+        << c.width << "x" << c.height << "x" << c.channels << " at " << c.bits << " bits";
+  }
+}
+
+TEST(PngBands, RefusesWhatItDoesNotWrite) {
+  EncodeOptions e;
+  e.compression = 0;
+  Bytes out;
+  auto rows = [](int, float* row) { row[0] = 0.0f; };
+  EXPECT_EQ(png_encode_bands(1, 1, 1, rows, e, append_to(out)).field(), "compression");
+  e.compression = 1;
+  e.bits = 32;
+  EXPECT_EQ(png_encode_bands(1, 1, 1, rows, e, append_to(out)).field(), "bits");
+}
+
+MapOptions stochastic_map(int w, int h, int64_t x, int64_t y) {
+  MapOptions m{w, h, x, y, 11};
+  m.arrangement = Arrangement::kStochastic;
+  return m;
+}
+
+TEST(PngBands, StochasticMapsDecodeToThePlainPathsPixels) {
+  TileRecipe r;
+  r.width = 48, r.height = 40, r.variants = 2, r.border = 6;
+  const TileSet set = *make_tiles(r, nullptr);
+  for (const int bits : {8, 16}) {
+    for (const MapOptions& m : {stochastic_map(1, 1, 0, 0), stochastic_map(333, 97, -1000, 77),
+                                stochastic_map(50, 1200, 1 << 30, -5)}) {
+      EncodeOptions e;
+      e.bits = bits, e.compression = 1;
+      const MapRows rows(set.variants, m);
+      Result<Bytes> plain = encode_rows(
+          m.width, m.height, 1, [&](int y, float* row) { rows.row(y, row); }, e);
+      set_thread_count(1);
+      Result<Bytes> one = encode_map(set.variants, m, e);
+      set_thread_count(2);
+      Result<Bytes> two = encode_map(set.variants, m, e);
+      set_thread_count(0);
+      ASSERT_TRUE(plain.ok() && one.ok() && two.ok());
+      EXPECT_TRUE(*one == *two) << "bytes differ with the threads";
+      EXPECT_FALSE(*one == *plain) << "the band writer was not used";
+      EXPECT_TRUE(same_pixels(decoded(*one), decoded(*plain))) << m.width << "x" << m.height;
+      const std::string path = ::testing::TempDir() + "/stochastic_map.png";
+      ASSERT_TRUE(encode_map_to_file(path, set.variants, m, e).ok());
+      Result<Bytes> file = read_file(path);
+      ASSERT_TRUE(file.ok());
+      EXPECT_TRUE(*file == *one) << "the file is not encode_map's bytes";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace blendtile
