@@ -265,6 +265,18 @@ void HintedDeflater::finish() {
   bit_count_ = 0;
 }
 
+void HintedDeflater::sync() {
+  flush_block(false);
+  // The empty stored block: BFINAL 0 and BTYPE 00 (3 zero bits), the byte boundary, LEN 0 and
+  // NLEN 0xffff.
+  for (bit_count_ += 3; bit_count_ > 0; bit_count_ -= 8) {
+    out_.push_back(static_cast<unsigned char>(bit_buffer_));
+    bit_buffer_ >>= 8;
+  }
+  bit_count_ = 0;
+  out_.insert(out_.end(), {0x00, 0x00, 0xff, 0xff});
+}
+
 void HintedDeflater::flush_block(bool final) {
   const Tables& t = tables();
   std::vector<uint32_t> lit_freq(lit_freq_.begin(), lit_freq_.end());

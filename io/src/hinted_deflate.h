@@ -32,6 +32,9 @@ class HintedDeflater {
   void add(std::span<const unsigned char> data, std::span<const DeflateHint> hints);
   // Ends the stream (the final block); add() may not be called after.
   void finish();
+  // Ends the current block without ending the stream and brings the output to a byte boundary
+  // (an empty stored block, as zlib's Z_SYNC_FLUSH), where another stream's blocks may follow.
+  void sync();
 
   // Compressed bytes produced so far; the caller may take them and clear() the vector.
   std::vector<unsigned char>& output() { return out_; }

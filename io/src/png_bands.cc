@@ -9,11 +9,13 @@
 #include <vector>
 
 #include "blendtile/parallel.h"
+#include "hinted_deflate.h"
 
 namespace blendtile {
 namespace {
 
 constexpr size_t kGroupBytes = size_t{2} << 20;  // raw rows rendered between two joins
+constexpr size_t kChunkBytes = 64 << 10;         // filtered lines deflated together
 constexpr size_t kIdatBytes = 256 << 10;         // IDAT chunks of about this size
 constexpr int kMaxLevel = 9;
 
@@ -111,6 +113,18 @@ PieceEnding append_deflate_piece(std::span<const uint8_t> piece, int level, bool
   return PieceEnding::kStored;
 }
 
+void append_huffman_only(std::span<const uint8_t> data, bool last,
+                         std::vector<unsigned char>& out) {
+  HintedDeflater deflater;
+  deflater.add(data, {});
+  if (last) {
+    deflater.finish();
+  } else {
+    deflater.sync();
+  }
+  out.insert(out.end(), deflater.output().begin(), deflater.output().end());
+}
+
 void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t end, size_t pixel,
                   uint8_t* out) {
   // Left of the row and above the image are 0, where Paeth predicts the byte above (the row's
@@ -180,11 +194,11 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentRow
   const size_t samples = static_cast<size_t>(width) * channels;
   const size_t pixel = static_cast<size_t>(channels) * (e.bits / 8);
   const size_t row_bytes = static_cast<size_t>(width) * pixel, line = 1 + row_bytes;
-  // Rows rendered together, then filtered and deflated together in chunks of whole lines (one
-  // piece each, or one line in several pieces when a line is longer than a piece).
+  // Rows rendered together, then filtered and deflated together in chunks of whole lines (at
+  // least one), in libdeflate's pieces.
   const int group_rows =
       static_cast<int>(std::clamp<size_t>(kGroupBytes / row_bytes, 1, static_cast<size_t>(height)));
-  const int chunk_lines = static_cast<int>(std::max<size_t>(1, kPieceBytes / line));
+  const int chunk_lines = static_cast<int>(std::max<size_t>(1, kChunkBytes / line));
 
   static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   BLENDTILE_RETURN_IF_ERROR(sink(kSignature));
@@ -228,6 +242,10 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentRow
         chunk.bytes = filtered.size();
         chunk.adler = libdeflate_adler32(1, filtered.data(), filtered.size());
         const bool last_chunk = y0 + first + count == height;
+        if (e.compression == 1) {
+          append_huffman_only(filtered, last_chunk, chunk.deflated);
+          continue;
+        }
         const size_t pieces = (filtered.size() + kPieceBytes - 1) / kPieceBytes;
         for (size_t p = 0, at = 0; p < pieces; ++p) {
           // Equal pieces, the first ones a byte longer.

@@ -1,19 +1,26 @@
 // A PNG writer for images that do not repeat (stochastic maps, map.h): rows are rendered in
-// parallel bands, Paeth-filtered and deflated with libdeflate piece by piece on every thread,
-// and the pieces joined into one zlib stream. libdeflate only makes whole streams, each ending in
-// a final block; a piece small enough to be one block (libdeflate splits none under 20000 bytes)
-// has its final bit cleared and an empty stored block appended, which brings the stream to a
-// byte boundary for the next piece. Where that block's header goes depends on how many padding
-// bits the piece's last byte has, which libdeflate does not say: a decode of the piece with each
-// of the two possible endings tells, and checks the piece. A piece that passes neither is stored.
-// The pieces' bounds depend only on the image's size, so the bytes are the same for any thread
-// count. Rules as codec.h; thread-safe.
+// parallel bands, Paeth-filtered and deflated in chunks on every thread, and the chunks joined
+// into one zlib stream. The chunks' bounds depend only on the image's size, so the bytes are the
+// same for any thread count. Rules as codec.h; thread-safe.
+//
+// Level 1 codes literals alone (as zlib's Z_HUFFMAN_ONLY), through the hinted deflater without
+// hints: on Paeth-filtered rows that never repeat, the matches a search finds cost more than they
+// save (4096² stochastic maps of 128² tiles: gravel 69.7 % of the filtered bytes against 70.2 %
+// with libdeflate's level 1, grass 75.4 % against 75.7 %, Perlin 53.9 % against 56.1 %), and it
+// is five times as fast. Levels 2–9 are libdeflate's of the same number. libdeflate only makes
+// whole streams, each ending in a final block: a piece small enough to be one block (libdeflate
+// splits none under 20000 bytes) has its final bit cleared and an empty stored block appended,
+// which brings the stream to a byte boundary for the next piece. Where that block's header goes
+// depends on how many padding bits the piece's last byte has, which libdeflate does not say: a
+// decode of the piece with the likelier ending tells, and checks the piece; then the other. A
+// piece that passes neither is stored.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <span>
+#include <vector>
 
 #include "blendtile/codec.h"
 #include "blendtile/status.h"
@@ -25,8 +32,8 @@ namespace blendtile {
 // on many threads at once.
 using ConcurrentRowSource = std::function<void(int y, float* row)>;
 
-// A PNG of `channels` (1–4) at options.bits 8 or 16, zlib level options.compression 1–9
-// (libdeflate's level of the same number), every row Paeth-filtered.
+// A PNG of `channels` (1–4) at options.bits 8 or 16, zlib level options.compression 1–9, every
+// row Paeth-filtered.
 Status png_encode_bands(int width, int height, int channels, const ConcurrentRowSource& rows,
                         const EncodeOptions& options, const ByteSink& sink);
 
@@ -40,6 +47,9 @@ enum class PieceEnding { kFinal, kHeaderInPadding, kHeaderByte, kStored };
 PieceEnding append_deflate_piece(std::span<const uint8_t> piece, int level, bool last,
                                  std::vector<unsigned char>& out);
 inline constexpr size_t kPieceBytes = 16384;
+
+// Appends `data` deflated with Huffman codes alone, as append_deflate_piece ends it.
+void append_huffman_only(std::span<const uint8_t> data, bool last, std::vector<unsigned char>& out);
 
 // Appends `data` as stored (uncompressed) deflate blocks, the last one final when `last`.
 void append_stored_blocks(std::span<const uint8_t> data, bool last,

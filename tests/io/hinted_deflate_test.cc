@@ -115,6 +115,40 @@ TEST(HintedDeflate, BlockSizeIsAParameter) {
   EXPECT_NE(streams[0], streams[1]);
 }
 
+// sync() ends on a byte boundary with the stream still open: streams joined after it inflate
+// as one, and the deflater itself goes on (matches reaching back across the sync too).
+TEST(HintedDeflate, SyncJoinsStreams) {
+  std::mt19937 rng(4);
+  ByteVector all, joined;
+  for (int s = 0; s < 12; ++s) {
+    ByteVector data(1 + rng() % 9000);
+    for (auto& b : data) b = static_cast<unsigned char>(rng() % (s % 2 == 0 ? 256 : 5));
+    all.insert(all.end(), data.begin(), data.end());
+    HintedDeflater d;
+    d.add(data, {});
+    if (s % 3 == 0) d.sync();  // more than once: a sync of an empty block is valid
+    if (s == 11) {
+      d.finish();
+    } else {
+      d.sync();
+      ASSERT_GE(d.output().size(), 4u);
+      EXPECT_EQ(ByteVector(d.output().end() - 4, d.output().end()),
+                ByteVector({0x00, 0x00, 0xff, 0xff}));
+    }
+    joined.insert(joined.end(), d.output().begin(), d.output().end());
+  }
+  EXPECT_EQ(inflate_raw(joined, all.size()), all);
+  HintedDeflater d;
+  const ByteVector half(3000, 7);
+  d.add(half, {});
+  d.sync();
+  const std::vector<DeflateHint> back = {{0, 3000, 3000}};
+  d.add(half, back);
+  d.finish();
+  const ByteVector twice(6000, 7);
+  EXPECT_EQ(inflate_raw(d.output(), twice.size()), twice);
+}
+
 TEST(HintedDeflate, EmptyStreamIsValid) {
   HintedDeflater d;
   d.finish();

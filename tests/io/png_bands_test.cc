@@ -80,6 +80,26 @@ TEST(PngBands, JoinedPiecesInflateToTheirBytes) {
   }
 }
 
+TEST(PngBands, HuffmanOnlyChunksJoinWithPieces) {
+  std::mt19937 rng(8);
+  std::uniform_int_distribution<size_t> size(1, 3 * kPieceBytes);
+  ByteVector all, stream;
+  for (int c = 0; c < 60; ++c) {
+    const ByteVector data = piece_bytes(rng, c % 7 == 0 ? 1 : size(rng), c % 3);
+    all.insert(all.end(), data.begin(), data.end());
+    if (c % 4 == 3) {
+      append_deflate_piece(std::span(data).first(std::min(data.size(), kPieceBytes)), 6,
+                           c == 59 && data.size() <= kPieceBytes, stream);
+      if (data.size() > kPieceBytes) {
+        append_huffman_only(std::span(data).subspan(kPieceBytes), c == 59, stream);
+      }
+    } else {
+      append_huffman_only(data, c == 59, stream);
+    }
+  }
+  EXPECT_EQ(inflate_raw(stream, all.size()), all);
+}
+
 TEST(PngBands, PieceOfSeveralBlocksIsStored) {
   // Far over a piece, libdeflate ends blocks on its own: clearing the first block's final bit
   // would leave the last one final, which the check sees.
