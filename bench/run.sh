@@ -11,6 +11,7 @@ bench_ready
 export BLENDTILE_BENCH_READY=1
 echo "blendtile benchmarks on $(nproc) cores, $(date -u +%Y-%m-%d)"
 "$root/bench/map_vs_vips.sh" 10
+"$root/bench/stochastic_vs_vips.sh" 10
 "$root/bench/serve_vs_nginx.sh" 5 5 | tail -6
 "$root/bench/core_ratios.sh" 5
 "$root/bench/tile_vs_convsep.sh" 10

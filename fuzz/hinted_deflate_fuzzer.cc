@@ -142,7 +142,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const auto hints = hints_for(in, static_cast<uint32_t>(chunk.size()), distance);
     deflater.add(chunk, hints);
     stream.insert(stream.end(), chunk.begin(), chunk.end());
-    if (in.byte() % 4 == 0) {  // take the output so far, as encode_map does
+    const uint32_t action = in.byte();
+    if (action % 8 == 1) deflater.sync();  // a byte boundary, as the band writer's chunks end
+    if (action % 4 == 0) {                 // take the output so far, as encode_map does
       compressed.insert(compressed.end(), deflater.output().begin(), deflater.output().end());
       deflater.output().clear();
     }

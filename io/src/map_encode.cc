@@ -191,9 +191,8 @@ bool bands_apply(const MapOptions& map, const EncodeOptions& e) {
          !e.png_via_openimageio && e.compression >= 1 && (e.bits == 8 || e.bits == 16);
 }
 
-Status encode_bands(std::span<const Plane> variants, const MapOptions& map, const EncodeOptions& e,
-                    const ByteSink& sink) {
-  const MapRows rows(variants, map);
+Status encode_bands(const MapRows& rows, const EncodeOptions& e, const ByteSink& sink) {
+  const MapOptions& map = rows.options();
   return png_encode_bands(
       map.width, map.height, 1, [&rows](int y, float* row) { rows.row(y, row); }, e, sink);
 }
@@ -203,7 +202,7 @@ Result<Bytes> encode_to_bytes(std::span<const Plane> variants, const MapSamples*
                               const MapOptions& map, const EncodeOptions& e) {
   if (bands_apply(map, e)) {
     Bytes out;
-    BLENDTILE_RETURN_IF_ERROR(encode_bands(variants, map, e, append_to(out)));
+    BLENDTILE_RETURN_IF_ERROR(encode_bands(MapRows(variants, map), e, append_to(out)));
     return out;
   }
   if (!map_fast_path_applies(variants, map, e)) {
@@ -241,7 +240,7 @@ Status encode_map_to_file(const std::string& path, std::span<const Plane> varian
                           const MapOptions& map, const EncodeOptions& e) {
   if (bands_apply(map, e)) {
     return write_streamed(
-        path, [&](const ByteSink& sink) { return encode_bands(variants, map, e, sink); });
+        path, [&](const ByteSink& sink) { return encode_bands(MapRows(variants, map), e, sink); });
   }
   if (!map_fast_path_applies(variants, map, e)) {
     return encode_rows_to_file(path, map.width, map.height, 1, map_rows(variants, map), e);
