@@ -228,6 +228,7 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentRow
     chunks.assign(chunk_count, Chunk{});
     parallel_for(chunk_count, 1, [&](int begin, int end) {
       std::vector<uint8_t> filtered;
+      std::vector<unsigned char> searched;
       for (int c = begin; c < end; ++c) {
         const int first = c * chunk_lines, count = std::min(chunk_lines, n - first);
         filtered.resize(count * line);
@@ -242,18 +243,19 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentRow
         chunk.bytes = filtered.size();
         chunk.adler = libdeflate_adler32(1, filtered.data(), filtered.size());
         const bool last_chunk = y0 + first + count == height;
-        if (e.compression == 1) {
-          append_huffman_only(filtered, last_chunk, chunk.deflated);
-          continue;
-        }
+        append_huffman_only(filtered, last_chunk, chunk.deflated);
+        if (e.compression == 1) continue;
+        // Levels 2–9 search for matches too, and keep the smaller of the two.
+        searched.clear();
         const size_t pieces = (filtered.size() + kPieceBytes - 1) / kPieceBytes;
         for (size_t p = 0, at = 0; p < pieces; ++p) {
           // Equal pieces, the first ones a byte longer.
           const size_t size = filtered.size() / pieces + (p < filtered.size() % pieces ? 1 : 0);
           append_deflate_piece(std::span(filtered).subspan(at, size), e.compression,
-                               last_chunk && p + 1 == pieces, chunk.deflated);
+                               last_chunk && p + 1 == pieces, searched);
           at += size;
         }
+        if (searched.size() < chunk.deflated.size()) chunk.deflated.swap(searched);
       }
     });
     for (const Chunk& chunk : chunks) {

@@ -7,7 +7,8 @@
 // hints: on Paeth-filtered rows that never repeat, the matches a search finds cost more than they
 // save (4096² stochastic maps of 128² tiles: gravel 69.7 % of the filtered bytes against 70.2 %
 // with libdeflate's level 1, grass 75.4 % against 75.7 %, Perlin 53.9 % against 56.1 %), and it
-// is five times as fast. Levels 2–9 are libdeflate's of the same number. libdeflate only makes
+// is five times as fast. Levels 2–9 also try libdeflate's level of the same number on each
+// chunk and keep the smaller stream (on such rows, mostly the literals). libdeflate only makes
 // whole streams, each ending in a final block: a piece small enough to be one block (libdeflate
 // splits none under 20000 bytes) has its final bit cleared and an empty stored block appended,
 // which brings the stream to a byte boundary for the next piece. Where that block's header goes

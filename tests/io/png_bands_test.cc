@@ -184,6 +184,25 @@ TEST(PngBands, DecodesToThePlainPathsPixelsForAnyThreadCount) {
   }
 }
 
+// Rows that repeat (a period of 37 pixels): there libdeflate's matches win, and its pieces,
+// joined, make the stream.
+TEST(PngBands, SearchedPiecesWinWhereRowsRepeat) {
+  const int w = 3001, h = 90;
+  auto rows = [](int y, float* row) {
+    for (int x = 0; x < w; ++x) row[x] = static_cast<float>((x * 7 + y / 30) % 37) / 36.0f;
+  };
+  EncodeOptions e;
+  e.compression = 1;
+  Bytes literal, searched;
+  ASSERT_TRUE(png_encode_bands(w, h, 1, rows, e, append_to(literal)).ok());
+  e.compression = 6;
+  ASSERT_TRUE(png_encode_bands(w, h, 1, rows, e, append_to(searched)).ok());
+  EXPECT_LT(searched.size() * 4, literal.size());
+  Result<Bytes> plain = encode_rows(w, h, 1, rows, e);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_TRUE(same_pixels(decoded(searched), decoded(*plain)));
+}
+
 TEST(PngBands, RefusesWhatItDoesNotWrite) {
   EncodeOptions e;
   e.compression = 0;
@@ -227,6 +246,13 @@ TEST(PngBands, StochasticMapsDecodeToThePlainPathsPixels) {
       Result<Bytes> file = read_file(path);
       ASSERT_TRUE(file.ok());
       EXPECT_TRUE(*file == *one) << "the file is not encode_map's bytes";
+      // A higher level keeps, chunk by chunk, the smaller of its search and level 1's codes.
+      EncodeOptions six = e;
+      six.compression = 6;
+      Result<Bytes> searched = encode_map(set.variants, m, six);
+      ASSERT_TRUE(searched.ok());
+      EXPECT_LE(searched->size(), one->size());
+      EXPECT_TRUE(same_pixels(decoded(*searched), decoded(*plain)));
     }
   }
 }

@@ -6,8 +6,9 @@
 // formats, level 0, maps narrower than two tiles and tiles wider than deflate's window take the
 // plain path, encode_rows over render_map_row, which a test holds the fast path to (the same
 // decoded pixels). Stochastic maps never repeat: their PNGs at levels 1–9 are rendered, filtered
-// and deflated (libdeflate, the same level) in parallel bands instead, the same decoded pixels as
-// the plain path and the same bytes for any thread count. Rules as codec.h; thread-safe.
+// and deflated in parallel bands instead (png_bands.h: Huffman codes alone, and from level 2
+// libdeflate's search where it does better), the same decoded pixels as the plain path and the
+// same bytes for any thread count. Rules as codec.h; thread-safe.
 #pragma once
 
 #include <cstdint>
