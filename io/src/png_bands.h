@@ -5,16 +5,17 @@
 //
 // Level 1 codes literals alone (as zlib's Z_HUFFMAN_ONLY), through the hinted deflater without
 // hints: on Paeth-filtered rows that never repeat, the matches a search finds cost more than they
-// save (4096² stochastic maps of 128² tiles: gravel 69.7 % of the filtered bytes against 70.2 %
+// save (2048² stochastic maps of 128² tiles: gravel 69.7 % of the filtered bytes against 70.2 %
 // with libdeflate's level 1, grass 75.4 % against 75.7 %, Perlin 53.9 % against 56.1 %), and it
 // is five times as fast. Levels 2–9 also try libdeflate's level of the same number on each
 // chunk and keep the smaller stream (on such rows, mostly the literals). libdeflate only makes
 // whole streams, each ending in a final block: a piece small enough to be one block (libdeflate
-// splits none under 20000 bytes) has its final bit cleared and an empty stored block appended,
-// which brings the stream to a byte boundary for the next piece. Where that block's header goes
-// depends on how many padding bits the piece's last byte has, which libdeflate does not say: a
-// decode of the piece with the likelier ending tells, and checks the piece; then the other. A
-// piece that passes neither is stored.
+// 1.14 split none of 10000 bytes or fewer in our tests, a third of those near 12000 at levels
+// 2–9) has its final bit cleared and an empty stored block appended, which brings the stream to
+// a byte boundary for the next piece. Where that block's header goes depends on how many padding
+// bits the piece's last byte has, which libdeflate does not say: a decode of the piece with the
+// likelier ending tells, and checks the piece; then the other. A piece that passes neither is
+// stored.
 #pragma once
 
 #include <cstddef>
@@ -47,7 +48,7 @@ enum class PieceEnding { kFinal, kHeaderInPadding, kHeaderByte, kStored };
 // may start. Any size works; pieces over kPieceBytes may be stored.
 PieceEnding append_deflate_piece(std::span<const uint8_t> piece, int level, bool last,
                                  std::vector<unsigned char>& out);
-inline constexpr size_t kPieceBytes = 16384;
+inline constexpr size_t kPieceBytes = 8192;
 
 // Appends `data` deflated with Huffman codes alone, as append_deflate_piece ends it.
 void append_huffman_only(std::span<const uint8_t> data, bool last, std::vector<unsigned char>& out);

@@ -76,7 +76,7 @@ TEST(PngBands, JoinedPiecesInflateToTheirBytes) {
     // Both endings are exercised, and compressed pieces are the rule.
     EXPECT_GT(endings[static_cast<int>(PieceEnding::kHeaderInPadding)], 10) << level;
     EXPECT_GT(endings[static_cast<int>(PieceEnding::kHeaderByte)], 10) << level;
-    EXPECT_LT(endings[static_cast<int>(PieceEnding::kStored)], 60) << level;
+    EXPECT_LT(endings[static_cast<int>(PieceEnding::kStored)], 16) << level;
   }
 }
 
