@@ -19,18 +19,24 @@ constexpr size_t kChunkBytes = 64 << 10;         // filtered lines deflated toge
 constexpr size_t kIdatBytes = 256 << 10;         // IDAT chunks of about this size
 constexpr int kMaxLevel = 9;
 
-// Each thread's coders, kept: a compressor costs a few hundred KB to set up.
+// Each thread's coders, kept: a compressor costs up to a few MB to set up. One level at a time,
+// so that a thread holds one compressor whatever the levels asked for.
 struct Coders {
-  libdeflate_compressor* compressors[kMaxLevel + 1] = {};
+  int level = 0;
+  libdeflate_compressor* compressor_of_level = nullptr;
   libdeflate_decompressor* decompressor = nullptr;
   std::vector<unsigned char> compressed, decoded;
   ~Coders() {
-    for (libdeflate_compressor* c : compressors) libdeflate_free_compressor(c);
+    libdeflate_free_compressor(compressor_of_level);
     libdeflate_free_decompressor(decompressor);
   }
-  libdeflate_compressor* compressor(int level) {
-    if (compressors[level] == nullptr) compressors[level] = libdeflate_alloc_compressor(level);
-    return compressors[level];
+  libdeflate_compressor* compressor(int l) {
+    if (compressor_of_level == nullptr || level != l) {
+      libdeflate_free_compressor(compressor_of_level);
+      compressor_of_level = libdeflate_alloc_compressor(l);
+      level = l;
+    }
+    return compressor_of_level;
   }
 };
 thread_local Coders coders;
