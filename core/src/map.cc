@@ -94,14 +94,15 @@ void render_map_row(std::span<const Plane> variants, const MapOptions& o, int ro
 }
 
 MapRows::MapRows(std::span<const Plane> variants, const MapOptions& o)
-    : MapRows(variants, o,
-              o.arrangement == Arrangement::kStochastic
-                  ? std::make_shared<const GaussianTiles>(variants)
-                  : nullptr) {}
+    : MapRows(variants, o, nullptr) {}
 
 MapRows::MapRows(std::span<const Plane> variants, const MapOptions& o,
                  std::shared_ptr<const GaussianTiles> gaussian)
-    : variants_(variants), options_(o), gaussian_(std::move(gaussian)) {}
+    : variants_(variants), options_(o), gaussian_(std::move(gaussian)) {
+  if (options_.arrangement == Arrangement::kStochastic && gaussian_ == nullptr) {
+    gaussian_ = std::make_shared<const GaussianTiles>(variants);
+  }
+}
 
 MapRows::~MapRows() = default;
 

@@ -65,8 +65,8 @@ int cell_variant(uint64_t seed, int64_t cx, int64_t cy, int variants);
 class GaussianTiles;
 
 // The rows of a map of either arrangement. A stochastic map Gaussianizes the variants once, when
-// the object is made (or takes them made already). `variants` must outlive the object; row() is
-// const and may run on many threads at once.
+// the object is made, unless given them made already (null: make them). `variants` must outlive
+// the object; row() is const and may run on many threads at once.
 class MapRows {
  public:
   MapRows(std::span<const Plane> variants, const MapOptions& options);
