@@ -104,13 +104,20 @@ TEST(Golden, OutputsMatchTheirContractVersion) {
     const std::string base = "/v1/tiles/" + id;
     const std::string map = "width=150&height=100&x=-37&y=11&seed=5";
     const std::string blend = "a=" + brick + "&b=" + gravel + "&width=120&height=90&x=5&seed=2";
+    const std::string stochastic = "arrangement=stochastic&patch=37&sharpness=1.5&";
     for (const std::string& e : kEncodings) {
       got[name + " image?variant=1&" + e] = api::sha256_hex(get(base + "/image?variant=1&" + e));
       got[name + " map?" + e] = api::sha256_hex(get(base + "/map?" + map + "&" + e));
+      got[name + " map?" + stochastic + e] =
+          api::sha256_hex(get(base + "/map?" + map + "&" + stochastic + e));
       if (e.find("bits=32") == std::string::npos || e.find("tiff") != std::string::npos) {
         got[name + " blend?" + e] = api::sha256_hex(get(base + "/blend?" + blend + "&" + e));
       }
     }
+    got[name + " blend?" + stochastic] =
+        api::sha256_hex(get(base + "/blend?" + blend + "&" + stochastic + "format=png"));
+    got[name + " map?arrangement=stochastic"] =
+        api::sha256_hex(get(base + "/map?" + map + "&arrangement=stochastic"));
     got[name + " image"] = api::sha256_hex(get(base + "/image"));
     got[name + " source?format=png&bits=16"] =
         api::sha256_hex(get(base + "/source?format=png&bits=16"));
