@@ -334,7 +334,8 @@ components:
       description: |
         cells: the tile's variants on a grid of tile-sized cells, which repeats. stochastic: a
         triangle grid whose corners each show the tile at a hashed offset, blended so that the map
-        keeps the tile's histogram and contrast and never repeats. Any other value gets 422.
+        keeps the tile's histogram and contrast and never repeats. Any other value gets 422, and
+        so does stochastic for a tile set of more than 2^24 samples (width x height x variants).
       schema: {type: string, enum: [cells, stochastic], default: cells}
     Patch:
       name: patch
