@@ -15,19 +15,9 @@ namespace blendtile {
 namespace {
 
 using nlohmann::json;
+using test::decode_body;
+using test::file_text;
 using test::ServerProcess;
-
-std::string file_text(const std::string& path) {
-  Bytes b = *read_file(path);
-  return std::string(b.begin(), b.end());
-}
-
-Image decode_body(const std::string& body) {
-  Result<Image> img =
-      decode_image(std::span(reinterpret_cast<const unsigned char*>(body.data()), body.size()));
-  EXPECT_TRUE(img.ok()) << img.status().ToString();
-  return img.ok() ? *img : Image();
-}
 
 class Server : public ::testing::Test {
  protected:

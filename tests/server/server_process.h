@@ -17,6 +17,8 @@
 #include <thread>
 #include <vector>
 
+#include "blendtile/codec.h"
+
 namespace blendtile::test {
 
 // A TCP connection to 127.0.0.1:port, for tests that speak HTTP by hand; -1 if refused.
@@ -157,5 +159,19 @@ class ServerProcess {
   std::atomic<int> port_{0};
   bool eof_ = false;
 };
+
+// A file's bytes as a string, and a response body decoded by the project's own decoder (an empty
+// image, and a test failure, if it does not decode).
+inline std::string file_text(const std::string& path) {
+  Bytes b = *read_file(path);
+  return std::string(b.begin(), b.end());
+}
+
+inline Image decode_body(const std::string& body) {
+  Result<Image> img =
+      decode_image(std::span(reinterpret_cast<const unsigned char*>(body.data()), body.size()));
+  EXPECT_TRUE(img.ok()) << img.status().ToString();
+  return img.ok() ? *img : Image();
+}
 
 }  // namespace blendtile::test
