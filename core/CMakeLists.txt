@@ -3,6 +3,8 @@
 # format (io/ holds those), which tests/core's nm check holds it to.
 add_library(blendtile_core
   src/blend.cc
+  src/layers.cc
+  src/splat.cc
   src/fft.cc
   src/filters.cc
   src/gaussian.cc
