@@ -292,6 +292,13 @@ Result<api::TileInfo> TileService::tile_info(const std::string& id) {
 
 Result<api::Rendered> TileService::render(const std::string& key, const std::string& tile_id,
                                           const Renderer& render) {
+  return render_tiles(key, {tile_id},
+                      [&](std::span<const api::RenderInputs> inputs) { return render(inputs[0]); });
+}
+
+Result<api::Rendered> TileService::render_tiles(const std::string& key,
+                                                const std::vector<std::string>& tile_ids,
+                                                const TilesRenderer& render) {
   bool hit = false;
   BLENDTILE_ASSIGN_OR_RETURN(
       api::Body body,
@@ -303,10 +310,21 @@ Result<api::Rendered> TileService::render(const std::string& key, const std::str
               ++rejected_;
               return busy();
             }
-            BLENDTILE_ASSIGN_OR_RETURN(auto tiles, tiles_admitted(tile_id, nullptr));
-            const api::RenderInputs inputs{tiles->tiles, &tiles->map_samples, [&] {
-                                             return gaussian_admitted(tile_id, tiles->tiles);
-                                           }};
+            // One ticket for every tile: making a tile set takes none of its own, so waiting for
+            // another request's tile never waits for a slot this request holds.
+            std::vector<std::shared_ptr<const CachedTiles>> tiles;
+            for (const std::string& id : tile_ids) {
+              BLENDTILE_ASSIGN_OR_RETURN(auto t, tiles_admitted(id, nullptr));
+              tiles.push_back(std::move(t));
+            }
+            std::vector<api::RenderInputs> inputs;
+            inputs.reserve(tiles.size());
+            for (size_t i = 0; i < tiles.size(); ++i) {
+              const TileSet& set = tiles[i]->tiles;
+              inputs.push_back({set, &tiles[i]->map_samples, [this, &id = tile_ids[i], &set] {
+                                  return gaussian_admitted(id, set);
+                                }});
+            }
             BLENDTILE_ASSIGN_OR_RETURN(Bytes bytes, render(inputs));
             return std::make_shared<const Bytes>(std::move(bytes));
           },

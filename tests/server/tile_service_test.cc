@@ -174,6 +174,55 @@ TEST_F(TileServiceTest, ConcurrentMissesRenderOnce) {
   EXPECT_EQ(renders.load(), 1);
 }
 
+// Several tiles for one output: each input is its own tile's planes, in the order asked, all made
+// under the request's one admission (one worker, none made yet, orders crossing: no deadlock),
+// and concurrent misses of one key still render once.
+TEST_F(TileServiceTest, RendersFromSeveralTilesAreAdmittedOnceAndSingleFlight) {
+  std::vector<std::string> ids;
+  std::vector<Plane> planes;
+  for (uint64_t seed : {11, 12, 13}) {
+    const api::Recipe r = perlin_recipe(seed);
+    ids.push_back(service->put_tile(r)->info.id);
+    planes.push_back(make_tiles(r.tile, nullptr)->variants[0]);
+  }
+  options.generation_workers = 1;
+  options.generation_queue = 16;
+  start();  // the same store, nothing cached
+  const std::vector<std::vector<int>> orders = {{0, 1, 2}, {2, 1, 0}, {1, 1, 0}, {2, 0, 1}};
+  std::atomic<int> renders{0}, same_key_renders{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 12; ++t) {
+    threads.emplace_back([&, t] {
+      const bool same = t >= 4;
+      const std::vector<int>& order = orders[same ? 0 : t];
+      std::vector<std::string> asked;
+      for (int i : order) asked.push_back(ids[i]);
+      Result<api::Rendered> r = service->render_tiles(
+          same ? "several/same" : "several/" + std::to_string(t), asked,
+          [&](std::span<const api::RenderInputs> in) -> Result<Bytes> {
+            ++(same ? same_key_renders : renders);
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            EXPECT_EQ(in.size(), order.size());
+            for (size_t k = 0; k < in.size(); ++k) {
+              EXPECT_TRUE(in[k].tiles.variants[0] == planes[order[k]]) << t << " input " << k;
+              EXPECT_NE(in[k].gaussian(), nullptr);
+            }
+            return encode_plane(in[0].tiles.variants[0], EncodeOptions{});
+          });
+      ASSERT_TRUE(r.ok()) << r.status().ToString();
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(renders.load(), 4);
+  EXPECT_EQ(same_key_renders.load(), 1);
+  Result<api::Rendered> again =
+      service->render_tiles("several/same", ids, [](std::span<const api::RenderInputs>) {
+        return Result<Bytes>(Status::Internal("must not render again"));
+      });
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->cache_hit);
+}
+
 TEST_F(TileServiceTest, AFullQueueIsRefusedAtOnceButHitsStillServe) {
   options.generation_workers = 1;
   options.generation_queue = 0;

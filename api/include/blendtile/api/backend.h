@@ -7,7 +7,9 @@
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "blendtile/api/recipe_codec.h"
 #include "blendtile/codec.h"
@@ -77,6 +79,14 @@ class Backend {
   using Renderer = std::function<Result<Bytes>(const RenderInputs& inputs)>;
   virtual Result<Rendered> render(const std::string& key, const std::string& tile_id,
                                   const Renderer& render) = 0;
+
+  // The same from several tiles' planes at once (a splat or blend whose layers are tiles): one
+  // RenderInputs per id, in the order given (an id may repeat). All are loaded or made under one
+  // admission, so a request never waits on a slot it holds itself.
+  using TilesRenderer = std::function<Result<Bytes>(std::span<const RenderInputs> inputs)>;
+  virtual Result<Rendered> render_tiles(const std::string& key,
+                                        const std::vector<std::string>& tile_ids,
+                                        const TilesRenderer& render) = 0;
 
   // Ok when the store can be read and written (readiness).
   virtual Status ready() = 0;

@@ -51,6 +51,9 @@ class TileService : public api::Backend {
 
   Result<api::Rendered> render(const std::string& key, const std::string& tile_id,
                                const Renderer& render) override;
+  Result<api::Rendered> render_tiles(const std::string& key,
+                                     const std::vector<std::string>& tile_ids,
+                                     const TilesRenderer& render) override;
 
   Status ready() override { return store_.check(); }
   std::string metrics_text() override;
