@@ -200,10 +200,29 @@ paths:
   /v1/tiles/{id}/blend:
     parameters:
       - {$ref: "#/components/parameters/TileId"}
-      - {name: a, in: query, required: true, description: texture id where the map is low, schema: {type: string, pattern: "^[0-9a-f]{64}$"}}
-      - {name: b, in: query, required: true, description: texture id where the map is high, schema: {type: string, pattern: "^[0-9a-f]{64}$"}}
-      - {name: threshold, in: query, schema: {type: number, minimum: 0, maximum: 1, default: 0.5}}
-      - {name: softness, in: query, schema: {type: number, minimum: 0, maximum: 1, default: 0.2}}
+      - name: a
+        in: query
+        description: |
+          The two-layer form (required unless layers= is given): the layer where the map is low,
+          a texture id (64 hex digits, sampled as it is) or a tile id (32: that tile's own map
+          with this request's map parameters, a seamless layer). Unknown ids get 404.
+        schema: {type: string, pattern: "^([0-9a-f]{32}|[0-9a-f]{64})$"}
+      - name: b
+        in: query
+        description: the layer where the map is high, as a
+        schema: {type: string, pattern: "^([0-9a-f]{32}|[0-9a-f]{64})$"}
+      - {name: threshold, in: query, description: the two-layer form's threshold, schema: {type: number, minimum: 0, maximum: 1, default: 0.5}}
+      - name: layers
+        in: query
+        description: |
+          The N-layer form instead of a and b: 2 to 8 comma-separated texture or tile ids, from
+          the map's lowest values to its highest. Layer i covers the map values between
+          thresholds t(i) and t(i+1) with smooth transitions of width softness; the blend is the
+          weight-sum of its layers, with the weights of the splat route. With two layers the
+          bytes are those of a, b and threshold.
+        schema: {type: string, pattern: "^[0-9a-f]{32,64}(,[0-9a-f]{32,64}){1,7}$"}
+      - {$ref: "#/components/parameters/Thresholds"}
+      - {$ref: "#/components/parameters/Softness"}
       - {$ref: "#/components/parameters/Width"}
       - {$ref: "#/components/parameters/Height"}
       - {$ref: "#/components/parameters/X"}
@@ -216,8 +235,120 @@ paths:
       - {$ref: "#/components/parameters/Bits"}
       - {$ref: "#/components/parameters/Compression"}
     get:
-      summary: Two textures blended through the tiled map
+      summary: Two layers (a, b) or N layers (layers=) blended through the tiled map
       operationId: getTileBlend
+      responses:
+        "200": {$ref: "#/components/responses/Image"}
+        "304": {$ref: "#/components/responses/NotModified"}
+        "400": {$ref: "#/components/responses/Problem"}
+        "404": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "422": {$ref: "#/components/responses/InvalidMapParameter"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
+        "503": {$ref: "#/components/responses/Busy"}
+  /v1/tiles/{id}/splat:
+    parameters:
+      - {$ref: "#/components/parameters/TileId"}
+      - {name: layers, in: query, description: how many layers the map's values are split into, schema: {type: integer, minimum: 2, maximum: 8, default: 4}}
+      - {$ref: "#/components/parameters/Thresholds"}
+      - {$ref: "#/components/parameters/Softness"}
+      - {$ref: "#/components/parameters/Part"}
+      - {$ref: "#/components/parameters/Layer"}
+      - {$ref: "#/components/parameters/Width"}
+      - {$ref: "#/components/parameters/Height"}
+      - {$ref: "#/components/parameters/X"}
+      - {$ref: "#/components/parameters/Y"}
+      - {$ref: "#/components/parameters/Seed"}
+      - {$ref: "#/components/parameters/Arrangement"}
+      - {$ref: "#/components/parameters/Patch"}
+      - {$ref: "#/components/parameters/Sharpness"}
+      - {$ref: "#/components/parameters/SplatFormat"}
+      - {$ref: "#/components/parameters/Bits"}
+      - {$ref: "#/components/parameters/Compression"}
+    get:
+      summary: The splat (control) map of N layers by thresholds on the tiled map
+      description: |
+        Layer i's weight covers the map values between thresholds t(i) and t(i+1), with smooth
+        transitions of width softness (the weights of getTileBlend's layers=). Layers 1-4 in R,
+        G, B, A (part=1, unused channels 0), layers 5-8 in part=2, or one layer as a grayscale
+        map (layer=i, Unreal's form). At 8 and 16 bits the channels of every pixel, over all
+        parts, sum exactly to 255 or 65535 (largest-remainder rounding over all N layers, ties
+        to the lower layer); float outputs (exr, tiff 32, raw) sum to 1 within 1e-6 at 32 bits
+        and within half precision at exr 16.
+      operationId: getTileSplat
+      responses:
+        "200": {$ref: "#/components/responses/Image"}
+        "304": {$ref: "#/components/responses/NotModified"}
+        "400": {$ref: "#/components/responses/Problem"}
+        "404": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "422": {$ref: "#/components/responses/InvalidMapParameter"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
+        "503": {$ref: "#/components/responses/Busy"}
+  /v1/splat:
+    parameters:
+      - {$ref: "#/components/parameters/Tiles"}
+      - {$ref: "#/components/parameters/Depth"}
+      - {$ref: "#/components/parameters/Part"}
+      - {$ref: "#/components/parameters/Layer"}
+      - {$ref: "#/components/parameters/Width"}
+      - {$ref: "#/components/parameters/Height"}
+      - {$ref: "#/components/parameters/X"}
+      - {$ref: "#/components/parameters/Y"}
+      - {$ref: "#/components/parameters/Seed"}
+      - {$ref: "#/components/parameters/Arrangement"}
+      - {$ref: "#/components/parameters/Patch"}
+      - {$ref: "#/components/parameters/Sharpness"}
+      - {$ref: "#/components/parameters/SplatFormat"}
+      - {$ref: "#/components/parameters/Bits"}
+      - {$ref: "#/components/parameters/Compression"}
+    get:
+      summary: The height-blended splat map of several tiles, one per layer
+      description: |
+        Each tile's map (the same map parameters for all) is its layer's height h(i); the
+        weights are b(i) = max(h(i) - max_j h(j) + depth, 0), normalized. Parts, layers and
+        exact sums as getTileSplat.
+      operationId: getSplat
+      responses:
+        "200": {$ref: "#/components/responses/Image"}
+        "304": {$ref: "#/components/responses/NotModified"}
+        "400": {$ref: "#/components/responses/Problem"}
+        "404": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "422": {$ref: "#/components/responses/InvalidMapParameter"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
+        "503": {$ref: "#/components/responses/Busy"}
+  /v1/blend:
+    parameters:
+      - {$ref: "#/components/parameters/Tiles"}
+      - name: layers
+        in: query
+        required: true
+        description: |
+          One layer per tile, comma-separated: texture ids (sampled as they are) or tile ids
+          (that tile's map with this request's map parameters). Weighed as getSplat weighs.
+        schema: {type: string, pattern: "^[0-9a-f]{32,64}(,[0-9a-f]{32,64}){1,7}$"}
+      - {$ref: "#/components/parameters/Depth"}
+      - {$ref: "#/components/parameters/Width"}
+      - {$ref: "#/components/parameters/Height"}
+      - {$ref: "#/components/parameters/X"}
+      - {$ref: "#/components/parameters/Y"}
+      - {$ref: "#/components/parameters/Seed"}
+      - {$ref: "#/components/parameters/Arrangement"}
+      - {$ref: "#/components/parameters/Patch"}
+      - {$ref: "#/components/parameters/Sharpness"}
+      - {$ref: "#/components/parameters/Format"}
+      - {$ref: "#/components/parameters/Bits"}
+      - {$ref: "#/components/parameters/Compression"}
+    get:
+      summary: Layers blended with the height-blend weights of several tiles
+      operationId: getBlend
       responses:
         "200": {$ref: "#/components/responses/Image"}
         "304": {$ref: "#/components/responses/NotModified"}
@@ -289,6 +420,45 @@ paths:
 components:
   parameters:
     TileId: {name: id, in: path, required: true, schema: {type: string, pattern: "^[0-9a-f]{32}$"}}
+    SplatFormat:
+      name: format
+      in: query
+      schema: {type: string, enum: [png, tiff, exr, raw], default: png}
+      description: as format elsewhere, without jpeg (422), which is lossy; raw holds 4 floats a pixel (1 with layer=)
+    Thresholds:
+      name: thresholds
+      in: query
+      description: |
+        N-1 comma-separated map values strictly ascending in (0, 1), where layer i gives way to
+        layer i+1; left out, evenly spaced (i/N). A wrong count, an order that does not ascend
+        or a value outside (0, 1) gets 422; a value that is not a number 400.
+      schema: {type: string, pattern: "^[-+0-9.eE]+(,[-+0-9.eE]+){0,6}$"}
+    Softness:
+      name: softness
+      in: query
+      description: the width of each transition, 0 a hard edge, 1 near linear
+      schema: {type: number, minimum: 0, maximum: 1, default: 0.2}
+    Part:
+      name: part
+      in: query
+      description: 1 for layers 1-4 in R, G, B, A; 2 for layers 5-8 (422 with at most 4 layers)
+      schema: {type: integer, minimum: 1, maximum: 2, default: 1}
+    Layer:
+      name: layer
+      in: query
+      description: one layer's weights alone, as a grayscale map (1 to the number of layers, else 422; not with part)
+      schema: {type: integer, minimum: 1, maximum: 8}
+    Tiles:
+      name: tiles
+      in: query
+      required: true
+      description: 2 to 8 comma-separated tile ids (an id may repeat), one per layer
+      schema: {type: string, pattern: "^[0-9a-f]{32}(,[0-9a-f]{32}){1,7}$"}
+    Depth:
+      name: depth
+      in: query
+      description: the height blend's depth, in (0, 1]; larger blends more of the lower layers
+      schema: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.2}
     Format:
       name: format
       in: query

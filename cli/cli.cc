@@ -12,10 +12,12 @@
 #include "blendtile/api/recipe_codec.h"
 #include "blendtile/blend.h"
 #include "blendtile/codec.h"
+#include "blendtile/layers.h"
 #include "blendtile/map.h"
 #include "blendtile/map_encode.h"
 #include "blendtile/metrics.h"
 #include "blendtile/parallel.h"
+#include "blendtile/splat.h"
 #include "blendtile/texture.h"
 #include "blendtile/tile.h"
 
@@ -293,6 +295,8 @@ Status run_map(const TileFlags& f, const OutputFlags& o, const MapFlags& m) {
 struct BlendFlags {
   std::string a, b;
   double threshold = 0.5, softness = 0.2;
+  std::vector<std::string> layers;  // N-layer form: image files
+  std::string thresholds;           // t1,t2,…; empty: evenly spaced
 };
 
 Result<Image> load_image(const std::string& path, const std::string& field) {
@@ -306,8 +310,63 @@ Result<Image> load_image(const std::string& path, const std::string& field) {
   return image;
 }
 
+// N layers' options from the flags: thresholds read as the server reads its query.
+Result<LayerOptions> layer_options(int layers, const std::string& thresholds, double softness) {
+  LayerOptions o;
+  o.layers = layers;
+  o.softness = softness;
+  size_t pos = 0;
+  while (!thresholds.empty()) {
+    const size_t comma = std::min(thresholds.find(',', pos), thresholds.size());
+    const std::string part = thresholds.substr(pos, comma - pos);
+    double t = 0.0;
+    const char* end = part.data() + part.size();
+    if (auto [p, ec] = std::from_chars(part.data(), end, t);
+        part.empty() || ec != std::errc() || p != end) {
+      return Status::InvalidArgument("thresholds", "'" + part + "' is not a number");
+    }
+    o.thresholds.push_back(t);
+    if (comma == thresholds.size()) break;
+    pos = comma + 1;
+  }
+  BLENDTILE_RETURN_IF_ERROR(resolve(o));
+  return o;
+}
+
+Status run_layer_blend(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
+                       const BlendFlags& bf) {
+  if (!bf.a.empty() || !bf.b.empty()) {
+    return Status::InvalidArgument("layers", "give --layers or --a and --b, not both");
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
+  BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
+  BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
+  BLENDTILE_ASSIGN_OR_RETURN(LayerOptions layers, layer_options(static_cast<int>(bf.layers.size()),
+                                                                bf.thresholds, bf.softness));
+  std::vector<Image> images;
+  for (const std::string& path : bf.layers) {
+    BLENDTILE_ASSIGN_OR_RETURN(Image image, load_image(path, "layers"));
+    images.push_back(std::move(image));
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+  BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
+  std::vector<BlendLayer> blend_layers;
+  for (const Image& image : images) blend_layers.push_back({&image, {}});
+  WeightRows weights({set.variants, nullptr}, opts, layers);
+  LayerBlendRows rows(weights, blend_layers);
+  return encode_rows_to_file(
+      o.out, opts.width, opts.height, rows.channels(), [&](int y, float* row) { rows.row(y, row); },
+      e);
+}
+
 Status run_blend(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
                  const BlendFlags& bf) {
+  if (!bf.layers.empty()) return run_layer_blend(f, o, m, bf);
+  if (bf.a.empty() || bf.b.empty()) {
+    const std::string detail = "give --a and --b, or --layers";
+    return bf.a.empty() ? Status::InvalidArgument("a", detail)
+                        : Status::InvalidArgument("b", detail);
+  }
   BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
   BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
   BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
@@ -318,6 +377,62 @@ Status run_blend(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
   BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
   BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
   BlendRows rows(set.variants, opts, a, b, blend);
+  return encode_rows_to_file(
+      o.out, opts.width, opts.height, rows.channels(), [&](int y, float* row) { rows.row(y, row); },
+      e);
+}
+
+struct SplatFlags {
+  int layers = 4;
+  std::string thresholds;
+  double softness = 0.2;
+  int part = 0, layer = 0;         // 0: not given
+  std::vector<std::string> tiles;  // height splat: one recipe file per layer
+  double depth = 0.2;
+};
+
+Status run_splat(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
+                 const SplatFlags& sf) {
+  BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
+  if (e.format == Format::kJpeg) {
+    return Status::InvalidArgument("output", "splat maps are png, tiff, exr or raw: jpeg is lossy");
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
+  if (sf.part != 0 && sf.layer != 0) {
+    return Status::InvalidArgument("layer", "give --part or --layer, not both");
+  }
+  const SplatSelection selection{sf.part != 0 ? sf.part : 1, sf.layer};
+  std::vector<TileSet> sets;
+  std::optional<WeightRows> weights;
+  if (!sf.tiles.empty()) {
+    if (sf.tiles.size() < kMinLayers || sf.tiles.size() > kMaxLayers) {
+      return Status::InvalidArgument("tiles", "give from 2 to 8 recipe files");
+    }
+    BLENDTILE_RETURN_IF_ERROR(validate_depth(sf.depth));
+    for (const std::string& recipe : sf.tiles) {
+      TileFlags each = f;
+      each.recipe_file = recipe;
+      BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(each));
+      BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+      BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
+      sets.push_back(std::move(set));
+    }
+    std::vector<MapTiles> heights;
+    for (const TileSet& set : sets) heights.push_back({set.variants, nullptr});
+    weights.emplace(heights, opts, sf.depth);
+  } else {
+    BLENDTILE_ASSIGN_OR_RETURN(LayerOptions layers,
+                               layer_options(sf.layers, sf.thresholds, sf.softness));
+    BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
+    BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+    BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
+    sets.push_back(std::move(set));
+    weights.emplace(MapTiles{sets[0].variants, nullptr}, opts, layers);
+  }
+  BLENDTILE_RETURN_IF_ERROR(validate(selection, weights->layers()));
+  BLENDTILE_RETURN_IF_ERROR(validate(e, selection.channels()));
+  const bool float_format = e.format == Format::kExr || e.format == Format::kRaw || e.bits == 32;
+  SplatRows rows(*weights, selection, splat_scale(float_format, e.bits));
   return encode_rows_to_file(
       o.out, opts.width, opts.height, rows.channels(), [&](int y, float* row) { rows.row(y, row); },
       e);
@@ -349,10 +464,11 @@ int run(int argc, char** argv) {
   CLI::App app{"blendtile: seamless, repeatable blend tiles, tiled maps and blends"};
   app.require_subcommand(1);
   // Each command owns its flags: CLI11 binds an option to one variable.
-  TileFlags tile_flags, map_flags, blend_flags;
-  OutputFlags tile_out, map_out, blend_out;
-  MapFlags map_area, blend_area;
+  TileFlags tile_flags, map_flags, blend_flags, splat_flags;
+  OutputFlags tile_out, map_out, blend_out, splat_out;
+  MapFlags map_area, blend_area, splat_area;
   BlendFlags bf;
+  SplatFlags sf;
   int variant = 0;
   std::string source_out, score_file;
 
@@ -372,18 +488,45 @@ int run(int argc, char** argv) {
   add_tile_flags(*blend, blend_flags);
   add_output_flags(*blend, blend_out);
   add_map_flags(*blend, blend_area);
-  blend->add_option("--a", bf.a, "Texture where the map is low")->required();
-  blend->add_option("--b", bf.b, "Texture where the map is high")->required();
+  blend->add_option("--a", bf.a, "Texture where the map is low");
+  blend->add_option("--b", bf.b, "Texture where the map is high");
+  blend
+      ->add_option("--layers", bf.layers,
+                   "N-layer form instead of --a/--b: 2-8 textures, comma-separated, from the "
+                   "map's lowest values to its highest")
+      ->delimiter(',');
+  blend->add_option("--thresholds", bf.thresholds,
+                    "With --layers: N-1 ascending map values in (0, 1), comma-separated (evenly "
+                    "spaced)");
   blend->add_option("--threshold", bf.threshold, "Map value of the transition (0.5)");
   blend->add_option("--softness", bf.softness,
                     "Width of the transition, 0 hard, 1 near linear (0.2)");
 
+  CLI::App* splat = app.add_subcommand(
+      "splat", "Write a splat (control) map: N layer weights in RGBA, four layers a part");
+  add_tile_flags(*splat, splat_flags);
+  add_output_flags(*splat, splat_out);
+  add_map_flags(*splat, splat_area);
+  splat->add_option("--layers", sf.layers, "Layers, 2-8 (4)");
+  splat->add_option("--thresholds", sf.thresholds,
+                    "N-1 ascending map values in (0, 1), comma-separated (evenly spaced)");
+  splat->add_option("--softness", sf.softness, "Width of each transition, 0-1 (0.2)");
+  splat->add_option("--part", sf.part, "1: layers 1-4 in R, G, B, A; 2: layers 5-8 (1)");
+  splat->add_option("--layer", sf.layer, "One layer's weights alone, as a grayscale map (1-N)");
+  splat
+      ->add_option("--tiles", sf.tiles,
+                   "Height splat instead: 2-8 recipe files, comma-separated, each tile's map "
+                   "that layer's height")
+      ->delimiter(',');
+  splat->add_option("--depth", sf.depth, "Height splat: the blend depth, in (0, 1] (0.2)");
+
   CLI::App* score = app.add_subcommand("score", "Print the seam score of an image (its luma)");
   score->add_option("file", score_file, "Image file")->required();
 
-  const std::set<std::string> commands = {"tile", "map", "blend", "score"};
+  const std::set<std::string> commands = {"tile", "map", "blend", "splat", "score"};
   if (argc > 1 && argv[1][0] != '-' && !commands.count(argv[1])) {
-    return fail(std::string("unknown command '") + argv[1] + "'; use tile, map, blend or score");
+    return fail(std::string("unknown command '") + argv[1] +
+                "'; use tile, map, blend, splat or score");
   }
   try {
     app.parse(argc, argv);
@@ -404,6 +547,9 @@ int run(int argc, char** argv) {
     } else if (blend->parsed()) {
       set_thread_count(blend_flags.threads);
       s = run_blend(blend_flags, blend_out, blend_area, bf);
+    } else if (splat->parsed()) {
+      set_thread_count(splat_flags.threads);
+      s = run_splat(splat_flags, splat_out, splat_area, sf);
     } else {
       s = run_score(score_file);
     }

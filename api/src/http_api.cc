@@ -11,9 +11,11 @@
 #include "blendtile/blend.h"
 #include "blendtile/map.h"
 #include "blendtile/map_encode.h"
+#include "http_support.h"
 
 namespace blendtile::api {
-namespace {
+// Shared with the routes of other files (http_support.h).
+namespace http_support {
 
 using httplib::ContentReader;
 using httplib::Request;
@@ -234,12 +236,6 @@ bool is_json_type(const std::string& content_type) {
   return content_type.rfind("application/json", 0) == 0;
 }
 
-// The output parameters every image route takes, with defaults filled in.
-struct Output {
-  EncodeOptions encode;
-  std::string key;  // "format=…&bits=…&compression=…", part of the cache key
-};
-
 Result<Output> output_of(const Query& q) {
   Output out;
   BLENDTILE_ASSIGN_OR_RETURN(out.encode.format, format_from_name(q.text("format", "png")));
@@ -278,6 +274,61 @@ std::string shortest(float value) {
   char text[32];
   const auto [end, ec] = std::to_chars(text, text + sizeof text, value);
   return std::string(text, ec == std::errc() ? end : text);
+}
+
+// The arrangement and its parameters; patch and sharpness belong to stochastic only (with
+// cells they would be silently ignored, so they are refused).
+Status arrangement_of(const Query& q, MapOptions& m) {
+  const std::string name = q.text("arrangement", "cells");
+  if (!arrangement_from_name(name, &m.arrangement)) {
+    std::string detail = "must be cells or stochastic, not '";
+    detail.append(name, 0, 40).append("'");
+    return Status::InvalidArgument("arrangement", detail);
+  }
+  if (m.arrangement == Arrangement::kCells) {
+    for (const char* param : {"patch", "sharpness"}) {
+      if (q.has(param)) {
+        return Status::InvalidArgument(Field(std::string_view(param)),
+                                       "applies to arrangement=stochastic only");
+      }
+    }
+    return Status::Ok();
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(int64_t patch, q.integer("patch", 0, kMinPatch, kMaxPatch));
+  BLENDTILE_ASSIGN_OR_RETURN(double sharpness,
+                             q.number("sharpness", 1.0, kMinSharpness, kMaxSharpness));
+  m.patch = static_cast<int>(patch);
+  m.sharpness = static_cast<float>(sharpness);
+  return Status::Ok();
+}
+
+Result<MapOptions> map_options_of(const Query& q, const TileInfo& tile, int64_t max_map_pixels,
+                                  std::string& key) {
+  MapOptions m;
+  BLENDTILE_ASSIGN_OR_RETURN(int64_t w, q.integer("width", 1024, 1, 1 << 20));
+  BLENDTILE_ASSIGN_OR_RETURN(int64_t h, q.integer("height", 1024, 1, 1 << 20));
+  BLENDTILE_ASSIGN_OR_RETURN(m.x, q.integer("x", 0, -(int64_t{1} << 40), int64_t{1} << 40));
+  BLENDTILE_ASSIGN_OR_RETURN(m.y, q.integer("y", 0, -(int64_t{1} << 40), int64_t{1} << 40));
+  BLENDTILE_ASSIGN_OR_RETURN(m.seed, q.unsigned_integer("seed", 0));
+  m.width = static_cast<int>(w);
+  m.height = static_cast<int>(h);
+  BLENDTILE_RETURN_IF_ERROR(arrangement_of(q, m));
+  BLENDTILE_RETURN_IF_ERROR(validate(m, max_map_pixels));
+  if (m.arrangement == Arrangement::kStochastic) {
+    BLENDTILE_RETURN_IF_ERROR(
+        check_stochastic_tiles(tile.width, tile.height, tile.recipe.value("variants", 1)));
+  }
+  key += "width=" + std::to_string(m.width) + "&height=" + std::to_string(m.height) +
+         "&x=" + std::to_string(m.x) + "&y=" + std::to_string(m.y) +
+         "&seed=" + std::to_string(m.seed);
+  // Cells keys stay as they were before there was another arrangement: their URLs keep their
+  // ETags. The patch is keyed as rendered, so leaving it out and giving its default agree.
+  if (m.arrangement == Arrangement::kStochastic) {
+    key += "&arrangement=stochastic&patch=" +
+           std::to_string(effective_patch(m, tile.width, tile.height)) +
+           "&sharpness=" + shortest(m.sharpness);
+  }
+  return m;
 }
 
 const std::set<std::string, std::less<>> kOutputParams = {"format", "bits", "compression"};
@@ -415,6 +466,7 @@ class Routes {
   }
 
   void get_blend(const Request& req, Response& res) {
+    if (wants_layer_blend(req)) return get_layer_blend(req, res, backend_, limits_);
     static const auto kAllowed =
         with_output({"a", "b", "threshold", "softness", "width", "height", "x", "y", "seed",
                      "arrangement", "patch", "sharpness"});
@@ -440,6 +492,14 @@ class Routes {
                   [&](int y, float* row) { rows.row(y, row); }, out.encode);
             });
           });
+  }
+
+  void get_splat(const Request& req, Response& res) { get_tile_splat(req, res, backend_, limits_); }
+  void get_splat_of_tiles(const Request& req, Response& res) {
+    get_height_splat(req, res, backend_, limits_);
+  }
+  void get_blend_of_tiles(const Request& req, Response& res) {
+    get_height_blend(req, res, backend_, limits_);
   }
 
   void get_healthz(const Request&, Response& res) { res.set_content("ok\n", "text/plain"); }
@@ -501,57 +561,7 @@ class Routes {
   }
 
   Result<MapOptions> map_of(const Query& q, const TileInfo& tile, std::string& key) {
-    MapOptions m;
-    BLENDTILE_ASSIGN_OR_RETURN(int64_t w, q.integer("width", 1024, 1, 1 << 20));
-    BLENDTILE_ASSIGN_OR_RETURN(int64_t h, q.integer("height", 1024, 1, 1 << 20));
-    BLENDTILE_ASSIGN_OR_RETURN(m.x, q.integer("x", 0, -(int64_t{1} << 40), int64_t{1} << 40));
-    BLENDTILE_ASSIGN_OR_RETURN(m.y, q.integer("y", 0, -(int64_t{1} << 40), int64_t{1} << 40));
-    BLENDTILE_ASSIGN_OR_RETURN(m.seed, q.unsigned_integer("seed", 0));
-    m.width = static_cast<int>(w);
-    m.height = static_cast<int>(h);
-    BLENDTILE_RETURN_IF_ERROR(arrangement_of(q, m));
-    BLENDTILE_RETURN_IF_ERROR(validate(m, limits_.max_map_pixels));
-    if (m.arrangement == Arrangement::kStochastic) {
-      BLENDTILE_RETURN_IF_ERROR(
-          check_stochastic_tiles(tile.width, tile.height, tile.recipe.value("variants", 1)));
-    }
-    key += "width=" + std::to_string(m.width) + "&height=" + std::to_string(m.height) +
-           "&x=" + std::to_string(m.x) + "&y=" + std::to_string(m.y) +
-           "&seed=" + std::to_string(m.seed);
-    // Cells keys stay as they were before there was another arrangement: their URLs keep their
-    // ETags. The patch is keyed as rendered, so leaving it out and giving its default agree.
-    if (m.arrangement == Arrangement::kStochastic) {
-      key += "&arrangement=stochastic&patch=" +
-             std::to_string(effective_patch(m, tile.width, tile.height)) +
-             "&sharpness=" + shortest(m.sharpness);
-    }
-    return m;
-  }
-
-  // The arrangement and its parameters; patch and sharpness belong to stochastic only (with
-  // cells they would be silently ignored, so they are refused).
-  static Status arrangement_of(const Query& q, MapOptions& m) {
-    const std::string name = q.text("arrangement", "cells");
-    if (!arrangement_from_name(name, &m.arrangement)) {
-      std::string detail = "must be cells or stochastic, not '";
-      detail.append(name, 0, 40).append("'");
-      return Status::InvalidArgument("arrangement", detail);
-    }
-    if (m.arrangement == Arrangement::kCells) {
-      for (const char* param : {"patch", "sharpness"}) {
-        if (q.has(param)) {
-          return Status::InvalidArgument(Field(std::string_view(param)),
-                                         "applies to arrangement=stochastic only");
-        }
-      }
-      return Status::Ok();
-    }
-    BLENDTILE_ASSIGN_OR_RETURN(int64_t patch, q.integer("patch", 0, kMinPatch, kMaxPatch));
-    BLENDTILE_ASSIGN_OR_RETURN(double sharpness,
-                               q.number("sharpness", 1.0, kMinSharpness, kMaxSharpness));
-    m.patch = static_cast<int>(patch);
-    m.sharpness = static_cast<float>(sharpness);
-    return Status::Ok();
+    return map_options_of(q, tile, limits_.max_map_pixels, key);
   }
 
   Result<std::shared_ptr<const Image>> texture_param(const Query& q, const char* name) {
@@ -653,6 +663,9 @@ const RouteSpec kRoutes[] = {
     {"/v1/tiles/([^/]*)/source", "/v1/tiles/{id}/source", "GET, HEAD", &Routes::get_source},
     {"/v1/tiles/([^/]*)/map", "/v1/tiles/{id}/map", "GET, HEAD", &Routes::get_map},
     {"/v1/tiles/([^/]*)/blend", "/v1/tiles/{id}/blend", "GET, HEAD", &Routes::get_blend},
+    {"/v1/tiles/([^/]*)/splat", "/v1/tiles/{id}/splat", "GET, HEAD", &Routes::get_splat},
+    {"/v1/splat", "/v1/splat", "GET, HEAD", &Routes::get_splat_of_tiles},
+    {"/v1/blend", "/v1/blend", "GET, HEAD", &Routes::get_blend_of_tiles},
     {"/healthz", "/healthz", "GET, HEAD", &Routes::get_healthz},
     {"/readyz", "/readyz", "GET, HEAD", &Routes::get_readyz},
     {"/metrics", "/metrics", "GET, HEAD", &Routes::get_metrics},
@@ -679,7 +692,9 @@ bool matches_route(std::string_view pattern, std::string_view path) {
   return path.empty();
 }
 
-}  // namespace
+}  // namespace http_support
+
+using namespace http_support;
 
 std::string route_of(std::string_view path) {
   for (const RouteSpec& r : kRoutes) {

@@ -15,6 +15,11 @@ export function baseRequests(f) {
     getTileSource: { path: `${tile}/source`, query: {} },
     getTileMap: { path: `${tile}/map`, query: small },
     getTileBlend: { path: `${tile}/blend`, query: { a: f.tex, b: f.texRgba, ...small } },
+    // Eight layers (the same tile eight times where tiles are listed), so that part=2 and
+    // layer=8 are in range.
+    getTileSplat: { path: `${tile}/splat`, query: { layers: "8", ...small } },
+    getSplat: { path: "/v1/splat", query: { tiles: Array(8).fill(f.tile).join(","), ...small } },
+    getBlend: { path: "/v1/blend", query: { tiles: `${f.tile},${f.tile}`, layers: `${f.tex},${f.tile}`, ...small } },
   };
 }
 
