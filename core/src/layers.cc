@@ -80,19 +80,27 @@ void quantize_weights(std::span<const float> w, uint32_t scale, uint32_t* out) {
   for (float v : w) sum += std::max(v, 0.0f);
   std::array<double, kMaxLayers> remainder{};
   uint32_t given = 0;
+  const double per_weight = scale / sum;
   for (int i = 0; i < n; ++i) {
-    const double share = std::max(w[i], 0.0f) / sum * scale;
-    const double whole = std::floor(share);
-    out[i] = static_cast<uint32_t>(whole);
-    remainder[i] = share - whole;
+    const double share = std::max(w[i], 0.0f) * per_weight;
+    out[i] = static_cast<uint32_t>(share);  // ≥ 0: truncation is the floor
+    remainder[i] = share - out[i];
     given += out[i];
   }
-  // At most n − 1 units are left (n when rounding took a share just short of the next integer).
-  std::array<int, kMaxLayers> order{};
-  for (int i = 0; i < n; ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.begin() + n,
-                   [&](int a, int b) { return remainder[a] > remainder[b]; });
-  for (int k = 0; given < scale; k = (k + 1) % n, ++given) ++out[order[k]];
+  // At most n − 1 units are left (n when rounding took a share just short of the next integer):
+  // each to the largest remainder not given one yet, the lower layer on a tie.
+  for (int round = 0; given < scale; ++given, ++round) {
+    if (round == n) {  // every layer had one: round again from the first
+      round = 0;
+      remainder.fill(0.0);
+    }
+    int best = 0;
+    for (int i = 1; i < n; ++i) {
+      if (remainder[i] > remainder[best]) best = i;
+    }
+    ++out[best];
+    remainder[best] = -1.0;
+  }
 }
 
 Status validate(const SplatSelection& s, int layers) {

@@ -19,7 +19,11 @@ std::unique_ptr<MapRows> map_rows(const MapTiles& tiles, const MapOptions& map) 
 }  // namespace
 
 WeightRows::WeightRows(const MapTiles& tiles, const MapOptions& map, const LayerOptions& layers)
-    : map_(map), layers_(layers.layers), thresholds_(layers), samples_(map.width) {
+    : map_(map),
+      layers_(layers.layers),
+      thresholds_(layers),
+      samples_(map.width),
+      above_(static_cast<size_t>(map.width) * (layers.layers - 1)) {
   maps_.push_back(map_rows(tiles, map));
 }
 
@@ -37,7 +41,33 @@ void WeightRows::row(int row, float* out) {
   const int width = map_.width;
   if (depth_ == 0.0f) {
     maps_[0]->row(row, samples_.data());
-    for (int x = 0; x < width; ++x) layer_weights(samples_[x], thresholds_, out + x * layers_);
+    // layer_weights over the row, threshold by threshold so that each pass vectorizes: the same
+    // float operations, so the same weights.
+    const int n = layers_;
+    const float s = static_cast<float>(thresholds_.softness);
+    for (int i = 0; i + 1 < n; ++i) {
+      float* above = above_.data() + static_cast<size_t>(i) * width;
+      const float t = static_cast<float>(thresholds_.thresholds[i]);
+      if (thresholds_.softness == 0.0) {  // as blend_weight decides it
+        for (int x = 0; x < width; ++x) above[x] = samples_[x] >= t ? 1.0f : 0.0f;
+        continue;
+      }
+      const float e0 = t - 0.5f * s;
+      for (int x = 0; x < width; ++x) {
+        const float u = std::clamp((samples_[x] - e0) / s, 0.0f, 1.0f);
+        above[x] = u * u * (3.0f - 2.0f * u);
+      }
+    }
+    for (int x = 0; x < width; ++x) {
+      float* w = out + static_cast<size_t>(x) * n;
+      float previous = 1.0f;
+      for (int i = 0; i + 1 < n; ++i) {
+        const float above = std::min(previous, above_[static_cast<size_t>(i) * width + x]);
+        w[i] = (i == 0 ? 1.0f - above : previous - above);
+        previous = above;
+      }
+      w[n - 1] = previous;
+    }
     return;
   }
   for (int i = 0; i < layers_; ++i) maps_[i]->row(row, samples_.data() + size_t{1} * i * width);
@@ -49,9 +79,12 @@ void WeightRows::row(int row, float* out) {
 }
 
 // One layer's pixels at the blend's channels.
+// Layer i's part of row `row`: out = p · w (the first layer) or out += p · w, w each pixel's
+// weight (every `stride`-th float). Layer 0 first, then each added: with two layers
+// a·(1 − w) + b·w, as blend_row computes it.
 struct LayerBlendRows::Source {
   virtual ~Source() = default;
-  virtual void row(int row, float* out) = 0;
+  virtual void add(int row, const float* w, int stride, bool first, float* out) = 0;
 };
 
 namespace {
@@ -64,13 +97,19 @@ class TextureSource : public LayerBlendRows::Source {
     if (texture.channels() != channels)
       image_ = &converted_.emplace(to_channels(texture, channels));
   }
-  void row(int row, float* out) override {
+  void add(int row, const float* w, int stride, bool first, float* out) override {
     const Image& t = *image_;
-    const int c = t.channels();
-    const int y = periodic_index(map_.y + row, t.height());
-    for (int i = 0; i < map_.width; ++i, out += c) {
-      const float* p = t.pixel(periodic_index(map_.x + i, t.width()), y);
-      std::copy_n(p, c, out);
+    const int c = t.channels(), tw = t.width();
+    const float* line = t.row(periodic_index(map_.y + row, t.height()));
+    int tx = periodic_index(map_.x, tw);
+    for (int i = 0; i < map_.width; ++i, out += c, w += stride) {
+      const float* p = line + static_cast<size_t>(tx) * c;
+      if (first) {
+        for (int k = 0; k < c; ++k) out[k] = p[k] * *w;
+      } else {
+        for (int k = 0; k < c; ++k) out[k] += p[k] * *w;
+      }
+      if (++tx == tw) tx = 0;
     }
   }
 
@@ -86,12 +125,17 @@ class TileSource : public LayerBlendRows::Source {
  public:
   TileSource(const MapTiles& tiles, int channels, const MapOptions& map)
       : rows_(map_rows(tiles, map)), channels_(channels), samples_(map.width) {}
-  void row(int row, float* out) override {
+  void add(int row, const float* w, int stride, bool first, float* out) override {
     rows_->row(row, samples_.data());
     for (float v : samples_) {
-      out[0] = out[1] = out[2] = v;
-      if (channels_ == 4) out[3] = 1.0f;
+      const float pixel[4] = {v, v, v, 1.0f};
+      if (first) {
+        for (int k = 0; k < channels_; ++k) out[k] = pixel[k] * *w;
+      } else {
+        for (int k = 0; k < channels_; ++k) out[k] += pixel[k] * *w;
+      }
       out += channels_;
+      w += stride;
     }
   }
 
@@ -113,8 +157,7 @@ int blend_channels(std::span<const BlendLayer> layers) {
 LayerBlendRows::LayerBlendRows(WeightRows& weights, std::span<const BlendLayer> layers)
     : weights_(weights),
       channels_(blend_channels(layers)),
-      weight_row_(static_cast<size_t>(weights.map().width) * weights.layers()),
-      layer_row_(static_cast<size_t>(weights.map().width) * channels_) {
+      weight_row_(static_cast<size_t>(weights.map().width) * weights.layers()) {
   for (const BlendLayer& l : layers) {
     if (l.texture) {
       sources_.push_back(std::make_unique<TextureSource>(*l.texture, channels_, weights.map()));
@@ -128,21 +171,8 @@ LayerBlendRows::~LayerBlendRows() = default;
 
 void LayerBlendRows::row(int row, float* out) {
   weights_.row(row, weight_row_.data());
-  const int width = weights_.map().width, n = weights_.layers(), c = channels_;
-  for (int i = 0; i < n; ++i) {
-    sources_[i]->row(row, layer_row_.data());
-    const float* p = layer_row_.data();
-    const float* w = weight_row_.data() + i;
-    float* o = out;
-    // Layer 0 first, then each added: with two layers a·(1 − w) + b·w, as blend_row computes it.
-    if (i == 0) {
-      for (int x = 0; x < width; ++x, w += n)
-        for (int k = 0; k < c; ++k, ++o, ++p) *o = *p * *w;
-    } else {
-      for (int x = 0; x < width; ++x, w += n)
-        for (int k = 0; k < c; ++k, ++o, ++p) *o += *p * *w;
-    }
-  }
+  const int n = weights_.layers();
+  for (int i = 0; i < n; ++i) sources_[i]->add(row, weight_row_.data() + i, n, i == 0, out);
 }
 
 SplatRows::SplatRows(WeightRows& weights, const SplatSelection& selection, uint32_t scale)

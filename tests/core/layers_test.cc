@@ -155,7 +155,7 @@ std::vector<uint32_t> reference_quantize(const std::vector<float>& w, uint32_t s
   std::vector<double> r(w.size());
   uint32_t total = 0;
   for (size_t i = 0; i < w.size(); ++i) {
-    const double share = w[i] / sum * scale;
+    const double share = w[i] * (scale / sum);
     q[i] = static_cast<uint32_t>(std::floor(share));
     r[i] = share - q[i];
     total += q[i];

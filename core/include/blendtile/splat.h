@@ -44,6 +44,7 @@ class WeightRows {
   float depth_ = 0.0f;       // height blending
   std::vector<std::unique_ptr<MapRows>> maps_;
   std::vector<float> samples_;  // one row of each map
+  std::vector<float> above_;    // thresholds: each one's two-layer weight along the row
 };
 
 // A blend layer: a texture (sampled periodically) or a tile (mapped like the blend's map).
@@ -69,7 +70,7 @@ class LayerBlendRows {
   WeightRows& weights_;
   int channels_;
   std::vector<std::unique_ptr<Source>> sources_;
-  std::vector<float> weight_row_, layer_row_;
+  std::vector<float> weight_row_;
 };
 
 // The splat row source: `selection` of the weights, for an 8- or 16-bit encoder (scale 255,
