@@ -113,7 +113,10 @@ TEST(BadRequests, EachGetsA4xxProblemAndTheServerStaysHealthy) {
   auto made =
       c.Post("/v1/tiles", R"({"source":"perlin","width":64,"height":64})", "application/json");
   ASSERT_EQ(made->status, 201);
-  const std::string tile = "/v1/tiles/" + json::parse(made->body)["id"].get<std::string>();
+  const std::string tile_id = json::parse(made->body)["id"];
+  const std::string tile = "/v1/tiles/" + tile_id;
+  std::string nine_layers = tex;
+  for (int i = 1; i < 9; ++i) nine_layers += "," + tex;
   const std::string unknown_tile = "/v1/tiles/" + std::string(32, '0');
   const std::string unknown_tex = std::string(64, '0');
   const std::string bomb = [] {
@@ -338,6 +341,44 @@ TEST(BadRequests, EachGetsA4xxProblemAndTheServerStaysHealthy) {
       {"blend threshold 2",
        "GET",
        tile + "/blend?a=" + tex + "&b=" + tex + "&threshold=2",
+       {},
+       "",
+       "",
+       422},
+      {"nine layers", "GET", tile + "/blend?layers=" + nine_layers, {}, "", "", 422},
+      {"descending thresholds",
+       "GET",
+       tile + "/splat?layers=3&thresholds=0.6,0.3",
+       {},
+       "",
+       "",
+       422},
+      {"too few thresholds", "GET", tile + "/splat?layers=4&thresholds=0.3", {}, "", "", 422},
+      {"a splat's part 2 of four layers", "GET", tile + "/splat?layers=4&part=2", {}, "", "", 422},
+      {"an unknown tile as a layer",
+       "GET",
+       tile + "/blend?a=" + tex + "&b=" + std::string(32, '0'),
+       {},
+       "",
+       "",
+       404},
+      {"an unknown tile in a height splat",
+       "GET",
+       "/v1/splat?tiles=" + tile_id + "," + std::string(32, '0'),
+       {},
+       "",
+       "",
+       404},
+      {"a layer id that is neither",
+       "GET",
+       tile + "/blend?layers=" + tex + ",xyz",
+       {},
+       "",
+       "",
+       422},
+      {"a height blend with too few layers",
+       "GET",
+       "/v1/blend?tiles=" + tile_id + "," + tile_id + "&layers=" + tex,
        {},
        "",
        "",
