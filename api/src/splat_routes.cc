@@ -156,6 +156,14 @@ Result<TileInfo> tile_of(Backend& backend, const std::string& id, const char* pa
   return info;
 }
 
+// A stochastic map's patch, when left out, follows each tile's own size: an output of several
+// tiles keys the patch of each beyond the first, so that a patch given as the first tile's
+// default and one left out never share a key.
+std::string patch_key(const MapOptions& map, const TileInfo& tile) {
+  if (map.arrangement != Arrangement::kStochastic) return "";
+  return "&patch_of=" + std::to_string(effective_patch(map, tile.width, tile.height));
+}
+
 // A blend layer named by id: an uploaded texture (64 hex digits) or a tile (32). A tile layer is
 // rendered from the tile's planes, so it is kept as its index among the render's tile ids.
 struct LayerRef {
@@ -189,7 +197,8 @@ Result<Layers> layers_of(Backend& backend, const std::vector<std::string>& ids,
       }
       BLENDTILE_ASSIGN_OR_RETURN(TileInfo info, tile_of(backend, id, param));
       std::string unused;
-      BLENDTILE_RETURN_IF_ERROR(map_options_of(q, info, max_map_pixels, unused).status());
+      BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_options_of(q, info, max_map_pixels, unused));
+      out.key += patch_key(map, info);
       ref.tile_input = static_cast<int>(tile_ids.size());
       tile_ids.push_back(id);
     } else {
@@ -247,6 +256,8 @@ Result<HeightSource> height_source_of(const Query& q, Backend& backend, int64_t 
     if (i == 0) {
       h.map = map;
       h.key += key;
+    } else {
+      h.key += patch_key(map, info);
     }
   }
   BLENDTILE_ASSIGN_OR_RETURN(h.depth, q.number("depth", 0.2, 0.0, 1.0));
@@ -333,7 +344,8 @@ void get_height_blend(const Request& req, Response& res, Backend& backend,
                    check_encodable(out->encode, h->map.width, h->map.height)}) {
     if (!s.ok()) return send_status(res, s);
   }
-  const std::string key = "blend?" + h->key + "&layers=" + joined(*ids) + "&" + out->key;
+  const std::string key =
+      "blend?" + h->key + "&layers=" + joined(*ids) + layers->key + "&" + out->key;
   finish(req, res, backend, key, tile_ids, out->encode.format,
          [h = *h, refs = layers->refs, encode = out->encode](std::span<const RenderInputs> in) {
            const std::vector<MapTiles> heights = heights_of(in, h.tiles.size(), h.map);
@@ -417,10 +429,10 @@ void get_layer_blend(const Request& req, Response& res, Backend& backend,
   // id (64), so the key still names the output alone.
   if (n_layers) {
     key += "&layers=" + joined(ids) + "&thresholds=" + thresholds_key(options) +
-           "&softness=" + json(options.softness).dump() + "&" + out->key;
+           "&softness=" + json(options.softness).dump() + layers->key + "&" + out->key;
   } else {
     key += "&a=" + ids[0] + "&b=" + ids[1] + "&threshold=" + json(options.thresholds[0]).dump() +
-           "&softness=" + json(options.softness).dump() + "&" + out->key;
+           "&softness=" + json(options.softness).dump() + layers->key + "&" + out->key;
   }
   finish(req, res, backend, key, tile_ids, out->encode.format,
          [map = *map, options, refs = layers->refs,

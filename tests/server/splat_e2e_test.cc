@@ -289,6 +289,18 @@ TEST_F(Splat, ServesTheCliBytes) {
        "/v1/splat?tiles=" + ids[0] + "," + ids[1] + "," + ids[2] + "&" + q +
            "&arrangement=stochastic&layer=3",
        "g.png"},
+      // The first tile's default patch given: the others (another size) take it too, so this is
+      // another output than the one above, under another key.
+      {"splat --tiles " + r1 + "," + r2 + "," + r3 + area +
+           " --arrangement stochastic --patch 32 --layer 3",
+       "/v1/splat?tiles=" + ids[0] + "," + ids[1] + "," + ids[2] + "&" + q +
+           "&arrangement=stochastic&patch=32&layer=3",
+       "h.png"},
+      {"blend --recipe " + r1 + area + " --layers " + brick + "," + coffee +
+           " --arrangement stochastic",
+       "/v1/tiles/" + ids[0] + "/blend?" + q + "&layers=" + t1 + "," + t2 +
+           "&arrangement=stochastic",
+       "i.png"},
   };
   for (const Case& k : cases) {
     const std::string path = dir + "/" + k.file;
