@@ -16,6 +16,8 @@ add_library(blendtile_core
   src/stochastic.cc
   src/texture.cc
   src/tile.cc
+  src/colour_tile.cc
+  src/colour_map.cc
   src/variants.cc
 )
 add_library(blendtile::core ALIAS blendtile_core)

@@ -7,7 +7,14 @@
 
 namespace blendtile {
 
+int channel_count(Channel channel) {
+  return channel == Channel::kRgb ? 3 : channel == Channel::kRgba ? 4 : 1;
+}
+
 Result<Plane> extract_channel(const Image& image, Channel channel) {
+  if (channel_count(channel) != 1) {
+    return Status::InvalidArgument("channel", "a colour channel is several planes");
+  }
   const int c = image.channels();
   const bool gray = c < 3;
   const bool has_alpha = c == 2 || c == 4;
@@ -35,10 +42,28 @@ Result<Plane> extract_channel(const Image& image, Channel channel) {
         case Channel::kA:
           o[x] = in[c - 1];
           break;
+        case Channel::kRgb:
+        case Channel::kRgba:
+          break;
       }
     }
   }
   return out;
+}
+
+Result<std::vector<Plane>> extract_planes(const Image& image, Channel channel) {
+  std::vector<Plane> planes;
+  if (channel_count(channel) == 1) {
+    BLENDTILE_ASSIGN_OR_RETURN(Plane p, extract_channel(image, channel));
+    planes.push_back(std::move(p));
+    return planes;
+  }
+  const Channel kOrder[] = {Channel::kR, Channel::kG, Channel::kB, Channel::kA};
+  for (int c = 0; c < channel_count(channel); ++c) {
+    BLENDTILE_ASSIGN_OR_RETURN(Plane p, extract_channel(image, kOrder[c]));
+    planes.push_back(std::move(p));
+  }
+  return planes;
 }
 
 Plane crop(const Plane& plane, int x0, int y0, int width, int height) {

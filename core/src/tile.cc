@@ -6,6 +6,7 @@
 #include "blendtile/metrics.h"
 #include "blendtile/periodic_component.h"
 #include "blendtile/variants.h"
+#include "tile_steps.h"
 
 namespace blendtile {
 namespace {
@@ -28,12 +29,6 @@ Result<Plane> perlin_source(const TileRecipe& r, uint64_t seed) {
   o.seed = seed;
   return perlin_fbm(o, r.width, r.height);
 }
-
-// The texture's channel, before fitting: variants may crop elsewhere in it.
-struct TextureSource {
-  Plane full;
-  bool larger = false;  // other crops exist
-};
 
 Plane range_normalized(Plane p) {
   std::vector<Plane> one{std::move(p)};
@@ -74,50 +69,72 @@ Status validate(const TileRecipe& r) {
                                    "shorter side (" +
                                        std::to_string(std::min(r.width, r.height) / 4) + ")");
   }
-  if (r.source == SourceKind::kPerlin) return validate(r.perlin);
+  if (r.source == SourceKind::kPerlin) {
+    if (channel_count(r.channel) > 1) {
+      return Status::InvalidArgument("channel",
+                                     "Perlin noise is one channel; rgb and rgba need a texture");
+    }
+    return validate(r.perlin);
+  }
   return Status::Ok();
 }
 
-Result<TileSet> make_tiles(const TileRecipe& r, const Image* texture) {
-  BLENDTILE_RETURN_IF_ERROR(validate(r));
-  TileSet set;
-  TextureSource tex;
-  if (r.source == SourceKind::kPerlin) {
-    BLENDTILE_ASSIGN_OR_RETURN(set.source, perlin_source(r, r.seed));
+namespace detail {
+
+Result<ChannelTiles> channel_tiles(const TileRecipe& r, const Plane* full) {
+  ChannelTiles out;
+  bool larger = false;  // other crops of the texture exist
+  if (full == nullptr) {
+    BLENDTILE_ASSIGN_OR_RETURN(out.source, perlin_source(r, r.seed));
   } else {
-    if (texture == nullptr || texture->empty()) {
-      return Status::InvalidArgument("texture", "a texture source needs a texture");
-    }
-    BLENDTILE_ASSIGN_OR_RETURN(tex.full, extract_channel(*texture, r.channel));
-    BLENDTILE_ASSIGN_OR_RETURN(set.source, fit_to_size(tex.full, r.width, r.height, r.fit));
-    tex.larger =
-        r.fit == Fit::kCrop && (tex.full.width() > r.width || tex.full.height() > r.height);
+    BLENDTILE_ASSIGN_OR_RETURN(out.source, fit_to_size(*full, r.width, r.height, r.fit));
+    larger = r.fit == Fit::kCrop && (full->width() > r.width || full->height() > r.height);
   }
 
-  BLENDTILE_ASSIGN_OR_RETURN(Plane tile, filter_source(r, set.source));
-  set.variants.push_back(tile);
+  BLENDTILE_ASSIGN_OR_RETURN(Plane tile, filter_source(r, out.source));
+  out.variants.push_back(tile);
   if (r.variants > 1) {
     const Plane window = variant_window(r.width, r.height, r.border);
     for (int k = 1; k < r.variants; ++k) {
       const uint64_t vs = variant_seed(r.seed, k);
       Plane other;
-      if (r.source == SourceKind::kPerlin) {
+      if (full == nullptr) {
         BLENDTILE_ASSIGN_OR_RETURN(Plane s, perlin_source(r, vs));
         BLENDTILE_ASSIGN_OR_RETURN(other, filter_source(r, s));
-      } else if (tex.larger) {
-        const int x0 = static_cast<int>(vs % static_cast<uint64_t>(tex.full.width() - r.width + 1));
+      } else if (larger) {
+        const int x0 = static_cast<int>(vs % static_cast<uint64_t>(full->width() - r.width + 1));
         const int y0 =
-            static_cast<int>((vs >> 32) % static_cast<uint64_t>(tex.full.height() - r.height + 1));
-        BLENDTILE_ASSIGN_OR_RETURN(other,
-                                   filter_source(r, crop(tex.full, x0, y0, r.width, r.height)));
+            static_cast<int>((vs >> 32) % static_cast<uint64_t>(full->height() - r.height + 1));
+        BLENDTILE_ASSIGN_OR_RETURN(other, filter_source(r, crop(*full, x0, y0, r.width, r.height)));
       } else {
         other = circular_shift(tile, static_cast<int>(vs % static_cast<uint64_t>(r.width)),
                                static_cast<int>((vs >> 32) % static_cast<uint64_t>(r.height)));
       }
-      set.variants.push_back(mix_variant(tile, other, window));
+      out.variants.push_back(mix_variant(tile, other, window));
     }
   }
-  if (r.source == SourceKind::kPerlin) set.source = range_normalized(std::move(set.source));
+  return out;
+}
+
+}  // namespace detail
+
+Result<TileSet> make_tiles(const TileRecipe& r, const Image* texture) {
+  BLENDTILE_RETURN_IF_ERROR(validate(r));
+  const bool perlin = r.source == SourceKind::kPerlin;
+  if (!perlin && (texture == nullptr || texture->empty())) {
+    return Status::InvalidArgument("texture", "a texture source needs a texture");
+  }
+  if (!perlin && channel_count(r.channel) > 1) return detail::make_colour_tiles(r, *texture);
+  TileSet set;
+  Plane full;
+  if (!perlin) {
+    BLENDTILE_ASSIGN_OR_RETURN(full, extract_channel(*texture, r.channel));
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(detail::ChannelTiles made,
+                             detail::channel_tiles(r, perlin ? nullptr : &full));
+  set.source = std::move(made.source);
+  set.variants = std::move(made.variants);
+  if (perlin) set.source = range_normalized(std::move(set.source));
   normalize_shared(set.variants, r.normalize, set.source);
 
   set.metrics.seam_score_source = seam_score(set.source);

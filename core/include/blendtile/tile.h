@@ -25,7 +25,7 @@ enum class Mode {
 struct TileRecipe {
   SourceKind source = SourceKind::kPerlin;
   PerlinOptions perlin;              // kPerlin only
-  Channel channel = Channel::kLuma;  // kTexture only
+  Channel channel = Channel::kLuma;  // kTexture only; rgb and rgba make colour tiles
   Fit fit = Fit::kCrop;              // kTexture only
   uint64_t seed = 0;                 // Perlin gradients, and how variants are derived
   int width = 256;                   // even, 2 … 65536, a multiple of 2^levels
@@ -45,6 +45,7 @@ int default_border(int width, int height);
 // Ok, or the first offending field named. Does not check the texture (make_tiles does).
 Status validate(const TileRecipe& recipe);
 
+// Of a colour tile, the worst channel's: the largest seam scores, the smallest correlation.
 struct TileMetrics {
   double seam_score_source = 0;   // seam_score of the source tile R
   double seam_score = 0;          // seam_score of the tile T
@@ -57,6 +58,23 @@ struct TileSet {
   Plane source;
   std::vector<Plane> variants;  // variants[0] is the tile T; all share T's border band
   TileMetrics metrics;
+  // Colour tiles (channel rgb or rgba) only, else empty: channel c's (R, G, B, A) source and
+  // variants, each channel made as a one-channel tile would be (docs/design.md §2.9). `source`
+  // and `variants` then hold the Rec. 709 luma of the normalized channels, the scalar map a
+  // blend of a colour tile goes by.
+  std::vector<Plane> colour_sources;
+  std::vector<std::vector<Plane>> colour_variants;
+
+  int channels() const {
+    return colour_variants.empty() ? 1 : static_cast<int>(colour_variants.size());
+  }
+  // Channel c's source and variants (c = 0 for a one-channel tile).
+  const Plane& source_of(int c) const {
+    return colour_sources.empty() ? source : colour_sources[c];
+  }
+  const std::vector<Plane>& variants_of(int c) const {
+    return colour_variants.empty() ? variants : colour_variants[c];
+  }
 };
 
 // Runs the pipeline. `texture` must be given for SourceKind::kTexture and is ignored otherwise.

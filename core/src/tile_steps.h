@@ -1,0 +1,21 @@
+// The pipeline's steps shared by one-channel and colour tiles (tile.cc, colour_tile.cc).
+#pragma once
+
+#include <vector>
+
+#include "blendtile/tile.h"
+
+namespace blendtile::detail {
+
+// One plane's source tile and variants, before normalization: a texture plane before fitting
+// (variants may crop elsewhere in it), or null for the recipe's Perlin noise.
+struct ChannelTiles {
+  Plane source;
+  std::vector<Plane> variants;
+};
+Result<ChannelTiles> channel_tiles(const TileRecipe& recipe, const Plane* full);
+
+// make_tiles of a colour recipe (channel rgb or rgba) and a texture; the recipe passed validate().
+Result<TileSet> make_colour_tiles(const TileRecipe& recipe, const Image& texture);
+
+}  // namespace blendtile::detail
