@@ -2,6 +2,7 @@
 # its own), container checks, and the blend-map encoder with its hinted deflater.
 add_library(blendtile_io
   src/codec.cc
+  src/colour_encode.cc
   src/container_check.cc
   src/hinted_deflate.cc
   src/map_encode.cc
