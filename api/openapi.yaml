@@ -216,7 +216,7 @@ paths:
       - {$ref: "#/components/parameters/Bits"}
       - {$ref: "#/components/parameters/Compression"}
     get:
-      summary: Two textures blended through the tiled map
+      summary: Two textures blended through the tiled map (of a colour tile, its luma)
       operationId: getTileBlend
       responses:
         "200": {$ref: "#/components/responses/Image"}
@@ -469,7 +469,16 @@ components:
           properties:
             source: {const: texture}
             texture: {type: string, pattern: "^[0-9a-f]{64}$", description: the id of an uploaded texture}
-            channel: {type: string, enum: [luma, r, g, b, a], default: luma}
+            channel:
+              type: string
+              enum: [luma, r, g, b, a, rgb, rgba]
+              default: luma
+              description: >-
+                One channel (luma, r, g, b, a), or a colour tile (rgb, rgba; rgba needs a texture
+                with alpha, else 422): every channel through the same pipeline, one range map for
+                all of them, histogram matched per channel, metrics of the worst channel. Its
+                image, source and map have 3 or 4 channels (jpeg drops alpha); its blend goes by
+                the luma of the colour tile. Perlin noise is one channel: channel is a texture field.
             fit: {type: string, enum: [crop, resize], default: crop}
       unevaluatedProperties: false
     Tile:

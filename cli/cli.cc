@@ -12,10 +12,13 @@
 #include "blendtile/api/recipe_codec.h"
 #include "blendtile/blend.h"
 #include "blendtile/codec.h"
+#include "blendtile/colour_encode.h"
+#include "blendtile/colour_map.h"
 #include "blendtile/map.h"
 #include "blendtile/map_encode.h"
 #include "blendtile/metrics.h"
 #include "blendtile/parallel.h"
+#include "blendtile/seamless_layer.h"
 #include "blendtile/texture.h"
 #include "blendtile/tile.h"
 
@@ -81,7 +84,7 @@ void add_tile_flags(CLI::App& app, TileFlags& f) {
   app.add_option("--basis", f.basis, "bspline2 | sinc");
   app.add_option("--mode", f.mode, "lowpass | bandpass");
   app.add_option("--normalize", f.normalize, "range | histogram | none");
-  app.add_option("--channel", f.channel, "luma | r | g | b | a");
+  app.add_option("--channel", f.channel, "luma | r | g | b | a | rgb | rgba (colour)");
   app.add_option("--fit", f.fit, "crop | resize");
   app.add_option("--threads", f.threads, "Worker threads; 0 is one per core. Output is the same");
 }
@@ -197,11 +200,17 @@ Status run_tile(const TileFlags& f, const OutputFlags& o, int variant,
         "must be from 0 to variants − 1 (" + std::to_string(src.recipe.tile.variants - 1) + ")");
   }
   BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
-  BLENDTILE_RETURN_IF_ERROR(write_plane(set.variants[variant], o.out, e));
+  // Colour tiles encode as the server does (colour_encode.h), so the bytes are the same.
+  const bool colour = set.channels() > 1;
+  BLENDTILE_RETURN_IF_ERROR(colour
+                                ? encode_image_rows_to_file(o.out, tile_image_rows(set, variant), e)
+                                : write_plane(set.variants[variant], o.out, e));
   if (!source_out.empty()) {
     BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions se,
                                encode_options(OutputFlags{source_out, o.bits, o.compression}));
-    BLENDTILE_RETURN_IF_ERROR(write_plane(set.source, source_out, se));
+    BLENDTILE_RETURN_IF_ERROR(colour
+                                  ? encode_image_rows_to_file(source_out, tile_source_rows(set), se)
+                                  : write_plane(set.source, source_out, se));
   }
   if (o.json) {
     std::cout << json{{"id", src.id},
@@ -276,7 +285,16 @@ Status run_map(const TileFlags& f, const OutputFlags& o, const MapFlags& m) {
   BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
   BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
   BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
-  BLENDTILE_RETURN_IF_ERROR(encode_map_to_file(o.out, set.variants, opts, e));
+  if (set.channels() > 1) {
+    if (opts.arrangement == Arrangement::kStochastic) {
+      BLENDTILE_RETURN_IF_ERROR(
+          check_colour_stochastic_tiles(set.variants[0].width(), set.variants[0].height(),
+                                        static_cast<int>(set.variants.size()), set.channels()));
+    }
+    BLENDTILE_RETURN_IF_ERROR(encode_image_rows_to_file(o.out, colour_map_rows(set, opts), e));
+  } else {
+    BLENDTILE_RETURN_IF_ERROR(encode_map_to_file(o.out, set.variants, opts, e));
+  }
   if (o.json) {
     json out{{"id", src.id}, {"width", opts.width}, {"height", opts.height},
              {"x", opts.x},  {"y", opts.y},         {"output", o.out}};
@@ -293,6 +311,7 @@ Status run_map(const TileFlags& f, const OutputFlags& o, const MapFlags& m) {
 struct BlendFlags {
   std::string a, b;
   double threshold = 0.5, softness = 0.2;
+  bool seamless = false;
 };
 
 Result<Image> load_image(const std::string& path, const std::string& field) {
@@ -315,6 +334,10 @@ Status run_blend(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
   BLENDTILE_RETURN_IF_ERROR(validate(blend));
   BLENDTILE_ASSIGN_OR_RETURN(Image a, load_image(bf.a, "a"));
   BLENDTILE_ASSIGN_OR_RETURN(Image b, load_image(bf.b, "b"));
+  if (bf.seamless) {
+    BLENDTILE_ASSIGN_OR_RETURN(a, seamless_layer(a));
+    BLENDTILE_ASSIGN_OR_RETURN(b, seamless_layer(b));
+  }
   BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
   BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
   BlendRows rows(set.variants, opts, a, b, blend);
@@ -377,6 +400,9 @@ int run(int argc, char** argv) {
   blend->add_option("--threshold", bf.threshold, "Map value of the transition (0.5)");
   blend->add_option("--softness", bf.softness,
                     "Width of the transition, 0 hard, 1 near linear (0.2)");
+  blend->add_flag("--seamless", bf.seamless,
+                  "Make each layer repeatable first (colour, periodic component, no low-pass); "
+                  "an odd side loses its last pixel");
 
   CLI::App* score = app.add_subcommand("score", "Print the seam score of an image (its luma)");
   score->add_option("file", score_file, "Image file")->required();

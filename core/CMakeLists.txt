@@ -18,6 +18,7 @@ add_library(blendtile_core
   src/tile.cc
   src/colour_tile.cc
   src/colour_map.cc
+  src/seamless_layer.cc
   src/variants.cc
 )
 add_library(blendtile::core ALIAS blendtile_core)

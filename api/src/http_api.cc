@@ -9,6 +9,8 @@
 #include "blendtile/api/problem.h"
 #include "blendtile/api/query.h"
 #include "blendtile/blend.h"
+#include "blendtile/colour_encode.h"
+#include "blendtile/colour_map.h"
 #include "blendtile/map.h"
 #include "blendtile/map_encode.h"
 
@@ -255,6 +257,12 @@ Result<Output> output_of(const Query& q) {
   return out;
 }
 
+// The channels of a tile's images and maps: 3 or 4 for a colour recipe, else 1.
+int channels_of(const TileInfo& tile) {
+  const std::string channel = tile.recipe.value("channel", "luma");
+  return channel == "rgb" ? 3 : channel == "rgba" ? 4 : 1;
+}
+
 // The largest side each format is written at: libjpeg stops past 65500 pixels (and ends the
 // process doing so), and libpng's writer and readers refuse over 1000000 by default.
 Status check_encodable(const EncodeOptions& e, int64_t width, int64_t height) {
@@ -375,10 +383,13 @@ class Routes {
             const int variants = tile.recipe.value("variants", 1);
             BLENDTILE_ASSIGN_OR_RETURN(int64_t variant, q.integer("variant", 0, 0, variants - 1));
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
-            BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
+            BLENDTILE_RETURN_IF_ERROR(validate(out.encode, channels_of(tile)));
             BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, tile.width, tile.height));
             key += out.key + "&variant=" + std::to_string(variant);
             return Backend::Renderer([variant, out](const RenderInputs& in) {
+              if (in.tiles.channels() > 1) {
+                return encode_image_rows(tile_image_rows(in.tiles, variant), out.encode);
+              }
               return encode_plane(in.tiles.variants[variant], out.encode);
             });
           });
@@ -388,10 +399,13 @@ class Routes {
     serve(req, res, "source", kOutputParams,
           [&](const Query& q, const TileInfo& tile, std::string& key) -> Result<Backend::Renderer> {
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
-            BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
+            BLENDTILE_RETURN_IF_ERROR(validate(out.encode, channels_of(tile)));
             BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, tile.width, tile.height));
             key += out.key;
             return Backend::Renderer([out](const RenderInputs& in) {
+              if (in.tiles.channels() > 1) {
+                return encode_image_rows(tile_source_rows(in.tiles), out.encode);
+              }
               return encode_plane(in.tiles.source, out.encode);
             });
           });
@@ -404,9 +418,19 @@ class Routes {
           [&](const Query& q, const TileInfo& tile, std::string& key) -> Result<Backend::Renderer> {
             BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_of(q, tile, key));
             BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
-            BLENDTILE_RETURN_IF_ERROR(validate(out.encode, 1));
+            const int channels = channels_of(tile);
+            BLENDTILE_RETURN_IF_ERROR(validate(out.encode, channels));
             BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, map.width, map.height));
             key += "&" + out.key;
+            if (channels > 1) {
+              if (map.arrangement == Arrangement::kStochastic) {
+                BLENDTILE_RETURN_IF_ERROR(check_colour_stochastic_tiles(
+                    tile.width, tile.height, tile.recipe.value("variants", 1), channels));
+              }
+              return Backend::Renderer([map, out](const RenderInputs& in) {
+                return encode_image_rows(colour_map_rows(in.tiles, map), out.encode);
+              });
+            }
             return Backend::Renderer([map, out](const RenderInputs& in) {
               return encode_map(in.tiles.variants, in.map_samples, map, out.encode,
                                 gaussian_of(in, map));

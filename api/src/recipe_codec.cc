@@ -31,11 +31,9 @@ constexpr EnumName<Basis> kBases[] = {{Basis::kBSpline2, "bspline2"}, {Basis::kS
 constexpr EnumName<Mode> kModes[] = {{Mode::kLowpass, "lowpass"}, {Mode::kBandpass, "bandpass"}};
 constexpr EnumName<Normalize> kNormalizes[] = {
     {Normalize::kRange, "range"}, {Normalize::kHistogram, "histogram"}, {Normalize::kNone, "none"}};
-constexpr EnumName<Channel> kChannels[] = {{Channel::kLuma, "luma"},
-                                           {Channel::kR, "r"},
-                                           {Channel::kG, "g"},
-                                           {Channel::kB, "b"},
-                                           {Channel::kA, "a"}};
+constexpr EnumName<Channel> kChannels[] = {
+    {Channel::kLuma, "luma"}, {Channel::kR, "r"},     {Channel::kG, "g"},      {Channel::kB, "b"},
+    {Channel::kA, "a"},       {Channel::kRgb, "rgb"}, {Channel::kRgba, "rgba"}};
 constexpr EnumName<Fit> kFits[] = {{Fit::kCrop, "crop"}, {Fit::kResize, "resize"}};
 constexpr EnumName<SourceKind> kSources[] = {{SourceKind::kPerlin, "perlin"},
                                              {SourceKind::kTexture, "texture"}};

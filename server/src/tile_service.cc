@@ -16,6 +16,10 @@ constexpr char kTiles[] = "tiles";
 size_t bytes_of(const TileSet& t, const MapSamples& samples) {
   size_t n = t.source.size();
   for (const Plane& p : t.variants) n += p.size();
+  for (const Plane& p : t.colour_sources) n += p.size();
+  for (const auto& planes : t.colour_variants) {
+    for (const Plane& p : planes) n += p.size();
+  }
   return n * sizeof(float) + sizeof(TileSet) + samples.bytes() + sizeof(MapSamples);
 }
 
