@@ -90,6 +90,8 @@ TEST(Golden, OutputsMatchTheirContractVersion) {
        R"("normalize":"histogram","levels":2,"variants":2,"frequency":3,"octaves":3})"},
       {"texture", R"({"source":"texture","texture":")" + astronaut +
                       R"(","width":128,"height":96,"channel":"g","variants":2})"},
+      {"texture-rgb", R"({"source":"texture","texture":")" + astronaut +
+                          R"(","width":128,"height":96,"channel":"rgb","variants":2})"},
       {"texture-resize", R"({"source":"texture","texture":")" + brick +
                              R"(","width":96,"height":64,"fit":"resize","variants":2})"},
   };
