@@ -335,8 +335,14 @@ Status run_blend(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
   BLENDTILE_ASSIGN_OR_RETURN(Image a, load_image(bf.a, "a"));
   BLENDTILE_ASSIGN_OR_RETURN(Image b, load_image(bf.b, "b"));
   if (bf.seamless) {
-    BLENDTILE_ASSIGN_OR_RETURN(a, seamless_layer(a));
-    BLENDTILE_ASSIGN_OR_RETURN(b, seamless_layer(b));
+    for (auto [layer, field] : {std::pair{&a, "a"}, {&b, "b"}}) {
+      Result<Image> repeatable = seamless_layer(*layer);
+      if (!repeatable.ok()) {
+        return Status::InvalidArgument(Field(std::string_view(field)),
+                                       repeatable.status().message());
+      }
+      *layer = std::move(*repeatable);
+    }
   }
   BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
   BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));

@@ -3,6 +3,7 @@
 // where there is none, naming the field.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "blendtile/codec.h"
@@ -144,6 +145,42 @@ TEST(ColourTiles, TileIsSeamlessOnEveryChannelAndRefusesColourWhereThereIsNone) 
     worst = std::max(worst, seam_score(p));
   }
   EXPECT_NEAR(metrics["seam_score"].get<double>(), worst, 1e-9);
+
+  // A blend goes by the luma of the colour tile's map: out = A (1 − w) + B w, w the smoothstep of
+  // the map's Rec. 709 luma, checked on a cells map (where the luma map is the colour map's luma).
+  auto b_up =
+      c.Post("/v1/textures", test::file_text(test::testdata_dir() + "/chelsea.png"), "image/png");
+  ASSERT_TRUE(b_up && (b_up->status == 201 || b_up->status == 200));
+  const std::string b_id = json::parse(b_up->body)["id"];
+  const std::string area = "width=300&height=200&x=-20&y=5&seed=4&format=raw";
+  auto map = c.Get(tile + "/map?" + area);
+  auto blend =
+      c.Get(tile + "/blend?a=" + id + "&b=" + b_id + "&threshold=0.4&softness=0.5&" + area);
+  ASSERT_TRUE(map && blend);
+  ASSERT_EQ(blend->status, 200) << blend->body;
+  ASSERT_EQ(map->body.size(), blend->body.size());
+  const Image a_img = test::load_test_image("coffee.png"),
+              b_img = test::load_test_image("chelsea.png");
+  const auto* m = reinterpret_cast<const float*>(map->body.data());
+  const auto* out = reinterpret_cast<const float*>(blend->body.data());
+  double worst_blend = 0;
+  for (int y = 0; y < 200; ++y) {
+    for (int x = 0; x < 300; ++x) {
+      const float* px = m + (static_cast<size_t>(y) * 300 + x) * 3;
+      const double luma = 0.2126 * px[0] + 0.7152 * px[1] + 0.0722 * px[2];
+      const double t = std::clamp((luma - (0.4 - 0.25)) / 0.5, 0.0, 1.0);
+      const double w = t * t * (3 - 2 * t);
+      const int64_t X = x - 20, Y = y + 5;
+      const float* pa = a_img.pixel(periodic_index(X, 600), periodic_index(Y, 400));
+      const float* pb = b_img.pixel(periodic_index(X, 451), periodic_index(Y, 300));
+      for (int ch = 0; ch < 3; ++ch) {
+        const double want = pa[ch] * (1 - w) + pb[ch] * w;
+        worst_blend = std::max(worst_blend,
+                               std::abs(out[(static_cast<size_t>(y) * 300 + x) * 3 + ch] - want));
+      }
+    }
+  }
+  EXPECT_LE(worst_blend, 1e-4);
 
   for (const auto& [recipe, field] : std::vector<std::pair<std::string, std::string>>{
            {R"({"source":"perlin","channel":"rgb"})", "channel"},
