@@ -9,9 +9,10 @@
 //    "width": 256, "height": 256, "periodize": true, "basis": "bspline2", "levels": 1,
 //    "mode": "lowpass", "normalize": "range", "variants": 1, "border": 32}
 // or, for a texture, "source": "texture", "texture": "<SHA-256 hex of the image bytes>",
-// "channel": "luma" (r, g, b, a; rgb and rgba for colour tiles), "fit": "crop" in place of the Perlin fields (width and height then default to
-// the texture's own size). Every field but "source" (and "texture") is optional; "version" is the
-// output contract (output_contract.h): only the current one is accepted, and none means it.
+// "channel": "luma" (or r, g, b, a; rgb and rgba for colour tiles), "fit": "crop" in place of the
+// Perlin fields (width and height then default to the texture's own size). Every field but
+// "source" (and "texture") is optional; "version" is the output contract (output_contract.h): only
+// the current one is accepted, and none means it.
 #pragma once
 
 #include <nlohmann/json_fwd.hpp>
