@@ -13,6 +13,7 @@ add_library(blendtile_core
   src/periodic_component.cc
   src/perlin.cc
   src/resample.cc
+  src/shade.cc
   src/stochastic.cc
   src/texture.cc
   src/tile.cc

@@ -1,0 +1,118 @@
+// Functions of the map (the paper's Fig. 5, docs/design.md §2.9): a colour image computed per
+// pixel from a blend map (map.h) and the pixel's plane coordinates. marble, wood and clouds turn
+// the map value M into a value v in [0, 1] and colour it through a ramp; ramp colours M itself;
+// normal reads the map as a height field. Every function of X uses it modulo the tile width W (Y
+// modulo H), so a shaded map keeps the tile's period exactly, and normal takes its differences on
+// the plane (a window's edge pixels read their real neighbours), so pieces at offsets join
+// exactly. Thread-safe. Rules: ShadeRows takes options that passed validate() and never fails.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "blendtile/map.h"
+#include "blendtile/plane.h"
+#include "blendtile/status.h"
+
+namespace blendtile {
+
+enum class ShadeFunction { kRamp, kMarble, kWood, kClouds, kNormal };
+
+// "ramp", "marble", "wood", "clouds", "normal", and back (false if unknown).
+const char* shade_function_name(ShadeFunction function);
+bool shade_function_from_name(std::string_view name, ShadeFunction* function);
+
+// A colour stop: at value `pos` the colour `rgb` (each in [0, 1], as stored in an 8-bit image's
+// /255); linear in between, the end colours beyond the ends.
+struct ColorStop {
+  double pos = 0;
+  std::array<float, 3> rgb{};
+  bool operator==(const ColorStop&) const = default;
+};
+
+inline constexpr int kMaxColorStops = 32;
+
+// "pos:rrggbb,pos:rrggbb,…": 1 … kMaxColorStops stops, positions in [0, 1] and non-decreasing
+// (two at one position make a hard edge). kInvalidArgument naming "stops" otherwise.
+Result<std::vector<ColorStop>> parse_stops(std::string_view text);
+// The canonical text of stops: positions in their shortest form, colours as lowercase hex.
+std::string stops_text(std::span<const ColorStop> stops);
+
+enum class NormalConvention {
+  kOpenGl,   // green is +Y up the image
+  kDirectX,  // green is +Y down the image
+};
+
+inline constexpr int kMinShadeFrequency = 1;
+inline constexpr int kMaxShadeFrequency = 256;
+inline constexpr double kMaxShadeStrength = 1000;
+
+struct ShadeOptions {
+  ShadeFunction function = ShadeFunction::kRamp;
+  // The colour ramp of ramp, marble, wood and clouds; empty for the function's default.
+  std::vector<ColorStop> stops;
+  // marble: veins across the tile; wood: rings from a tile corner to the tile's centre.
+  int frequency = 0;  // 0 for the function's default
+  // marble, wood: turbulence, k · M added to the phase (in veins or rings); normal: the height of
+  // map value 1, in pixels. Negative for the function's default.
+  double strength = -1;
+  double cover = 0.5;     // clouds: 0 clear sky … 1 overcast (the threshold is 1 − cover)
+  double softness = 0.5;  // clouds: width of the soft threshold, 0 hard … 1
+  NormalConvention convention = NormalConvention::kOpenGl;
+};
+
+// The defaults: ramp 0:000000,1:ffffff (the map itself); marble frequency 4, strength 1;
+// wood frequency 8, strength 0.5; normal strength 4; and the colour ramps below.
+int default_shade_frequency(ShadeFunction function);
+double default_shade_strength(ShadeFunction function);
+std::vector<ColorStop> default_stops(ShadeFunction function);
+
+// The options with every default filled in (frequency, strength and stops of the function).
+ShadeOptions resolved(const ShadeOptions& options);
+
+// Whether option `name` ("stops", "frequency", "strength", "cover", "softness", "convention")
+// applies to `function`: stops to all but normal, frequency to marble and wood, strength to
+// marble, wood and normal, cover and softness to clouds, convention to normal. Callers refuse the
+// others rather than ignore them.
+bool shade_option_applies(ShadeFunction function, std::string_view name);
+
+// Ok, or the first offending field ("stops", "frequency", "strength", "cover", "softness") named.
+Status validate(const ShadeOptions& options);
+
+// The colour of v through `stops` (v clamped to [0, 1]).
+std::array<float, 3> ramp_color(std::span<const ColorStop> stops, float v);
+
+inline constexpr int kShadeChannels = 3;
+
+// The shaded map of `variants` that `map` describes, rows at a time: options as resolved() gives
+// them. rows() is const and may run on many threads at once; `variants` must outlive the object.
+class ShadeRows {
+ public:
+  ShadeRows(std::span<const Plane> variants, const MapOptions& map, const ShadeOptions& shade,
+            std::shared_ptr<const GaussianTiles> gaussian = nullptr);
+  ~ShadeRows();
+  const MapOptions& map() const { return map_; }
+  // Rows [begin, end) of the image: (end − begin) × map.width × 3 floats.
+  void rows(int begin, int end, float* out) const;
+
+ private:
+  void shade_row(const float* m, int64_t y, float* out) const;
+  void normal_row(const float* above, const float* m, const float* below, float* out) const;
+
+  MapOptions map_;
+  ShadeOptions shade_;
+  int tile_width_, tile_height_;
+  // The map rows rendered: the window itself, or for normal one pixel more on every side.
+  std::unique_ptr<MapRows> source_;
+  std::vector<float> column_;  // per column: marble's 2π f X/W, wood's sin²(πX/W)
+};
+
+// The whole shaded image (3 channels), rows in parallel: the same samples for any thread count.
+Image render_shade(std::span<const Plane> variants, const MapOptions& map,
+                   const ShadeOptions& shade);
+
+}  // namespace blendtile

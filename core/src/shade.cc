@@ -1,0 +1,305 @@
+#include "blendtile/shade.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <numbers>
+
+#include "blendtile/blend.h"
+#include "blendtile/parallel.h"
+#include "blendtile/periodic.h"
+
+namespace blendtile {
+namespace {
+
+constexpr const char* kNames[] = {"ramp", "marble", "wood", "clouds", "normal"};
+
+int hex_digit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+Status bad_stop(std::string_view stop, const std::string& why) {
+  std::string detail = "stop '";
+  detail.append(stop.substr(0, 40)).append("' ").append(why);
+  detail += "; stops are pos:rrggbb pairs, comma-separated, positions ascending in [0, 1]";
+  return Status::InvalidArgument("stops", detail);
+}
+
+Result<ColorStop> parse_stop(std::string_view text) {
+  const size_t colon = text.find(':');
+  if (colon == std::string_view::npos) return bad_stop(text, "has no ':'");
+  ColorStop stop;
+  const char* begin = text.data();
+  const char* end = begin + colon;
+  const auto [p, ec] = std::from_chars(begin, end, stop.pos);
+  if (ec != std::errc() || p != end) return bad_stop(text, "has no number before ':'");
+  if (!(stop.pos >= 0.0 && stop.pos <= 1.0)) return bad_stop(text, "is not in [0, 1]");
+  const std::string_view hex = text.substr(colon + 1);
+  if (hex.size() != 6) return bad_stop(text, "needs 6 hex digits after ':'");
+  for (int k = 0; k < 3; ++k) {
+    const int hi = hex_digit(hex[2 * k]), lo = hex_digit(hex[2 * k + 1]);
+    if (hi < 0 || lo < 0) return bad_stop(text, "needs 6 hex digits after ':'");
+    stop.rgb[k] = static_cast<float>(hi * 16 + lo) / 255.0f;
+  }
+  return stop;
+}
+
+std::vector<ColorStop> stops_of(std::string_view text) {
+  Result<std::vector<ColorStop>> stops = parse_stops(text);
+  return stops.ok() ? *stops : std::vector<ColorStop>{};
+}
+
+// sin² of π i / n for i in [0, n): a period of n, and continuous across it.
+double sin_squared(int64_t i, int n) {
+  const double s = std::sin(std::numbers::pi * static_cast<double>(i) / n);
+  return s * s;
+}
+
+}  // namespace
+
+const char* shade_function_name(ShadeFunction f) { return kNames[static_cast<int>(f)]; }
+
+bool shade_function_from_name(std::string_view name, ShadeFunction* f) {
+  for (int i = 0; i < 5; ++i) {
+    if (name == kNames[i]) {
+      *f = static_cast<ShadeFunction>(i);
+      return true;
+    }
+  }
+  return false;
+}
+
+Result<std::vector<ColorStop>> parse_stops(std::string_view text) {
+  std::vector<ColorStop> stops;
+  size_t pos = 0;
+  while (true) {
+    const size_t comma = std::min(text.find(',', pos), text.size());
+    if (static_cast<int>(stops.size()) == kMaxColorStops) {
+      return Status::InvalidArgument(
+          "stops", "at most " + std::to_string(kMaxColorStops) + " stops are allowed");
+    }
+    BLENDTILE_ASSIGN_OR_RETURN(ColorStop stop, parse_stop(text.substr(pos, comma - pos)));
+    if (!stops.empty() && stop.pos < stops.back().pos) {
+      return bad_stop(text.substr(pos, comma - pos), "comes before the stop ahead of it");
+    }
+    stops.push_back(stop);
+    if (comma == text.size()) break;
+    pos = comma + 1;
+  }
+  return stops;
+}
+
+std::string stops_text(std::span<const ColorStop> stops) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string text;
+  for (const ColorStop& s : stops) {
+    if (!text.empty()) text += ',';
+    char number[32];
+    const auto [end, ec] = std::to_chars(number, number + sizeof number, s.pos);
+    text.append(number, end).append(":");
+    for (float c : s.rgb) {
+      const int byte = static_cast<int>(std::lround(c * 255.0f));
+      text += kHex[byte >> 4];
+      text += kHex[byte & 15];
+    }
+  }
+  return text;
+}
+
+int default_shade_frequency(ShadeFunction f) {
+  return f == ShadeFunction::kMarble ? 4 : f == ShadeFunction::kWood ? 8 : 0;
+}
+
+double default_shade_strength(ShadeFunction f) {
+  switch (f) {
+    case ShadeFunction::kMarble:
+      return 1.0;
+    case ShadeFunction::kWood:
+      return 0.5;
+    case ShadeFunction::kNormal:
+      return 4.0;
+    default:
+      return 0.0;
+  }
+}
+
+std::vector<ColorStop> default_stops(ShadeFunction f) {
+  switch (f) {
+    case ShadeFunction::kMarble:
+      return stops_of("0:2a2a33,0.15:7a7680,0.4:dcd8d0,1:f7f5f0");
+    case ShadeFunction::kWood:
+      return stops_of("0:d9a86c,0.7:a8733f,1:6b3d17");
+    case ShadeFunction::kClouds:
+      return stops_of("0:3d78d8,1:ffffff");
+    case ShadeFunction::kNormal:
+      return {};
+    default:
+      return stops_of("0:000000,1:ffffff");
+  }
+}
+
+ShadeOptions resolved(const ShadeOptions& o) {
+  ShadeOptions r = o;
+  if (r.frequency == 0) r.frequency = default_shade_frequency(r.function);
+  if (r.strength < 0) r.strength = default_shade_strength(r.function);
+  if (r.stops.empty()) r.stops = default_stops(r.function);
+  return r;
+}
+
+bool shade_option_applies(ShadeFunction f, std::string_view name) {
+  using enum ShadeFunction;
+  if (name == "stops") return f != kNormal;
+  if (name == "frequency") return f == kMarble || f == kWood;
+  if (name == "strength") return f == kMarble || f == kWood || f == kNormal;
+  if (name == "cover" || name == "softness") return f == kClouds;
+  if (name == "convention") return f == kNormal;
+  return false;
+}
+
+Status validate(const ShadeOptions& o) {
+  if (o.stops.size() > static_cast<size_t>(kMaxColorStops) ||
+      !std::is_sorted(o.stops.begin(), o.stops.end(),
+                      [](const ColorStop& a, const ColorStop& b) { return a.pos < b.pos; }) ||
+      std::any_of(o.stops.begin(), o.stops.end(),
+                  [](const ColorStop& s) { return !(s.pos >= 0 && s.pos <= 1); })) {
+    return Status::InvalidArgument("stops", "must be 1 to 32 stops, positions ascending in [0, 1]");
+  }
+  if (o.frequency != 0 && (o.frequency < kMinShadeFrequency || o.frequency > kMaxShadeFrequency)) {
+    return Status::InvalidArgument("frequency", "must be an integer from 1 to 256");
+  }
+  if (!(o.strength <= kMaxShadeStrength) || (o.strength < 0 && o.strength != -1)) {
+    return Status::InvalidArgument("strength", "must be a number in [0, 1000]");
+  }
+  if (!(o.cover >= 0 && o.cover <= 1)) {
+    return Status::InvalidArgument("cover", "must be a number in [0, 1]");
+  }
+  if (!(o.softness >= 0 && o.softness <= 1)) {
+    return Status::InvalidArgument("softness", "must be a number in [0, 1]");
+  }
+  return Status::Ok();
+}
+
+std::array<float, 3> ramp_color(std::span<const ColorStop> stops, float v) {
+  if (!(v > static_cast<float>(stops.front().pos))) return stops.front().rgb;
+  for (size_t i = 0; i + 1 < stops.size(); ++i) {
+    const float p0 = static_cast<float>(stops[i].pos), p1 = static_cast<float>(stops[i + 1].pos);
+    if (v < p1) {
+      const float t = (v - p0) / (p1 - p0);
+      std::array<float, 3> c;
+      for (int k = 0; k < 3; ++k)
+        c[k] = stops[i].rgb[k] + (stops[i + 1].rgb[k] - stops[i].rgb[k]) * t;
+      return c;
+    }
+  }
+  return stops.back().rgb;
+}
+
+ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
+                     const ShadeOptions& shade, std::shared_ptr<const GaussianTiles> gaussian)
+    : map_(map),
+      shade_(resolved(shade)),
+      tile_width_(variants[0].width()),
+      tile_height_(variants[0].height()) {
+  MapOptions source = map;
+  if (shade_.function == ShadeFunction::kNormal) {
+    source.width += 2;
+    source.height += 2;
+    source.x -= 1;
+    source.y -= 1;
+  }
+  source_ = std::make_unique<MapRows>(variants, source, std::move(gaussian));
+  column_.resize(map.width);
+  for (int i = 0; i < map.width; ++i) {
+    const int64_t x = periodic_index(map.x + i, tile_width_);
+    if (shade_.function == ShadeFunction::kMarble) {
+      column_[i] = static_cast<float>(2.0 * std::numbers::pi * shade_.frequency *
+                                      static_cast<double>(x) / tile_width_);
+    } else if (shade_.function == ShadeFunction::kWood) {
+      column_[i] = static_cast<float>(sin_squared(x, tile_width_));
+    }
+  }
+}
+
+ShadeRows::~ShadeRows() = default;
+
+void ShadeRows::shade_row(const float* m, int64_t y, float* out) const {
+  const int width = map_.width;
+  const std::span<const ColorStop> stops = shade_.stops;
+  auto put = [&](int i, float v) {
+    const std::array<float, 3> c = ramp_color(stops, v);
+    std::copy(c.begin(), c.end(), out + 3 * i);
+  };
+  switch (shade_.function) {
+    case ShadeFunction::kMarble: {
+      const float k = static_cast<float>(2.0 * std::numbers::pi * shade_.strength);
+      for (int i = 0; i < width; ++i) put(i, 0.5f + 0.5f * std::sin(column_[i] + k * m[i]));
+      break;
+    }
+    case ShadeFunction::kWood: {
+      const float row =
+          static_cast<float>(sin_squared(periodic_index(y, tile_height_), tile_height_));
+      const float f = static_cast<float>(shade_.frequency), k = static_cast<float>(shade_.strength);
+      for (int i = 0; i < width; ++i) {
+        const float ring = f * std::sqrt(0.5f * (column_[i] + row)) + k * m[i];
+        put(i, ring - std::floor(ring));
+      }
+      break;
+    }
+    case ShadeFunction::kClouds: {
+      const BlendOptions threshold{1.0 - shade_.cover, shade_.softness};
+      for (int i = 0; i < width; ++i) put(i, blend_weight(m[i], threshold));
+      break;
+    }
+    default:
+      for (int i = 0; i < width; ++i) put(i, m[i]);
+  }
+}
+
+// n = (−s ∂h/∂x, ±s ∂h/∂y, 1) normalized, with central differences in pixels: the image's y runs
+// down, so OpenGL's +Y up takes +s ∂h/∂y and DirectX's +Y down −s ∂h/∂y.
+void ShadeRows::normal_row(const float* above, const float* m, const float* below,
+                           float* out) const {
+  const float s = static_cast<float>(shade_.strength);
+  const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
+  for (int i = 0; i < map_.width; ++i) {
+    const float nx = -s * 0.5f * (m[i + 2] - m[i]);
+    const float ny = sy * 0.5f * (below[i + 1] - above[i + 1]);
+    const float inv = 1.0f / std::sqrt(nx * nx + ny * ny + 1.0f);
+    out[3 * i] = 0.5f * (nx * inv + 1.0f);
+    out[3 * i + 1] = 0.5f * (ny * inv + 1.0f);
+    out[3 * i + 2] = 0.5f * (inv + 1.0f);
+  }
+}
+
+void ShadeRows::rows(int begin, int end, float* out) const {
+  const size_t out_row = static_cast<size_t>(map_.width) * kShadeChannels;
+  if (shade_.function == ShadeFunction::kNormal) {
+    const int width = map_.width + 2;
+    std::vector<float> m(static_cast<size_t>(width) * (end - begin + 2));
+    for (int r = begin; r < end + 2; ++r) source_->row(r, m.data() + size_t(r - begin) * width);
+    for (int r = begin; r < end; ++r) {
+      const float* center = m.data() + size_t(r - begin + 1) * width;
+      normal_row(center - width, center, center + width, out + size_t(r - begin) * out_row);
+    }
+    return;
+  }
+  std::vector<float> m(map_.width);
+  for (int r = begin; r < end; ++r) {
+    source_->row(r, m.data());
+    shade_row(m.data(), map_.y + r, out + size_t(r - begin) * out_row);
+  }
+}
+
+Image render_shade(std::span<const Plane> variants, const MapOptions& map,
+                   const ShadeOptions& shade) {
+  const ShadeRows rows(variants, map, shade);
+  Image image(map.width, map.height, kShadeChannels);
+  parallel_for(map.height, 32,
+               [&](int begin, int end) { rows.rows(begin, end, image.row(begin)); });
+  return image;
+}
+
+}  // namespace blendtile

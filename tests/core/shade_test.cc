@@ -1,0 +1,354 @@
+// Functions of the map, held to plain double-precision formulas written out here: the tile's
+// period kept exactly, seams as good as the tile's, the black-to-white ramp as the map itself,
+// normals of unit length pointing down the slope, and pieces at offsets that join exactly.
+#include "blendtile/shade.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "blendtile/metrics.h"
+#include "blendtile/parallel.h"
+#include "blendtile/tile.h"
+#include "test_util.h"
+
+namespace blendtile {
+namespace {
+
+constexpr ShadeFunction kAll[] = {ShadeFunction::kRamp, ShadeFunction::kMarble,
+                                  ShadeFunction::kWood, ShadeFunction::kClouds,
+                                  ShadeFunction::kNormal};
+
+std::vector<Plane> perlin_tiles(int w, int h, int variants, uint64_t seed = 3) {
+  TileRecipe r;
+  r.width = w;
+  r.height = h;
+  r.seed = seed;
+  r.variants = variants;
+  r.border = variants > 1 ? std::min(w, h) / 8 : 32;
+  if (variants == 1) r.border = default_border(w, h);
+  Result<TileSet> set = make_tiles(r, nullptr);
+  EXPECT_TRUE(set.ok()) << set.status().ToString();
+  return set->variants;
+}
+
+ShadeOptions options(ShadeFunction f) {
+  ShadeOptions o;
+  o.function = f;
+  return resolved(o);
+}
+
+// The textbook forms, in double, of each function at map value m and plane (x, y).
+std::array<double, 3> ramp_reference(const std::vector<ColorStop>& stops, double v) {
+  v = std::clamp(v, 0.0, 1.0);
+  if (v <= stops.front().pos) return {stops[0].rgb[0], stops[0].rgb[1], stops[0].rgb[2]};
+  for (size_t i = 0; i + 1 < stops.size(); ++i) {
+    if (v < stops[i + 1].pos) {
+      const double t = (v - stops[i].pos) / (stops[i + 1].pos - stops[i].pos);
+      std::array<double, 3> c;
+      for (int k = 0; k < 3; ++k) c[k] = (1 - t) * stops[i].rgb[k] + t * stops[i + 1].rgb[k];
+      return c;
+    }
+  }
+  const ColorStop& last = stops.back();
+  return {last.rgb[0], last.rgb[1], last.rgb[2]};
+}
+
+double value_reference(const ShadeOptions& o, double m, int64_t x, int64_t y, int w, int h) {
+  const double pi = std::numbers::pi;
+  switch (o.function) {
+    case ShadeFunction::kMarble:
+      return 0.5 + 0.5 * std::sin(2 * pi * (o.frequency * double(x) / w + o.strength * m));
+    case ShadeFunction::kWood: {
+      const double u = std::sin(pi * double(x) / w), v = std::sin(pi * double(y) / h);
+      const double ring = o.frequency * std::sqrt((u * u + v * v) / 2) + o.strength * m;
+      return ring - std::floor(ring);
+    }
+    case ShadeFunction::kClouds: {
+      const double e0 = 1 - o.cover - o.softness / 2;
+      const double t = std::clamp((m - e0) / o.softness, 0.0, 1.0);
+      return t * t * (3 - 2 * t);
+    }
+    default:
+      return m;
+  }
+}
+
+Plane luma(const Image& image) {
+  Plane p(image.width(), image.height());
+  for (int y = 0; y < image.height(); ++y) {
+    for (int x = 0; x < image.width(); ++x) {
+      const float* c = image.pixel(x, y);
+      p.at(x, y) = 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
+    }
+  }
+  return p;
+}
+
+TEST(Shade, ColourFunctionsMatchTheirFormulas) {
+  const std::vector<Plane> tiles = perlin_tiles(64, 48, 2);
+  const MapOptions map{150, 70, -91, 37, 5};
+  const Plane m = render_map(tiles, map);
+  for (ShadeFunction f : {ShadeFunction::kRamp, ShadeFunction::kMarble, ShadeFunction::kWood,
+                          ShadeFunction::kClouds}) {
+    const ShadeOptions o = options(f);
+    const Image image = render_shade(tiles, map, o);
+    double worst = 0;
+    int off = 0;
+    for (int y = 0; y < map.height; ++y) {
+      for (int x = 0; x < map.width; ++x) {
+        const double v = value_reference(o, m.at(x, y), map.x + x, map.y + y, 64, 48);
+        const std::array<double, 3> c = ramp_reference(o.stops, v);
+        for (int k = 0; k < 3; ++k) {
+          const double d = std::abs(image.pixel(x, y)[k] - c[k]);
+          worst = std::max(worst, d);
+          // Wood's rings jump from light to dark: a float rounding at the jump may land on the
+          // other side of it. Allow a few such pixels, nothing else.
+          if (d > 1e-3) ++off;
+        }
+      }
+    }
+    EXPECT_LE(off, f == ShadeFunction::kWood ? 30 : 0) << shade_function_name(f);
+    if (f != ShadeFunction::kWood) EXPECT_LT(worst, 1e-3) << shade_function_name(f);
+  }
+}
+
+TEST(Shade, BlackToWhiteRampIsTheMap) {
+  const std::vector<Plane> tiles = perlin_tiles(64, 64, 3);
+  const MapOptions map{200, 130, 13, -71, 9};
+  ShadeOptions o;
+  o.function = ShadeFunction::kRamp;
+  Result<std::vector<ColorStop>> stops = parse_stops("0:000000,1:ffffff");
+  ASSERT_TRUE(stops.ok());
+  o.stops = *stops;
+  const Plane m = render_map(tiles, map);
+  const Image image = render_shade(tiles, map, o);
+  for (int y = 0; y < map.height; ++y) {
+    for (int x = 0; x < map.width; ++x) {
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_NEAR(image.pixel(x, y)[k], std::clamp(m.at(x, y), 0.0f, 1.0f), 1.0 / 255)
+            << x << "," << y;
+      }
+    }
+  }
+  // And a ramp of other colours is not the map.
+  o.stops = *parse_stops("0:ffffff,1:000000");
+  EXPECT_GT(std::abs(render_shade(tiles, map, o).pixel(5, 5)[0] - m.at(5, 5)), 1.0 / 255);
+}
+
+// One variant: the map is the tile over and over, and each function of it repeats exactly at the
+// tile's period, whatever the window's offset.
+TEST(Shade, OneVariantMapsRepeatExactlyAtTheTilePeriod) {
+  const int w = 64, h = 48;
+  const std::vector<Plane> tiles = perlin_tiles(w, h, 1);
+  const MapOptions map{3 * w + 5, 2 * h + 3, -1000003, 777, 1};
+  for (ShadeFunction f : kAll) {
+    const Image image = render_shade(tiles, map, options(f));
+    int differing = 0;
+    for (int y = 0; y + h < map.height; ++y) {
+      for (int x = 0; x + w < map.width; ++x) {
+        for (int k = 0; k < 3; ++k) {
+          differing += image.pixel(x, y)[k] != image.pixel(x + w, y)[k];
+          differing += image.pixel(x, y)[k] != image.pixel(x, y + h)[k];
+        }
+      }
+    }
+    EXPECT_EQ(differing, 0) << shade_function_name(f);
+  }
+}
+
+TEST(Shade, ShadedTilesSeamNoMoreThanTheTile) {
+  const int w = 128, h = 128;
+  const std::vector<Plane> tiles = perlin_tiles(w, h, 1, 11);
+  const MapOptions map{w, h, 0, 0, 0};  // exactly one period
+  for (ShadeFunction f : kAll) {
+    const Image image = render_shade(tiles, map, options(f));
+    const Plane y = luma(image);
+    EXPECT_LE(seam_score(y), 1.3) << shade_function_name(f);
+    // Each channel on its own, too.
+    for (int k = 0; k < 3; ++k) {
+      Plane c(w, h);
+      for (int j = 0; j < h; ++j) {
+        for (int i = 0; i < w; ++i) c.at(i, j) = image.pixel(i, j)[k];
+      }
+      if (*std::max_element(c.samples().begin(), c.samples().end()) !=
+          *std::min_element(c.samples().begin(), c.samples().end())) {
+        EXPECT_LE(seam_score(c), 1.3) << shade_function_name(f) << " channel " << k;
+      }
+    }
+  }
+}
+
+// A marble whose frequency were not an integer count of veins per tile would not tile: the same
+// measure sees it, so the seam score above can fail.
+TEST(Shade, SeamScoreSeesAFunctionThatBreaksThePeriod) {
+  const int w = 128, h = 128;
+  const std::vector<Plane> tiles = perlin_tiles(w, h, 1, 11);
+  Plane broken(w, h);
+  const Plane m = render_map(tiles, {w, h, 0, 0, 0});
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      broken.at(x, y) = 0.5 + 0.5 * std::sin(2 * std::numbers::pi * (4.5 * x / w + 4 * m.at(x, y)));
+    }
+  }
+  EXPECT_GT(seam_score(broken), 1.3);
+}
+
+TEST(Shade, NormalsAreUnitLengthAndPointDownTheSlope) {
+  const std::vector<Plane> tiles = perlin_tiles(64, 64, 2);
+  const MapOptions map{90, 70, -40, 21, 4};
+  // The height with a pixel more on every side, for the test's own differences.
+  const Plane h = render_map(tiles, {map.width + 2, map.height + 2, map.x - 1, map.y - 1, 4});
+  for (NormalConvention convention : {NormalConvention::kOpenGl, NormalConvention::kDirectX}) {
+    ShadeOptions o = options(ShadeFunction::kNormal);
+    o.convention = convention;
+    const Image image = render_shade(tiles, map, o);
+    int agree_x = 0, agree_y = 0, sloped_x = 0, sloped_y = 0;
+    for (int y = 0; y < map.height; ++y) {
+      for (int x = 0; x < map.width; ++x) {
+        const float* c = image.pixel(x, y);
+        const double n[3] = {2.0 * c[0] - 1, 2.0 * c[1] - 1, 2.0 * c[2] - 1};
+        ASSERT_NEAR(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1.0, 1e-5);
+        EXPECT_GT(n[2], 0);
+        const double dx = (h.at(x + 2, y + 1) - h.at(x, y + 1)) / 2;
+        const double dy_down = (h.at(x + 1, y + 2) - h.at(x + 1, y)) / 2;  // image y runs down
+        // Up the image is −y: OpenGL's green is up, so it follows +∂h/∂y_down (down the slope).
+        const double expect_y = convention == NormalConvention::kOpenGl ? dy_down : -dy_down;
+        const double s = o.strength;
+        const double len = std::sqrt(s * s * (dx * dx + dy_down * dy_down) + 1);
+        EXPECT_NEAR(n[0], -s * dx / len, 1e-4);
+        EXPECT_NEAR(n[1], s * expect_y / len, 1e-4);
+        if (std::abs(dx) > 1e-4) {
+          ++sloped_x;
+          agree_x += (n[0] > 0) == (dx < 0);
+        }
+        if (std::abs(dy_down) > 1e-4) {
+          ++sloped_y;
+          agree_y += (n[1] > 0) == (expect_y > 0);
+        }
+      }
+    }
+    EXPECT_GT(sloped_x, map.width * map.height / 2);
+    EXPECT_EQ(agree_x, sloped_x);
+    EXPECT_EQ(agree_y, sloped_y);
+  }
+}
+
+// A ramp in x: the normal of h = x/W leans against +x, and flat ground points straight up.
+TEST(Shade, NormalOfAKnownSlope) {
+  const int w = 16;
+  Plane ramp(w, w);
+  for (int y = 0; y < w; ++y) {
+    for (int x = 0; x < w; ++x) ramp.at(x, y) = 0.25f + 0.01f * x + 0.02f * y;
+  }
+  const std::vector<Plane> tiles = {ramp};
+  ShadeOptions o = options(ShadeFunction::kNormal);
+  o.strength = 10;
+  const Image image = render_shade(tiles, {4, 4, 5, 5, 0}, o);
+  const double len = std::sqrt(0.1 * 0.1 + 0.2 * 0.2 + 1);
+  EXPECT_NEAR(2.0 * image.pixel(1, 1)[0] - 1, -0.1 / len, 1e-5);
+  EXPECT_NEAR(2.0 * image.pixel(1, 1)[1] - 1, 0.2 / len, 1e-5);  // OpenGL: h rises down the image
+  EXPECT_NEAR(2.0 * image.pixel(1, 1)[2] - 1, 1 / len, 1e-5);
+}
+
+// Pieces of a window, rendered on their own, are the window's pixels exactly — normals at the
+// pieces' edges included — for both arrangements.
+TEST(Shade, PiecesAtOffsetsJoinExactly) {
+  const std::vector<Plane> tiles = perlin_tiles(64, 64, 3);
+  for (Arrangement arrangement : {Arrangement::kCells, Arrangement::kStochastic}) {
+    MapOptions whole{120, 90, -70, -45, 8, arrangement};
+    for (ShadeFunction f : kAll) {
+      const ShadeOptions o = options(f);
+      const Image image = render_shade(tiles, whole, o);
+      for (auto [px, py, pw, ph] : {std::array<int, 4>{0, 0, 50, 40},
+                                    {50, 0, 70, 40},
+                                    {13, 40, 1, 1},
+                                    {37, 29, 61, 61},
+                                    {119, 89, 1, 1}}) {
+        MapOptions piece = whole;
+        piece.x = whole.x + px;
+        piece.y = whole.y + py;
+        piece.width = pw;
+        piece.height = ph;
+        const Image part = render_shade(tiles, piece, o);
+        for (int y = 0; y < ph; ++y) {
+          for (int x = 0; x < pw; ++x) {
+            for (int k = 0; k < 3; ++k) {
+              ASSERT_EQ(part.pixel(x, y)[k], image.pixel(px + x, py + y)[k])
+                  << shade_function_name(f) << " " << arrangement_name(arrangement) << " piece "
+                  << px << "," << py << " pixel " << x << "," << y;
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(Shade, SameSamplesForAnyThreadCount) {
+  const std::vector<Plane> tiles = perlin_tiles(64, 64, 2);
+  const MapOptions map{300, 257, -3, 8, 2};
+  for (ShadeFunction f : kAll) {
+    set_thread_count(1);
+    const Image one = render_shade(tiles, map, options(f));
+    set_thread_count(4);
+    EXPECT_EQ(render_shade(tiles, map, options(f)), one) << shade_function_name(f);
+  }
+  set_thread_count(0);
+}
+
+TEST(Shade, StopsParseAndPrintCanonically) {
+  Result<std::vector<ColorStop>> s = parse_stops("0:000000,0.25:FF8000,0.25:102030,1:ffffff");
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  ASSERT_EQ(s->size(), 4u);
+  EXPECT_EQ((*s)[1].pos, 0.25);
+  EXPECT_EQ((*s)[1].rgb[0], 1.0f);
+  EXPECT_EQ((*s)[1].rgb[1], 128 / 255.0f);
+  EXPECT_EQ(stops_text(*s), "0:000000,0.25:ff8000,0.25:102030,1:ffffff");
+  // Two stops at one position: a hard edge.
+  EXPECT_EQ(ramp_color(*s, 0.2499f)[0],
+            ramp_color(*s, 0.0f)[0] + (1.0f - 0.0f) * (0.2499f / 0.25f));
+  EXPECT_EQ(ramp_color(*s, 0.25f)[0], 0x10 / 255.0f);
+  EXPECT_EQ(ramp_color(*s, 1.5f)[2], 1.0f);
+  EXPECT_EQ(ramp_color(*s, -1.0f)[2], 0.0f);
+}
+
+TEST(Shade, BadStopsAreRefusedNamingStops) {
+  for (const char* bad : {"", "0", "0:00000", "0:0000000", "0:gg0000", "x:000000", "-0.1:000000",
+                          "1.01:000000", "0.5:000000,0.4:ffffff", "0:000000,", ",0:000000",
+                          "0:000000;1:ffffff", "nan:000000", " 0:000000"}) {
+    Result<std::vector<ColorStop>> s = parse_stops(bad);
+    ASSERT_FALSE(s.ok()) << bad;
+    EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_EQ(s.status().field(), "stops") << bad;
+  }
+  std::string many;
+  for (int i = 0; i <= kMaxColorStops; ++i) many += (i ? "," : "") + std::string("0.5:000000");
+  EXPECT_FALSE(parse_stops(many).ok());
+}
+
+TEST(Shade, OptionsOutOfRangeNameTheirField) {
+  ShadeOptions o = options(ShadeFunction::kMarble);
+  EXPECT_TRUE(validate(o).ok());
+  o.frequency = 257;
+  EXPECT_EQ(validate(o).field(), "frequency");
+  o = options(ShadeFunction::kMarble);
+  o.strength = 1001;
+  EXPECT_EQ(validate(o).field(), "strength");
+  o = options(ShadeFunction::kClouds);
+  o.cover = 1.5;
+  EXPECT_EQ(validate(o).field(), "cover");
+  o = options(ShadeFunction::kClouds);
+  o.softness = -0.1;
+  EXPECT_EQ(validate(o).field(), "softness");
+  ShadeFunction f;
+  EXPECT_FALSE(shade_function_from_name("granite", &f));
+  for (ShadeFunction g : kAll) {
+    ASSERT_TRUE(shade_function_from_name(shade_function_name(g), &f));
+    EXPECT_EQ(f, g);
+  }
+}
+
+}  // namespace
+}  // namespace blendtile
