@@ -23,7 +23,7 @@ while(BLENDTILE_EMBEDDED)
     DEPENDS ${file} embed_file.cmake)
   list(APPEND EMBEDDED_SOURCES ${out})
 endwhile()
-add_library(blendtile_api src/http_api.cc src/problem.cc src/query.cc ${EMBEDDED_SOURCES})
+add_library(blendtile_api src/http_api.cc src/problem.cc src/query.cc src/shade_query.cc ${EMBEDDED_SOURCES})
 target_include_directories(blendtile_api PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(blendtile_api PUBLIC blendtile_recipe blendtile_io PkgConfig::httplib)

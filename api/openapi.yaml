@@ -229,6 +229,70 @@ paths:
         "422": {$ref: "#/components/responses/InvalidMapParameter"}
         "431": {$ref: "#/components/responses/HeadersTooLarge"}
         "503": {$ref: "#/components/responses/Busy"}
+  /v1/tiles/{id}/shade:
+    parameters:
+      - {$ref: "#/components/parameters/TileId"}
+      - name: fn
+        in: query
+        required: true
+        description: |
+          The function of the map M (at plane x, y; the tile is W × H). Each keeps the tile's
+          period exactly, so a shaded map of cells repeats where the map does and its seams stay
+          as good as the tile's. ramp: M through `stops`. marble: v = ½ + ½ sin(2π (f·x/W + k·M))
+          through `stops`. wood: v = frac(f·r + k·M) through `stops`, with the periodic radius
+          r = √((sin²(πx/W) + sin²(πy/H))/2) (rings round the tile's corners, continuous across
+          its edges). clouds: v = smoothstep(1 − cover − softness/2, 1 − cover + softness/2, M)
+          from sky to white through `stops`. normal: M as a height field, a tangent-space normal
+          n ∝ (−s ∂M/∂x, ±s ∂M/∂y, 1) from central differences on the plane (a window's edge
+          pixels use their real neighbours, so pieces join exactly), RGB = (n + 1)/2. An option
+          that does not apply to fn gets 422 naming it.
+        schema: {type: string, enum: [ramp, marble, wood, clouds, normal]}
+      - name: stops
+        in: query
+        description: |
+          ramp, marble, wood and clouds (else 422): the colour ramp, comma-separated pos:rrggbb
+          stops, 1 to 32, positions non-decreasing in [0, 1] (two at one position make a hard
+          edge), linear between stops and the end colours beyond them; a bad stop gets 422.
+          Defaults: ramp 0:000000,1:ffffff (the map itself, in grey); marble
+          0:2a2a33,0.15:7a7680,0.4:dcd8d0,1:f7f5f0; wood 0:d9a86c,0.7:a8733f,1:6b3d17; clouds
+          0:3d78d8,1:ffffff.
+        schema: {type: string, pattern: "^[0-9.eE+-]+:[0-9a-fA-F]{6}(,[0-9.eE+-]+:[0-9a-fA-F]{6})*$"}
+      - name: frequency
+        in: query
+        description: marble (veins across the tile, default 4) and wood (rings from a tile corner to its centre, default 8) only, else 422; an integer, so the shading tiles
+        schema: {type: integer, minimum: 1, maximum: 256}
+      - name: strength
+        in: query
+        description: marble and wood, the turbulence k (veins or rings of phase at M = 1; default 1 and 0.5); normal, the height of M = 1 in pixels (default 4); else 422
+        schema: {type: number, minimum: 0, maximum: 1000}
+      - {name: cover, in: query, description: "clouds only (else 422): 0 clear sky … 1 overcast; the threshold is 1 − cover", schema: {type: number, minimum: 0, maximum: 1, default: 0.5}}
+      - {name: softness, in: query, description: "clouds only (else 422): the width of the soft threshold, 0 a hard edge", schema: {type: number, minimum: 0, maximum: 1, default: 0.5}}
+      - {name: convention, in: query, description: "normal only (else 422): opengl, green is +Y up the image; directx flips green", schema: {type: string, enum: [opengl, directx], default: opengl}}
+      - {$ref: "#/components/parameters/Width"}
+      - {$ref: "#/components/parameters/Height"}
+      - {$ref: "#/components/parameters/X"}
+      - {$ref: "#/components/parameters/Y"}
+      - {$ref: "#/components/parameters/Seed"}
+      - {$ref: "#/components/parameters/Arrangement"}
+      - {$ref: "#/components/parameters/Patch"}
+      - {$ref: "#/components/parameters/Sharpness"}
+      - {$ref: "#/components/parameters/Format"}
+      - {$ref: "#/components/parameters/Bits"}
+      - {$ref: "#/components/parameters/Compression"}
+    get:
+      summary: A colour image computed from the tiled map, per pixel (marble, wood, clouds, a colour ramp or a normal map)
+      operationId: getTileShade
+      responses:
+        "200": {$ref: "#/components/responses/Image"}
+        "304": {$ref: "#/components/responses/NotModified"}
+        "400": {$ref: "#/components/responses/Problem"}
+        "404": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "414": {$ref: "#/components/responses/UriTooLong"}
+        "415": {$ref: "#/components/responses/Unsupported"}
+        "422": {$ref: "#/components/responses/InvalidMapParameter"}
+        "431": {$ref: "#/components/responses/HeadersTooLarge"}
+        "503": {$ref: "#/components/responses/Busy"}
   /healthz:
     get:
       summary: Alive

@@ -16,6 +16,8 @@
 #include "blendtile/map_encode.h"
 #include "blendtile/metrics.h"
 #include "blendtile/parallel.h"
+#include "blendtile/shade.h"
+#include "blendtile/shade_encode.h"
 #include "blendtile/texture.h"
 #include "blendtile/tile.h"
 
@@ -323,6 +325,97 @@ Status run_blend(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
       e);
 }
 
+// The function options as text, read as the server reads its query (from_chars), so the same
+// text gives the same options, and the same bytes, on both.
+struct ShadeFlags {
+  std::string fn;
+  std::string stops, frequency, strength, cover, softness, convention;
+};
+
+Result<double> number_flag(const std::string& text, Field field, double lo, double hi) {
+  double value = 0.0;
+  const char* end = text.data() + text.size();
+  if (auto [p, ec] = std::from_chars(text.data(), end, value); ec != std::errc() || p != end) {
+    return Status::InvalidArgument(field, "'" + text + "' is not a number");
+  }
+  if (!(value >= lo && value <= hi)) {
+    return Status::InvalidArgument(
+        field, "must be a number from " + json(lo).dump() + " to " + json(hi).dump());
+  }
+  return value;
+}
+
+Result<ShadeOptions> shade_options(const ShadeFlags& f) {
+  ShadeOptions o;
+  if (!shade_function_from_name(f.fn, &o.function)) {
+    return Status::InvalidArgument(
+        "fn", "must be ramp, marble, wood, clouds or normal, not '" + f.fn + "'");
+  }
+  for (auto [name, value] : {std::pair{"stops", &f.stops},
+                             {"frequency", &f.frequency},
+                             {"strength", &f.strength},
+                             {"cover", &f.cover},
+                             {"softness", &f.softness},
+                             {"convention", &f.convention}}) {
+    if (!value->empty() && !shade_option_applies(o.function, name)) {
+      return Status::InvalidArgument(Field(std::string_view(name)),
+                                     "does not apply to --fn " + f.fn);
+    }
+  }
+  if (!f.stops.empty()) {
+    BLENDTILE_ASSIGN_OR_RETURN(o.stops, parse_stops(f.stops));
+  }
+  if (!f.frequency.empty()) {
+    int frequency = 0;
+    const char* end = f.frequency.data() + f.frequency.size();
+    if (auto [p, ec] = std::from_chars(f.frequency.data(), end, frequency);
+        ec != std::errc() || p != end || frequency < kMinShadeFrequency ||
+        frequency > kMaxShadeFrequency) {
+      return Status::InvalidArgument("frequency", "must be an integer from 1 to 256");
+    }
+    o.frequency = frequency;
+  }
+  if (!f.strength.empty()) {
+    BLENDTILE_ASSIGN_OR_RETURN(o.strength,
+                               number_flag(f.strength, "strength", 0.0, kMaxShadeStrength));
+  }
+  if (!f.cover.empty()) {
+    BLENDTILE_ASSIGN_OR_RETURN(o.cover, number_flag(f.cover, "cover", 0, 1));
+  }
+  if (!f.softness.empty()) {
+    BLENDTILE_ASSIGN_OR_RETURN(o.softness, number_flag(f.softness, "softness", 0, 1));
+  }
+  if (f.convention == "directx") {
+    o.convention = NormalConvention::kDirectX;
+  } else if (!f.convention.empty() && f.convention != "opengl") {
+    return Status::InvalidArgument("convention", "must be opengl or directx");
+  }
+  o = resolved(o);
+  BLENDTILE_RETURN_IF_ERROR(validate(o));
+  return o;
+}
+
+Status run_shade(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
+                 const ShadeFlags& sf) {
+  BLENDTILE_ASSIGN_OR_RETURN(ShadeOptions shade, shade_options(sf));
+  BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
+  BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
+  BLENDTILE_RETURN_IF_ERROR(validate(e, kShadeChannels));
+  BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
+  BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+  BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
+  BLENDTILE_RETURN_IF_ERROR(encode_shade_to_file(o.out, set.variants, opts, shade, e));
+  if (o.json) {
+    std::cout << json{{"id", src.id},          {"width", opts.width},
+                      {"height", opts.height}, {"x", opts.x},
+                      {"y", opts.y},           {"fn", shade_function_name(shade.function)},
+                      {"output", o.out}}
+                     .dump(2)
+              << "\n";
+  }
+  return Status::Ok();
+}
+
 Status run_score(const std::string& path) {
   BLENDTILE_ASSIGN_OR_RETURN(Image image, load_image(path, "file"));
   BLENDTILE_ASSIGN_OR_RETURN(Plane luma, extract_channel(image, Channel::kLuma));
@@ -349,10 +442,11 @@ int run(int argc, char** argv) {
   CLI::App app{"blendtile: seamless, repeatable blend tiles, tiled maps and blends"};
   app.require_subcommand(1);
   // Each command owns its flags: CLI11 binds an option to one variable.
-  TileFlags tile_flags, map_flags, blend_flags;
-  OutputFlags tile_out, map_out, blend_out;
-  MapFlags map_area, blend_area;
+  TileFlags tile_flags, map_flags, blend_flags, shade_flags;
+  OutputFlags tile_out, map_out, blend_out, shade_out;
+  MapFlags map_area, blend_area, shade_area;
   BlendFlags bf;
+  ShadeFlags sf;
   int variant = 0;
   std::string source_out, score_file;
 
@@ -378,12 +472,31 @@ int run(int argc, char** argv) {
   blend->add_option("--softness", bf.softness,
                     "Width of the transition, 0 hard, 1 near linear (0.2)");
 
+  CLI::App* shade = app.add_subcommand(
+      "shade", "Colour a tiled map through a function: marble, wood, clouds, ramp or normal");
+  add_tile_flags(*shade, shade_flags);
+  add_output_flags(*shade, shade_out);
+  add_map_flags(*shade, shade_area);
+  shade->add_option("--fn", sf.fn, "ramp | marble | wood | clouds | normal")->required();
+  shade->add_option("--stops", sf.stops,
+                    "Colour ramp, pos:rrggbb,… ascending in [0, 1] (ramp 0:000000,1:ffffff; "
+                    "marble, wood and clouds their own)");
+  shade->add_option("--fn-frequency", sf.frequency,
+                    "Marble veins / wood rings per tile, 1-256 (marble 4, wood 8)");
+  shade->add_option("--strength", sf.strength,
+                    "Marble/wood turbulence, normal: height of map value 1 in pixels, 0-1000 "
+                    "(marble 1, wood 0.5, normal 4)");
+  shade->add_option("--cover", sf.cover, "Clouds: 0 clear sky … 1 overcast (0.5)");
+  shade->add_option("--softness", sf.softness, "Clouds: width of the soft threshold, 0-1 (0.5)");
+  shade->add_option("--convention", sf.convention, "Normal: opengl (green up) | directx (opengl)");
+
   CLI::App* score = app.add_subcommand("score", "Print the seam score of an image (its luma)");
   score->add_option("file", score_file, "Image file")->required();
 
-  const std::set<std::string> commands = {"tile", "map", "blend", "score"};
+  const std::set<std::string> commands = {"tile", "map", "blend", "shade", "score"};
   if (argc > 1 && argv[1][0] != '-' && !commands.count(argv[1])) {
-    return fail(std::string("unknown command '") + argv[1] + "'; use tile, map, blend or score");
+    return fail(std::string("unknown command '") + argv[1] +
+                "'; use tile, map, blend, shade or score");
   }
   try {
     app.parse(argc, argv);
@@ -404,6 +517,9 @@ int run(int argc, char** argv) {
     } else if (blend->parsed()) {
       set_thread_count(blend_flags.threads);
       s = run_blend(blend_flags, blend_out, blend_area, bf);
+    } else if (shade->parsed()) {
+      set_thread_count(shade_flags.threads);
+      s = run_shade(shade_flags, shade_out, shade_area, sf);
     } else {
       s = run_score(score_file);
     }

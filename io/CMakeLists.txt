@@ -8,6 +8,7 @@ add_library(blendtile_io
   src/oiio_loader.cc
   src/png_bands.cc
   src/png_codec.cc
+  src/shade_encode.cc
 )
 add_library(blendtile::io ALIAS blendtile_io)
 target_include_directories(blendtile_io

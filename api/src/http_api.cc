@@ -8,9 +8,11 @@
 #include "blendtile/api/output_contract.h"
 #include "blendtile/api/problem.h"
 #include "blendtile/api/query.h"
+#include "blendtile/api/shade_query.h"
 #include "blendtile/blend.h"
 #include "blendtile/map.h"
 #include "blendtile/map_encode.h"
+#include "blendtile/shade_encode.h"
 
 namespace blendtile::api {
 namespace {
@@ -442,6 +444,27 @@ class Routes {
           });
   }
 
+  void get_shade(const Request& req, Response& res) {
+    static const auto kAllowed = [] {
+      auto allowed =
+          with_output({"width", "height", "x", "y", "seed", "arrangement", "patch", "sharpness"});
+      allowed.insert(shade_params().begin(), shade_params().end());
+      return allowed;
+    }();
+    serve(req, res, "shade", kAllowed,
+          [&](const Query& q, const TileInfo& tile, std::string& key) -> Result<Backend::Renderer> {
+            BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_of(q, tile, key));
+            BLENDTILE_ASSIGN_OR_RETURN(ShadeOptions shade, shade_of(q, key));
+            BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
+            BLENDTILE_RETURN_IF_ERROR(validate(out.encode, kShadeChannels));
+            BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, map.width, map.height));
+            key += "&" + out.key;
+            return Backend::Renderer([map, shade, out](const RenderInputs& in) {
+              return encode_shade(in.tiles.variants, map, shade, out.encode, gaussian_of(in, map));
+            });
+          });
+  }
+
   void get_healthz(const Request&, Response& res) { res.set_content("ok\n", "text/plain"); }
 
   void get_readyz(const Request&, Response& res) {
@@ -653,6 +676,7 @@ const RouteSpec kRoutes[] = {
     {"/v1/tiles/([^/]*)/source", "/v1/tiles/{id}/source", "GET, HEAD", &Routes::get_source},
     {"/v1/tiles/([^/]*)/map", "/v1/tiles/{id}/map", "GET, HEAD", &Routes::get_map},
     {"/v1/tiles/([^/]*)/blend", "/v1/tiles/{id}/blend", "GET, HEAD", &Routes::get_blend},
+    {"/v1/tiles/([^/]*)/shade", "/v1/tiles/{id}/shade", "GET, HEAD", &Routes::get_shade},
     {"/healthz", "/healthz", "GET, HEAD", &Routes::get_healthz},
     {"/readyz", "/readyz", "GET, HEAD", &Routes::get_readyz},
     {"/metrics", "/metrics", "GET, HEAD", &Routes::get_metrics},

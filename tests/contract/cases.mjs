@@ -30,6 +30,12 @@ export function goodCases(f) {
     { name: "a blend", method: "GET", target: blend, expect: 200 },
     { name: "a stochastic map", method: "GET", target: `${tile}/map?width=100&height=60&x=-7&arrangement=stochastic&patch=12&sharpness=2`, expect: 200 },
     { name: "a stochastic blend", method: "GET", target: `${blend}&arrangement=stochastic`, expect: 200 },
+    ...["ramp", "marble", "wood", "clouds", "normal"].map((fn) =>
+      ({ name: `a ${fn} shade`, method: "GET", target: `${tile}/shade?fn=${fn}&width=70&height=40&x=-9`, expect: 200 })),
+    { name: "a shade with stops", method: "GET", target: `${tile}/shade?fn=ramp&stops=0:102030,0.5:ff0000,1:ffffff&width=16&height=16`, expect: 200 },
+    { name: "a bad shade function", method: "GET", target: `${tile}/shade?fn=granite`, expect: 422 },
+    { name: "bad shade stops", method: "GET", target: `${tile}/shade?fn=ramp&stops=0.5:000000,0.2:ffffff`, expect: 422 },
+    { name: "a shade option of another function", method: "GET", target: `${tile}/shade?fn=marble&cover=0.5`, expect: 422 },
     { name: "the widest jpeg", method: "GET", target: `${tile}/map?format=jpeg&width=65500&height=8`, expect: 200 },
     { name: "the tallest png", method: "GET", target: `${tile}/map?width=8&height=1000000`, expect: 200 },
     { name: "a blend, not modified", method: "GET", target: blend, headers: { "If-None-Match": "*" }, expect: 304 },

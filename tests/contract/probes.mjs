@@ -15,6 +15,7 @@ export function baseRequests(f) {
     getTileSource: { path: `${tile}/source`, query: {} },
     getTileMap: { path: `${tile}/map`, query: small },
     getTileBlend: { path: `${tile}/blend`, query: { a: f.tex, b: f.texRgba, ...small } },
+    getTileShade: { path: `${tile}/shade`, query: { fn: "marble", ...small } },
   };
 }
 
@@ -31,6 +32,11 @@ const kQueryAlongside = {
   // With arrangement cells, patch and sharpness are refused whatever their value.
   patch: { arrangement: "stochastic" },
   sharpness: { arrangement: "stochastic" },
+};
+
+// The same, for one operation's parameters: each shade option applies to some functions only.
+const kQueryAlongsideOf = {
+  getTileShade: { cover: { fn: "clouds" }, softness: { fn: "clouds" }, convention: { fn: "normal" } },
 };
 
 // Recipe bounds whose probe needs more than the base recipe, and the ones left out (with why).
@@ -128,7 +134,8 @@ export function queryProbes(op, base) {
       continue;
     }
     if (p.in !== "query") continue;
-    const without = { ...base.query, ...kQueryAlongside[p.name] };
+    const alongside = kQueryAlongsideOf[op.id]?.[p.name] ?? kQueryAlongside[p.name];
+    const without = { ...base.query, ...alongside };
     delete without[p.name];
     if (p.required) {
       add(`${p.name} left out (required)`, without, "4xx");

@@ -1,0 +1,26 @@
+// Encoding a shaded map (shade.h): its rows rendered in bands, each band's rows in parallel, and
+// streamed to encode_rows in order, so a large image never exists whole and the shading costs a
+// share of the cores while the encoder runs. The same bytes for any thread count. Rules as
+// codec.h; thread-safe.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <string>
+
+#include "blendtile/codec.h"
+#include "blendtile/map.h"
+#include "blendtile/shade.h"
+
+namespace blendtile {
+
+// The shaded map of `variants` that `map` describes, 3 channels, encoded as `encode` says;
+// `gaussian` as MapRows takes it (null: made here when the map is stochastic).
+Result<Bytes> encode_shade(std::span<const Plane> variants, const MapOptions& map,
+                           const ShadeOptions& shade, const EncodeOptions& encode,
+                           std::shared_ptr<const GaussianTiles> gaussian = nullptr);
+Status encode_shade_to_file(const std::string& path, std::span<const Plane> variants,
+                            const MapOptions& map, const ShadeOptions& shade,
+                            const EncodeOptions& encode);
+
+}  // namespace blendtile
