@@ -123,7 +123,9 @@ async function showTile() {
   // A blend shown so far belongs to the previous tile.
   $("blend-img").removeAttribute("src");
   $("blend-download").removeAttribute("href");
-  for (const id of ["tiles", "map", "blend"]) $(id).hidden = false;
+  $("shade-img").removeAttribute("src");
+  $("shade-download").removeAttribute("href");
+  for (const id of ["tiles", "map", "blend", "shade"]) $(id).hidden = false;
 }
 
 function arrangement() {
@@ -214,7 +216,23 @@ async function showBlend(event) {
   }
 }
 
+// The map through the function picked, with the map's own parameters.
+async function showShade(event) {
+  if (event) event.preventDefault();
+  if (!tile) return;
+  const url = "/v1/tiles/" + tile.id + "/shade?fn=" + $("shade-fn").value + "&" + mapQuery() +
+              "&compression=1";
+  try {
+    await loadImage($("shade-img"), url);
+    $("shade-download").href = url;
+  } catch (error) {
+    if (!(error instanceof Superseded)) setStatus(error.message, true);
+  }
+}
+
 $("tile-form").addEventListener("submit", makeTile);
+$("shade-form").addEventListener("submit", showShade);
+$("shade-fn").addEventListener("change", showShade);
 $("map-form").addEventListener("submit", showMap);
 $("blend-form").addEventListener("submit", showBlend);
 for (const input of document.querySelectorAll("input[name=arrangement]")) {

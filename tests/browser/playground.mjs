@@ -41,7 +41,7 @@ try {
       return e instanceof HTMLImageElement ? [e.naturalWidth, e.naturalHeight] : [e.width, e.height];
     };
     return Object.fromEntries(["source-img", "tile-img", "source-2x2", "tile-2x2", "map-img",
-                               "blend-img"].map((id) => [id, size(id)]));
+                               "blend-img", "shade-img"].map((id) => [id, size(id)]));
   });
   const statusText = () => page.locator("#status").textContent();
   const loaded = (id) => page.waitForFunction((id) => document.getElementById(id).complete &&
@@ -190,6 +190,22 @@ try {
   }, asked);
   assert.deepEqual((await sizes())["map-img"], [512, 256]);
 
+  // The function picker: each function asked for with the map's parameters, shown at its size.
+  for (const fn of ["wood", "normal"]) {
+    const shadeAsked = page.waitForRequest((r) => r.url().includes(`/v1/tiles/${id}/shade?`));
+    await page.selectOption("#shade-fn", fn);
+    asked = (await shadeAsked).url();
+    assert.deepEqual(params(asked), { fn, ...cellsMap });
+    const response = await fetch(asked);
+    assert.equal(response.status, 200, asked);
+    assert.equal(response.headers.get("content-type"), "image/png", asked);
+    await page.waitForFunction((url) => {
+      const img = document.getElementById("shade-img");
+      return img.complete && img.naturalWidth > 0 && img.src === url;
+    }, asked);
+    assert.deepEqual((await sizes())["shade-img"], [512, 256]);
+  }
+
   // A tile from an uploaded texture (multipart), 128², its source a crop of the photograph.
   await page.check("input[name=source][value=texture]");
   await page.setInputFiles("#texture-file", texture);
@@ -218,7 +234,7 @@ try {
   const expected = (e) => e.includes("422") || (!serverTakesArrangement && e.includes("400"));
   assert.deepEqual(errors.filter((e) => !expected(e)), [], "errors in the page");
   console.log(`playground test: default tile ${defaultId} and map on load, Perlin tile ${id}, ` +
-              `texture tile, map, blend, arrangement toggle (stochastic ` +
+              `texture tile, map, blend, function picker, arrangement toggle (stochastic ` +
               `${serverTakesArrangement ? "rendered" : "URLs only; the server refuses them"}), ` +
               `problem shown; screenshot ${screenshot}`);
 } catch (error) {
