@@ -215,11 +215,26 @@ ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
   for (int i = 0; i < map.width; ++i) {
     const int64_t x = periodic_index(map.x + i, tile_width_);
     if (shade_.function == ShadeFunction::kMarble) {
-      column_[i] = static_cast<float>(2.0 * std::numbers::pi * shade_.frequency *
-                                      static_cast<double>(x) / tile_width_);
+      column_[i] = static_cast<float>(shade_.frequency * static_cast<double>(x) / tile_width_);
     } else if (shade_.function == ShadeFunction::kWood) {
       column_[i] = static_cast<float>(sin_squared(x, tile_width_));
     }
+  }
+  if (shade_.function == ShadeFunction::kNormal) return;
+  // The colour of each u in [0, 1] on a grid of kLutSteps: the ramp of u, or for marble of
+  // ½ + ½ sin(2πu) (u the phase in turns), for clouds of the soft threshold of u.
+  const BlendOptions threshold{1.0 - shade_.cover, shade_.softness};
+  lut_.resize(3 * (kLutSteps + 1));
+  for (int i = 0; i <= kLutSteps; ++i) {
+    const double u = static_cast<double>(i) / kLutSteps;
+    float v = static_cast<float>(u);
+    if (shade_.function == ShadeFunction::kMarble) {
+      v = static_cast<float>(0.5 + 0.5 * std::sin(2.0 * std::numbers::pi * u));
+    } else if (shade_.function == ShadeFunction::kClouds) {
+      v = blend_weight(v, threshold);
+    }
+    const std::array<float, 3> c = ramp_color(shade_.stops, v);
+    std::copy(c.begin(), c.end(), lut_.begin() + 3 * i);
   }
 }
 
@@ -227,15 +242,23 @@ ShadeRows::~ShadeRows() = default;
 
 void ShadeRows::shade_row(const float* m, int64_t y, float* out) const {
   const int width = map_.width;
-  const std::span<const ColorStop> stops = shade_.stops;
-  auto put = [&](int i, float v) {
-    const std::array<float, 3> c = ramp_color(stops, v);
-    std::copy(c.begin(), c.end(), out + 3 * i);
+  const float* lut = lut_.data();
+  // Linear between the grid's colours: exact where the function is linear (a ramp between
+  // stops), within (2π/kLutSteps)²/8 of marble's sine.
+  auto put = [&](int i, float u) {
+    const float p = u * kLutSteps;
+    const int j = std::min(static_cast<int>(p), kLutSteps - 1);
+    const float t = p - static_cast<float>(j);
+    const float* c = lut + 3 * j;
+    for (int k = 0; k < 3; ++k) out[3 * i + k] = c[k] + (c[k + 3] - c[k]) * t;
   };
   switch (shade_.function) {
     case ShadeFunction::kMarble: {
-      const float k = static_cast<float>(2.0 * std::numbers::pi * shade_.strength);
-      for (int i = 0; i < width; ++i) put(i, 0.5f + 0.5f * std::sin(column_[i] + k * m[i]));
+      const float k = static_cast<float>(shade_.strength);
+      for (int i = 0; i < width; ++i) {
+        const float turns = column_[i] + k * m[i];
+        put(i, turns - std::floor(turns));
+      }
       break;
     }
     case ShadeFunction::kWood: {
@@ -248,13 +271,8 @@ void ShadeRows::shade_row(const float* m, int64_t y, float* out) const {
       }
       break;
     }
-    case ShadeFunction::kClouds: {
-      const BlendOptions threshold{1.0 - shade_.cover, shade_.softness};
-      for (int i = 0; i < width; ++i) put(i, blend_weight(m[i], threshold));
-      break;
-    }
-    default:
-      for (int i = 0; i < width; ++i) put(i, m[i]);
+    default:  // ramp and clouds: the map value itself, clamped
+      for (int i = 0; i < width; ++i) put(i, std::clamp(m[i], 0.0f, 1.0f));
   }
 }
 

@@ -4,6 +4,8 @@
 #include <vector>
 
 #include "blendtile/parallel.h"
+#include "png_bands.h"
+#include "png_codec.h"
 
 namespace blendtile {
 namespace {
@@ -38,12 +40,31 @@ class BandedRows {
   int first_ = -kBandRows;
 };
 
+// PNGs at zlib levels 1–9 go through the band writer (png_bands.h: rows rendered, filtered and
+// deflated on every thread), as stochastic maps do; the rest stream to encode_rows.
+bool bands_apply(const EncodeOptions& e) {
+  return e.format == Format::kPng && !e.png_via_openimageio && e.compression >= 1 &&
+         (e.bits == 8 || e.bits == 16);
+}
+
+Status encode_bands(const ShadeRows& rows, const EncodeOptions& e, const ByteSink& sink) {
+  const MapOptions& map = rows.map();
+  return png_encode_bands(
+      map.width, map.height, kShadeChannels,
+      [&rows](int y, float* row) { rows.rows(y, y + 1, row); }, e, sink);
+}
+
 }  // namespace
 
 Result<Bytes> encode_shade(std::span<const Plane> variants, const MapOptions& map,
                            const ShadeOptions& shade, const EncodeOptions& encode,
                            std::shared_ptr<const GaussianTiles> gaussian) {
   const ShadeRows rows(variants, map, shade, std::move(gaussian));
+  if (bands_apply(encode)) {
+    Bytes out;
+    BLENDTILE_RETURN_IF_ERROR(encode_bands(rows, encode, append_to(out)));
+    return out;
+  }
   BandedRows bands(rows);
   return encode_rows(
       map.width, map.height, kShadeChannels, [&](int y, float* out) { bands.row(y, out); }, encode);
@@ -53,6 +74,10 @@ Status encode_shade_to_file(const std::string& path, std::span<const Plane> vari
                             const MapOptions& map, const ShadeOptions& shade,
                             const EncodeOptions& encode) {
   const ShadeRows rows(variants, map, shade);
+  if (bands_apply(encode)) {
+    return write_streamed(path,
+                          [&](const ByteSink& sink) { return encode_bands(rows, encode, sink); });
+  }
   BandedRows bands(rows);
   return encode_rows_to_file(
       path, map.width, map.height, kShadeChannels, [&](int y, float* out) { bands.row(y, out); },

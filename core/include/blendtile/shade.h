@@ -108,7 +108,9 @@ class ShadeRows {
   int tile_width_, tile_height_;
   // The map rows rendered: the window itself, or for normal one pixel more on every side.
   std::unique_ptr<MapRows> source_;
-  std::vector<float> column_;  // per column: marble's 2π f X/W, wood's sin²(πX/W)
+  std::vector<float> column_;  // per column: marble's f X/W (in turns), wood's sin²(πX/W)
+  static constexpr int kLutSteps = 4096;
+  std::vector<float> lut_;  // (kLutSteps + 1) × 3: the colour of u = i / kLutSteps
 };
 
 // The whole shaded image (3 channels), rows in parallel: the same samples for any thread count.

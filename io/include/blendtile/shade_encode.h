@@ -1,7 +1,7 @@
-// Encoding a shaded map (shade.h): its rows rendered in bands, each band's rows in parallel, and
-// streamed to encode_rows in order, so a large image never exists whole and the shading costs a
-// share of the cores while the encoder runs. The same bytes for any thread count. Rules as
-// codec.h; thread-safe.
+// Encoding a shaded map (shade.h) without it ever existing whole. A PNG at zlib levels 1–9 goes
+// through the band writer stochastic maps use (rows shaded, Paeth-filtered and deflated on every
+// thread); other formats and level 0 take bands of rows shaded in parallel and streamed to
+// encode_rows in order. The same bytes for any thread count. Rules as codec.h; thread-safe.
 #pragma once
 
 #include <memory>
