@@ -3,7 +3,7 @@ if(NOT benchmark_FOUND)
   message(FATAL_ERROR "Google Benchmark is missing: apt-get install libbenchmark-dev "
                       "(or scripts/install-deps.sh; -DBLENDTILE_BUILD_BENCH=OFF builds without the benchmarks)")
 endif()
-add_executable(blendtile_bench core_bench.cc deflate_bench.cc stochastic_bench.cc)
+add_executable(blendtile_bench core_bench.cc deflate_bench.cc shade_bench.cc stochastic_bench.cc)
 # deflate_bench.cc measures the deflater inside the I/O library (io/src) beside libdeflate's;
 # stochastic_bench.cc quantizes as its PNG encoder does.
 target_include_directories(blendtile_bench PRIVATE ${PROJECT_SOURCE_DIR}/io/src)

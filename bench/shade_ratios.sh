@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Issue 15's figure: a 4096² shade of a 256² tile (4 variants) against the same map alone, per
+# function (medians of REPS repetitions of bench/shade_bench.cc): the rows an encoder takes, and the
+# 8-bit PNG at zlib level 6 the server makes by default.
+#   bench/shade_ratios.sh [REPS]
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+source "$root/bench/bench_lib.sh"
+bench_ready
+reps=${1:-5}
+build=${BUILD_DIR:-$root/build}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$build/bench/blendtile_bench" --benchmark_filter='BM_MapRows|BM_ShadeRows|BM_MapEncodePng|BM_ShadeEncodePng' \
+  --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true \
+  --benchmark_format=json >"$work/shade.json"
+python3 - "$work/shade.json" <<'PY'
+import json, sys
+med = {b["run_name"]: b for b in json.load(open(sys.argv[1]))["benchmarks"]
+       if b.get("aggregate_name") == "median"}
+def ms(name): return med[name]["real_time"] * {"ms": 1, "us": 1e-3, "ns": 1e-6}[med[name]["time_unit"]]
+fns = ["ramp", "marble", "wood", "clouds", "normal"]
+render, encode = ms("BM_MapRows/real_time"), ms("BM_MapEncodePng/real_time")
+print(f"4096² map alone: rows {render:.1f} ms, PNG {encode:.1f} ms")
+for i, fn in enumerate(fns):
+    r = ms(f"BM_ShadeRows/{i}/real_time")
+    e = ms(f"BM_ShadeEncodePng/{i}/real_time")
+    print(f"{fn:>7}: rows {r:7.1f} ms ({r / render:5.2f}x the map's; the shading itself "
+          f"{(r - render) / render:5.2f}x); PNG {e:7.1f} ms ({e / encode:5.2f}x the map's)")
+PY
