@@ -242,7 +242,7 @@ paths:
           through `stops`. wood: v = frac(f·r + k·M) through `stops`, with the periodic radius
           r = √((sin²(πx/W) + sin²(πy/H))/2) (rings round the tile's corners, continuous across
           its edges). clouds: v = smoothstep(1 − cover − softness/2, 1 − cover + softness/2, M)
-          from sky to white through `stops`. normal: M as a height field, a tangent-space normal
+          (M clamped to [0, 1]) from sky to white through `stops`. normal: M as a height field, a tangent-space normal
           n ∝ (−s ∂M/∂x, ±s ∂M/∂y, 1) from central differences on the plane (a window's edge
           pixels use their real neighbours, so pieces join exactly), RGB = (n + 1)/2. An option
           that does not apply to fn gets 422 naming it.

@@ -1,0 +1,105 @@
+// The shade encoder in every format: decoded, the pixels of render_shade within each format's
+// quantization; PNGs of the band writer the same pixels as the plain path's; the same bytes for
+// any thread count.
+#include "blendtile/shade_encode.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "blendtile/parallel.h"
+#include "blendtile/tile.h"
+#include "test_util.h"
+
+namespace blendtile {
+namespace {
+
+std::vector<Plane> tiles() {
+  TileRecipe r;
+  r.width = r.height = 64;
+  r.variants = 2;
+  r.border = 8;
+  return make_tiles(r, nullptr)->variants;
+}
+
+ShadeOptions marble() {
+  ShadeOptions o;
+  o.function = ShadeFunction::kMarble;
+  return o;
+}
+
+// The largest difference of decoded samples from the rendered ones.
+double worst_difference(const Image& decoded, const Image& rendered) {
+  EXPECT_EQ(decoded.width(), rendered.width());
+  EXPECT_EQ(decoded.height(), rendered.height());
+  EXPECT_EQ(decoded.channels(), 3);
+  if (decoded.width() != rendered.width() || decoded.height() != rendered.height() ||
+      decoded.channels() != 3) {
+    return 1e9;
+  }
+  double worst = 0;
+  const size_t n = size_t(rendered.width()) * rendered.height() * 3;
+  for (size_t i = 0; i < n; ++i) {
+    worst = std::max(worst, std::abs(double(decoded.data()[i]) - rendered.data()[i]));
+  }
+  return worst;
+}
+
+TEST(ShadeEncode, EveryFormatDecodesToTheRenderedPixels) {
+  const std::vector<Plane> t = tiles();
+  const MapOptions map{150, 90, -31, 7, 3};
+  const Image rendered = render_shade(t, map, marble());
+  struct Case {
+    Format format;
+    int bits, compression;
+    double tolerance;
+  };
+  const Case cases[] = {
+      {Format::kPng, 8, 6, 0.5 / 255 + 1e-6},
+      {Format::kPng, 8, 0, 0.5 / 255 + 1e-6},
+      {Format::kPng, 16, 1, 0.5 / 65535 + 1e-6},
+      {Format::kTiff, 8, 6, 0.5 / 255 + 1e-6},
+      {Format::kTiff, 16, 6, 0.5 / 65535 + 1e-6},
+      {Format::kTiff, 32, 6, 0},
+      {Format::kExr, 16, 6, 1e-3},
+      {Format::kExr, 32, 6, 0},
+      {Format::kRaw, 32, 6, 0},
+      {Format::kJpeg, 8, 6, 0.25},
+  };
+  for (const Case& c : cases) {
+    EncodeOptions e;
+    e.format = c.format;
+    e.bits = c.bits;
+    e.compression = c.compression;
+    Result<Bytes> bytes = encode_shade(t, map, marble(), e);
+    ASSERT_TRUE(bytes.ok()) << format_name(c.format) << c.bits << ": " << bytes.status().ToString();
+    Result<Image> decoded = c.format == Format::kRaw ? decode_raw(*bytes, map.width, map.height, 3)
+                                                     : decode_image(*bytes);
+    ASSERT_TRUE(decoded.ok()) << format_name(c.format) << c.bits;
+    EXPECT_LE(worst_difference(*decoded, rendered), c.tolerance)
+        << format_name(c.format) << " " << c.bits << " bits, level " << c.compression;
+  }
+}
+
+TEST(ShadeEncode, SameBytesForAnyThreadCountAndFile) {
+  const std::vector<Plane> t = tiles();
+  const MapOptions map{300, 200, 5, -9, 1, Arrangement::kStochastic};
+  for (int level : {0, 1, 6, 9}) {
+    EncodeOptions e;
+    e.compression = level;
+    set_thread_count(1);
+    Result<Bytes> one = encode_shade(t, map, marble(), e);
+    set_thread_count(3);
+    Result<Bytes> three = encode_shade(t, map, marble(), e);
+    ASSERT_TRUE(one.ok() && three.ok());
+    EXPECT_EQ(*one, *three) << "level " << level;
+    test::TempDir dir;
+    const std::string path = dir.file("shade.png");
+    ASSERT_TRUE(encode_shade_to_file(path, t, map, marble(), e).ok());
+    EXPECT_EQ(*read_file(path), *one) << "level " << level;
+  }
+  set_thread_count(0);
+}
+
+}  // namespace
+}  // namespace blendtile
