@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "blendtile/blend.h"
+#include "blendtile/map_layout.h"
 #include "blendtile/parallel.h"
 #include "blendtile/periodic.h"
 
@@ -211,16 +212,10 @@ ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
     source.y -= 1;
   }
   source_ = std::make_unique<MapRows>(variants, source, std::move(gaussian));
-  column_.resize(map.width);
-  for (int i = 0; i < map.width; ++i) {
-    const int64_t x = periodic_index(map.x + i, tile_width_);
-    if (shade_.function == ShadeFunction::kMarble) {
-      column_[i] = static_cast<float>(shade_.frequency * static_cast<double>(x) / tile_width_);
-    } else if (shade_.function == ShadeFunction::kWood) {
-      column_[i] = static_cast<float>(sin_squared(x, tile_width_));
-    }
-  }
   if (shade_.function == ShadeFunction::kNormal) return;
+  column_.resize(map.width);
+  for (int i = 0; i < map.width; ++i)
+    column_[i] = column_of(periodic_index(map.x + i, tile_width_));
   // The colour of each u in [0, 1] on a grid of kLutSteps: the ramp of u, or for marble of
   // ½ + ½ sin(2πu) (u the phase in turns), for clouds of the soft threshold of u.
   const BlendOptions threshold{1.0 - shade_.cover, shade_.softness};
@@ -236,12 +231,38 @@ ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
     const std::array<float, 3> c = ramp_color(shade_.stops, v);
     std::copy(c.begin(), c.end(), lut_.begin() + 3 * i);
   }
+  // A cells map shows each variant at its own tile coordinates, so its shaded rows are the
+  // shaded variants' rows: shade those once (the same operations on the same values, so the same
+  // floats) and copy, as the map itself does.
+  const int64_t samples = int64_t{tile_width_} * tile_height_ * variants.size();
+  if (map.arrangement != Arrangement::kCells || samples > kMaxShadedTileSamples) return;
+  std::vector<float> tile_column(tile_width_);
+  for (int x = 0; x < tile_width_; ++x) tile_column[x] = column_of(x);
+  const size_t tile_floats = size_t(tile_width_) * tile_height_ * kShadeChannels;
+  shaded_tiles_.resize(tile_floats * variants.size());
+  parallel_for(static_cast<int>(variants.size()) * tile_height_, 64, [&](int begin, int end) {
+    for (int r = begin; r < end; ++r) {
+      const int v = r / tile_height_, ty = r % tile_height_;
+      shade_row(variants[v].row(ty), tile_column.data(), tile_width_, ty,
+                shaded_tiles_.data() + tile_floats * v + size_t(ty) * tile_width_ * kShadeChannels);
+    }
+  });
+}
+
+float ShadeRows::column_of(int64_t tile_x) const {
+  if (shade_.function == ShadeFunction::kMarble) {
+    return static_cast<float>(shade_.frequency * static_cast<double>(tile_x) / tile_width_);
+  }
+  if (shade_.function == ShadeFunction::kWood) {
+    return static_cast<float>(sin_squared(tile_x, tile_width_));
+  }
+  return 0.0f;
 }
 
 ShadeRows::~ShadeRows() = default;
 
-void ShadeRows::shade_row(const float* m, int64_t y, float* out) const {
-  const int width = map_.width;
+void ShadeRows::shade_row(const float* m, const float* column, int width, int64_t y,
+                          float* out) const {
   const float* lut = lut_.data();
   // Linear between the grid's colours: exact where the function is linear (a ramp between
   // stops), within (2π/kLutSteps)²/8 of marble's sine.
@@ -256,7 +277,7 @@ void ShadeRows::shade_row(const float* m, int64_t y, float* out) const {
     case ShadeFunction::kMarble: {
       const float k = static_cast<float>(shade_.strength);
       for (int i = 0; i < width; ++i) {
-        const float turns = column_[i] + k * m[i];
+        const float turns = column[i] + k * m[i];
         put(i, turns - std::floor(turns));
       }
       break;
@@ -266,7 +287,7 @@ void ShadeRows::shade_row(const float* m, int64_t y, float* out) const {
           static_cast<float>(sin_squared(periodic_index(y, tile_height_), tile_height_));
       const float f = static_cast<float>(shade_.frequency), k = static_cast<float>(shade_.strength);
       for (int i = 0; i < width; ++i) {
-        const float ring = f * std::sqrt(0.5f * (column_[i] + row)) + k * m[i];
+        const float ring = f * std::sqrt(0.5f * (column[i] + row)) + k * m[i];
         put(i, ring - std::floor(ring));
       }
       break;
@@ -304,10 +325,26 @@ void ShadeRows::rows(int begin, int end, float* out) const {
     }
     return;
   }
+  if (!shaded_tiles_.empty()) {
+    const size_t tile_floats = size_t(tile_width_) * tile_height_ * kShadeChannels;
+    const int variants = static_cast<int>(shaded_tiles_.size() / tile_floats);
+    for (int r = begin; r < end; ++r) {
+      const int ty = map_tile_row(map_, tile_height_, r);
+      float* row = out + size_t(r - begin) * out_row;
+      for_each_cell_run(map_, tile_width_, tile_height_, variants, r,
+                        [&](int variant, int tx, int length, int x) {
+                          const float* from = shaded_tiles_.data() + tile_floats * variant +
+                                              (size_t(ty) * tile_width_ + tx) * kShadeChannels;
+                          std::copy_n(from, size_t(length) * kShadeChannels,
+                                      row + size_t(x) * kShadeChannels);
+                        });
+    }
+    return;
+  }
   std::vector<float> m(map_.width);
   for (int r = begin; r < end; ++r) {
     source_->row(r, m.data());
-    shade_row(m.data(), map_.y + r, out + size_t(r - begin) * out_row);
+    shade_row(m.data(), column_.data(), map_.width, map_.y + r, out + size_t(r - begin) * out_row);
   }
 }
 

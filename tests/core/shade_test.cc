@@ -114,6 +114,30 @@ TEST(Shade, ColourFunctionsMatchTheirFormulas) {
   }
 }
 
+// A tile set over kMaxShadedTileSamples is shaded pixel by pixel rather than once per variant:
+// the same formulas hold.
+TEST(Shade, LargeTileSetsMatchTheFormulasToo) {
+  const int w = 2049, h = 2048;
+  ASSERT_GT(int64_t{w} * h, kMaxShadedTileSamples);
+  const std::vector<Plane> tiles = {test::random_plane(w, h, 5)};
+  const MapOptions map{60, 40, -30, 2030, 0};
+  const Plane m = render_map(tiles, map);
+  for (ShadeFunction f : {ShadeFunction::kRamp, ShadeFunction::kMarble, ShadeFunction::kWood,
+                          ShadeFunction::kClouds}) {
+    const ShadeOptions o = options(f);
+    const Image image = render_shade(tiles, map, o);
+    int off = 0;
+    for (int y = 0; y < map.height; ++y) {
+      for (int x = 0; x < map.width; ++x) {
+        const double v = value_reference(o, m.at(x, y), map.x + x, map.y + y, w, h);
+        const std::array<double, 3> c = ramp_reference(o.stops, v);
+        for (int k = 0; k < 3; ++k) off += std::abs(image.pixel(x, y)[k] - c[k]) > 1e-3;
+      }
+    }
+    EXPECT_LE(off, f == ShadeFunction::kWood ? 6 : 0) << shade_function_name(f);
+  }
+}
+
 TEST(Shade, BlackToWhiteRampIsTheMap) {
   const std::vector<Plane> tiles = perlin_tiles(64, 64, 3);
   const MapOptions map{200, 130, 13, -71, 9};

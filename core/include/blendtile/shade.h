@@ -88,6 +88,11 @@ std::array<float, 3> ramp_color(std::span<const ColorStop> stops, float v);
 
 inline constexpr int kShadeChannels = 3;
 
+// A cells map of a tile set of at most this many samples (W × H × variants) is shaded once per
+// variant and its rows copied (the same floats as shading each pixel; 12 floats a sample); a
+// larger one, a stochastic map and a normal map are shaded pixel by pixel.
+inline constexpr int64_t kMaxShadedTileSamples = int64_t{1} << 22;
+
 // The shaded map of `variants` that `map` describes, rows at a time: options as resolved() gives
 // them. rows() is const and may run on many threads at once; `variants` must outlive the object.
 class ShadeRows {
@@ -100,7 +105,8 @@ class ShadeRows {
   void rows(int begin, int end, float* out) const;
 
  private:
-  void shade_row(const float* m, int64_t y, float* out) const;
+  float column_of(int64_t tile_x) const;
+  void shade_row(const float* m, const float* column, int width, int64_t y, float* out) const;
   void normal_row(const float* above, const float* m, const float* below, float* out) const;
 
   MapOptions map_;
@@ -110,7 +116,8 @@ class ShadeRows {
   std::unique_ptr<MapRows> source_;
   std::vector<float> column_;  // per column: marble's f X/W (in turns), wood's sin²(πX/W)
   static constexpr int kLutSteps = 4096;
-  std::vector<float> lut_;  // (kLutSteps + 1) × 3: the colour of u = i / kLutSteps
+  std::vector<float> lut_;           // (kLutSteps + 1) × 3: the colour of u = i / kLutSteps
+  std::vector<float> shaded_tiles_;  // cells, not normal: each variant shaded, W × H × 3 each
 };
 
 // The whole shaded image (3 channels), rows in parallel: the same samples for any thread count.
