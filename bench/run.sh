@@ -15,3 +15,4 @@ echo "blendtile benchmarks on $(nproc) cores, $(date -u +%Y-%m-%d)"
 "$root/bench/serve_vs_nginx.sh" 5 5 | tail -6
 "$root/bench/core_ratios.sh" 5
 "$root/bench/tile_vs_convsep.sh" 10
+"$root/bench/shade_ratios.sh" 5
