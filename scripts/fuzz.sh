@@ -3,14 +3,14 @@
 # growing a working corpus in build-fuzz/corpus/ from the seeds in fuzz/corpus/. Prints each
 # target's executions and coverage; exits non-zero on the first crash, leak or failed check
 # (the input is left as build-fuzz/crash-*; add it to fuzz/corpus/ with the fix).
-#   scripts/fuzz.sh [SECONDS] [TARGET…]    default 60 s each, all of recipe query decode hinted_deflate
+#   scripts/fuzz.sh [SECONDS] [TARGET…]    default 60 s each, all of recipe query shade decode hinted_deflate
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
 seconds=${1:-60}
 shift || true
 targets=("$@")
-[[ ${#targets[@]} -gt 0 ]] || targets=(recipe query decode hinted_deflate)
+[[ ${#targets[@]} -gt 0 ]] || targets=(recipe query shade decode hinted_deflate)
 
 scripts/install-deps.sh --fuzz >/dev/null
 CC=clang CXX=clang++ scripts/build.sh build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
