@@ -199,8 +199,10 @@ std::array<float, 3> ramp_color(std::span<const ColorStop> stops, float v) {
 }
 
 ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
-                     const ShadeOptions& shade, std::shared_ptr<const GaussianTiles> gaussian)
-    : map_(map),
+                     const ShadeOptions& shade, std::shared_ptr<const GaussianTiles> gaussian,
+                     int64_t max_shaded_tile_samples)
+    : variants_(variants),
+      map_(map),
       shade_(resolved(shade)),
       tile_width_(variants[0].width()),
       tile_height_(variants[0].height()) {
@@ -212,7 +214,31 @@ ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
     source.y -= 1;
   }
   source_ = std::make_unique<MapRows>(variants, source, std::move(gaussian));
-  if (shade_.function == ShadeFunction::kNormal) return;
+  const int64_t samples = int64_t{tile_width_} * tile_height_ * variants.size();
+  const bool shade_tiles =
+      map.arrangement == Arrangement::kCells && samples <= max_shaded_tile_samples;
+  const size_t tile_floats = size_t(tile_width_) * tile_height_ * kShadeChannels;
+  if (shade_.function == ShadeFunction::kNormal) {
+    if (!shade_tiles) return;
+    // Each variant's normals with its own pixels as neighbours: right inside the cell; rows()
+    // recomputes the cells' edges from their real neighbours.
+    shaded_tiles_.resize(tile_floats * variants.size());
+    parallel_for(static_cast<int>(variants.size()) * tile_height_, 64, [&](int begin, int end) {
+      std::vector<float> above(tile_width_ + 2), row(tile_width_ + 2), below(tile_width_ + 2);
+      for (int r = begin; r < end; ++r) {
+        const int v = r / tile_height_, ty = r % tile_height_;
+        for (int x = -1; x <= tile_width_; ++x) {
+          above[x + 1] = variants[v].at_periodic(x, ty - 1);
+          row[x + 1] = variants[v].at_periodic(x, ty);
+          below[x + 1] = variants[v].at_periodic(x, ty + 1);
+        }
+        normal_row(
+            above.data(), row.data(), below.data(), tile_width_,
+            shaded_tiles_.data() + tile_floats * v + size_t(ty) * tile_width_ * kShadeChannels);
+      }
+    });
+    return;
+  }
   column_.resize(map.width);
   for (int i = 0; i < map.width; ++i)
     column_[i] = column_of(periodic_index(map.x + i, tile_width_));
@@ -234,11 +260,9 @@ ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
   // A cells map shows each variant at its own tile coordinates, so its shaded rows are the
   // shaded variants' rows: shade those once (the same operations on the same values, so the same
   // floats) and copy, as the map itself does.
-  const int64_t samples = int64_t{tile_width_} * tile_height_ * variants.size();
-  if (map.arrangement != Arrangement::kCells || samples > kMaxShadedTileSamples) return;
+  if (!shade_tiles) return;
   std::vector<float> tile_column(tile_width_);
   for (int x = 0; x < tile_width_; ++x) tile_column[x] = column_of(x);
-  const size_t tile_floats = size_t(tile_width_) * tile_height_ * kShadeChannels;
   shaded_tiles_.resize(tile_floats * variants.size());
   parallel_for(static_cast<int>(variants.size()) * tile_height_, 64, [&](int begin, int end) {
     for (int r = begin; r < end; ++r) {
@@ -298,30 +322,50 @@ void ShadeRows::shade_row(const float* m, const float* column, int width, int64_
 }
 
 // n = (−s ∂h/∂x, ±s ∂h/∂y, 1) normalized, with central differences in pixels: the image's y runs
-// down, so OpenGL's +Y up takes +s ∂h/∂y and DirectX's +Y down −s ∂h/∂y.
-void ShadeRows::normal_row(const float* above, const float* m, const float* below,
+// down, so OpenGL's +Y up takes +s ∂h/∂y and DirectX's +Y down −s ∂h/∂y. One function for every
+// path, so they give the same floats.
+inline void normal_pixel(float left, float right, float up, float down, float s, float sy,
+                         float* out) {
+  const float nx = -s * 0.5f * (right - left);
+  const float ny = sy * 0.5f * (down - up);
+  const float inv = 1.0f / std::sqrt(nx * nx + ny * ny + 1.0f);
+  out[0] = 0.5f * (nx * inv + 1.0f);
+  out[1] = 0.5f * (ny * inv + 1.0f);
+  out[2] = 0.5f * (inv + 1.0f);
+}
+
+void ShadeRows::normal_row(const float* above, const float* m, const float* below, int width,
                            float* out) const {
   const float s = static_cast<float>(shade_.strength);
   const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
-  for (int i = 0; i < map_.width; ++i) {
-    const float nx = -s * 0.5f * (m[i + 2] - m[i]);
-    const float ny = sy * 0.5f * (below[i + 1] - above[i + 1]);
-    const float inv = 1.0f / std::sqrt(nx * nx + ny * ny + 1.0f);
-    out[3 * i] = 0.5f * (nx * inv + 1.0f);
-    out[3 * i + 1] = 0.5f * (ny * inv + 1.0f);
-    out[3 * i + 2] = 0.5f * (inv + 1.0f);
+  for (int i = 0; i < width; ++i) {
+    normal_pixel(m[i], m[i + 2], above[i + 1], below[i + 1], s, sy, out + 3 * i);
   }
+}
+
+// The normal at plane (x, y) of a cells map, its neighbours read from the cells they are in.
+void ShadeRows::normal_at(int64_t x, int64_t y, float* out) const {
+  const int variants = static_cast<int>(variants_.size());
+  auto height = [&](int64_t px, int64_t py) {
+    const int v =
+        cell_variant(map_.seed, period_of(px, tile_width_), period_of(py, tile_height_), variants);
+    return variants_[v].at_periodic(px, py);
+  };
+  const float s = static_cast<float>(shade_.strength);
+  const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
+  normal_pixel(height(x - 1, y), height(x + 1, y), height(x, y - 1), height(x, y + 1), s, sy, out);
 }
 
 void ShadeRows::rows(int begin, int end, float* out) const {
   const size_t out_row = static_cast<size_t>(map_.width) * kShadeChannels;
-  if (shade_.function == ShadeFunction::kNormal) {
+  if (shade_.function == ShadeFunction::kNormal && shaded_tiles_.empty()) {
     const int width = map_.width + 2;
     std::vector<float> m(static_cast<size_t>(width) * (end - begin + 2));
     for (int r = begin; r < end + 2; ++r) source_->row(r, m.data() + size_t(r - begin) * width);
     for (int r = begin; r < end; ++r) {
       const float* center = m.data() + size_t(r - begin + 1) * width;
-      normal_row(center - width, center, center + width, out + size_t(r - begin) * out_row);
+      normal_row(center - width, center, center + width, map_.width,
+                 out + size_t(r - begin) * out_row);
     }
     return;
   }
@@ -337,6 +381,18 @@ void ShadeRows::rows(int begin, int end, float* out) const {
                                               (size_t(ty) * tile_width_ + tx) * kShadeChannels;
                           std::copy_n(from, size_t(length) * kShadeChannels,
                                       row + size_t(x) * kShadeChannels);
+                          if (shade_.function != ShadeFunction::kNormal) return;
+                          // The cell's edges: their neighbours across the edge are another
+                          // cell's.
+                          const int64_t y = map_.y + r;
+                          const bool edge_row = ty == 0 || ty == tile_height_ - 1;
+                          for (int i = 0; i < length; ++i) {
+                            if (!edge_row && i == 1 && length > 2) i = length - 1;
+                            const int t = tx + i;
+                            if (edge_row || t == 0 || t == tile_width_ - 1) {
+                              normal_at(map_.x + x + i, y, row + size_t(x + i) * kShadeChannels);
+                            }
+                          }
                         });
     }
     return;

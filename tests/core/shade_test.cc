@@ -138,6 +138,30 @@ TEST(Shade, LargeTileSetsMatchTheFormulasToo) {
   }
 }
 
+// A cells map shaded once per variant (normals at the cells' edges from their real neighbours)
+// and pixel by pixel: the same floats, for every function.
+TEST(Shade, ShadedTilesGiveTheSameFloatsAsEachPixel) {
+  // Variants of make_tiles share their border band, so a neighbour across a cell's edge equals
+  // the one the tile wraps to; random variants share nothing, and tell the two apart.
+  const std::vector<Plane> random = {test::random_plane(32, 16, 1), test::random_plane(32, 16, 2),
+                                     test::random_plane(32, 16, 3)};
+  for (int variants : {1, 3, 0}) {
+    const std::vector<Plane> tiles = variants ? perlin_tiles(32, 16, variants) : random;
+    const MapOptions map{150, 70, -47, -9, 6};
+    for (ShadeFunction f : kAll) {
+      ShadeOptions o = options(f);
+      o.strength = f == ShadeFunction::kNormal ? 40 : o.strength;  // steep: edges matter
+      const ShadeRows copied(tiles, map, o), each_pixel(tiles, map, o, nullptr, 0);
+      std::vector<float> a(size_t(map.width) * map.height * 3), b(a.size());
+      copied.rows(0, map.height, a.data());
+      each_pixel.rows(0, map.height, b.data());
+      size_t differing = 0;
+      for (size_t i = 0; i < a.size(); ++i) differing += a[i] != b[i];
+      EXPECT_EQ(differing, 0u) << shade_function_name(f) << ", " << tiles.size() << " variants";
+    }
+  }
+}
+
 TEST(Shade, BlackToWhiteRampIsTheMap) {
   const std::vector<Plane> tiles = perlin_tiles(64, 64, 3);
   const MapOptions map{200, 130, 13, -71, 9};

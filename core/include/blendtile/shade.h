@@ -89,8 +89,9 @@ std::array<float, 3> ramp_color(std::span<const ColorStop> stops, float v);
 inline constexpr int kShadeChannels = 3;
 
 // A cells map of a tile set of at most this many samples (W × H × variants) is shaded once per
-// variant and its rows copied (the same floats as shading each pixel; 12 floats a sample); a
-// larger one, a stochastic map and a normal map are shaded pixel by pixel.
+// variant and its rows copied, normals at the cells' edges computed from their real neighbours
+// (the same floats as shading each pixel; 12 bytes a sample); a larger one and a stochastic map
+// are shaded pixel by pixel.
 inline constexpr int64_t kMaxShadedTileSamples = int64_t{1} << 22;
 
 // The shaded map of `variants` that `map` describes, rows at a time: options as resolved() gives
@@ -98,7 +99,8 @@ inline constexpr int64_t kMaxShadedTileSamples = int64_t{1} << 22;
 class ShadeRows {
  public:
   ShadeRows(std::span<const Plane> variants, const MapOptions& map, const ShadeOptions& shade,
-            std::shared_ptr<const GaussianTiles> gaussian = nullptr);
+            std::shared_ptr<const GaussianTiles> gaussian = nullptr,
+            int64_t max_shaded_tile_samples = kMaxShadedTileSamples);
   ~ShadeRows();
   const MapOptions& map() const { return map_; }
   // Rows [begin, end) of the image: (end − begin) × map.width × 3 floats.
@@ -107,8 +109,11 @@ class ShadeRows {
  private:
   float column_of(int64_t tile_x) const;
   void shade_row(const float* m, const float* column, int width, int64_t y, float* out) const;
-  void normal_row(const float* above, const float* m, const float* below, float* out) const;
+  void normal_row(const float* above, const float* m, const float* below, int width,
+                  float* out) const;
+  void normal_at(int64_t x, int64_t y, float* out) const;
 
+  std::span<const Plane> variants_;
   MapOptions map_;
   ShadeOptions shade_;
   int tile_width_, tile_height_;
