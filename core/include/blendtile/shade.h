@@ -88,11 +88,11 @@ std::array<float, 3> ramp_color(std::span<const ColorStop> stops, float v);
 
 inline constexpr int kShadeChannels = 3;
 
-// A cells map of a tile set of at most this many samples (W × H × variants) is shaded once per
-// variant and its rows copied, normals at the cells' edges computed from their real neighbours
-// (the same floats as shading each pixel; 12 bytes a sample); a larger one and a stochastic map
-// are shaded pixel by pixel.
-inline constexpr int64_t kMaxShadedTileSamples = int64_t{1} << 22;
+// A cells map of a tile set of at most this many samples (W × H × variants), and no more than the
+// window's pixels, is shaded once per variant and its rows copied, normals at the cells' edges
+// computed from their real neighbours (the same floats as shading each pixel; 12 bytes a sample,
+// 12 MiB at most); a larger one and a stochastic map are shaded pixel by pixel.
+inline constexpr int64_t kMaxShadedTileSamples = int64_t{1} << 20;
 
 // The shaded map of `variants` that `map` describes, rows at a time: options as resolved() gives
 // them. rows() is const and may run on many threads at once; `variants` must outlive the object.
