@@ -20,6 +20,7 @@ export function baseRequests(f) {
     getTileSplat: { path: `${tile}/splat`, query: { layers: "8", ...small } },
     getSplat: { path: "/v1/splat", query: { tiles: Array(8).fill(f.tile).join(","), ...small } },
     getBlend: { path: "/v1/blend", query: { tiles: `${f.tile},${f.tile}`, layers: `${f.tex},${f.tile}`, ...small } },
+    getTileShade: { path: `${tile}/shade`, query: { fn: "marble", ...small } },
   };
 }
 
@@ -36,6 +37,11 @@ const kQueryAlongside = {
   // With arrangement cells, patch and sharpness are refused whatever their value.
   patch: { arrangement: "stochastic" },
   sharpness: { arrangement: "stochastic" },
+};
+
+// The same, for one operation's parameters: each shade option applies to some functions only.
+const kQueryAlongsideOf = {
+  getTileShade: { cover: { fn: "clouds" }, softness: { fn: "clouds" }, convention: { fn: "normal" } },
 };
 
 // Recipe bounds whose probe needs more than the base recipe, and the ones left out (with why).
@@ -133,7 +139,8 @@ export function queryProbes(op, base) {
       continue;
     }
     if (p.in !== "query") continue;
-    const without = { ...base.query, ...kQueryAlongside[p.name] };
+    const alongside = kQueryAlongsideOf[op.id]?.[p.name] ?? kQueryAlongside[p.name];
+    const without = { ...base.query, ...alongside };
     delete without[p.name];
     if (p.required) {
       add(`${p.name} left out (required)`, without, "4xx");

@@ -1,0 +1,419 @@
+#include "blendtile/shade.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <numbers>
+
+#include "blendtile/blend.h"
+#include "blendtile/map_layout.h"
+#include "blendtile/parallel.h"
+#include "blendtile/periodic.h"
+
+namespace blendtile {
+namespace {
+
+constexpr const char* kNames[] = {"ramp", "marble", "wood", "clouds", "normal"};
+
+int hex_digit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+Status bad_stop(std::string_view stop, const std::string& why) {
+  std::string detail = "stop '";
+  detail.append(stop.substr(0, 40)).append("' ").append(why);
+  detail += "; stops are pos:rrggbb pairs, comma-separated, positions ascending in [0, 1]";
+  return Status::InvalidArgument("stops", detail);
+}
+
+Result<ColorStop> parse_stop(std::string_view text) {
+  const size_t colon = text.find(':');
+  if (colon == std::string_view::npos) return bad_stop(text, "has no ':'");
+  ColorStop stop;
+  const char* begin = text.data();
+  const char* end = begin + colon;
+  const auto [p, ec] = std::from_chars(begin, end, stop.pos);
+  if (ec != std::errc() || p != end) return bad_stop(text, "has no number before ':'");
+  if (!(stop.pos >= 0.0 && stop.pos <= 1.0)) return bad_stop(text, "is not in [0, 1]");
+  const std::string_view hex = text.substr(colon + 1);
+  if (hex.size() != 6) return bad_stop(text, "needs 6 hex digits after ':'");
+  for (int k = 0; k < 3; ++k) {
+    const int hi = hex_digit(hex[2 * k]), lo = hex_digit(hex[2 * k + 1]);
+    if (hi < 0 || lo < 0) return bad_stop(text, "needs 6 hex digits after ':'");
+    stop.rgb[k] = static_cast<float>(hi * 16 + lo) / 255.0f;
+  }
+  return stop;
+}
+
+std::vector<ColorStop> stops_of(std::string_view text) {
+  Result<std::vector<ColorStop>> stops = parse_stops(text);
+  return stops.ok() ? *stops : std::vector<ColorStop>{};
+}
+
+// sin² of π i / n for i in [0, n): a period of n, and continuous across it.
+double sin_squared(int64_t i, int n) {
+  const double s = std::sin(std::numbers::pi * static_cast<double>(i) / n);
+  return s * s;
+}
+
+}  // namespace
+
+const char* shade_function_name(ShadeFunction f) { return kNames[static_cast<int>(f)]; }
+
+bool shade_function_from_name(std::string_view name, ShadeFunction* f) {
+  for (int i = 0; i < 5; ++i) {
+    if (name == kNames[i]) {
+      *f = static_cast<ShadeFunction>(i);
+      return true;
+    }
+  }
+  return false;
+}
+
+Result<std::vector<ColorStop>> parse_stops(std::string_view text) {
+  std::vector<ColorStop> stops;
+  size_t pos = 0;
+  while (true) {
+    const size_t comma = std::min(text.find(',', pos), text.size());
+    if (static_cast<int>(stops.size()) == kMaxColorStops) {
+      return Status::InvalidArgument(
+          "stops", "at most " + std::to_string(kMaxColorStops) + " stops are allowed");
+    }
+    BLENDTILE_ASSIGN_OR_RETURN(ColorStop stop, parse_stop(text.substr(pos, comma - pos)));
+    if (!stops.empty() && stop.pos < stops.back().pos) {
+      return bad_stop(text.substr(pos, comma - pos), "comes before the stop ahead of it");
+    }
+    stops.push_back(stop);
+    if (comma == text.size()) break;
+    pos = comma + 1;
+  }
+  return stops;
+}
+
+std::string stops_text(std::span<const ColorStop> stops) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string text;
+  for (const ColorStop& s : stops) {
+    if (!text.empty()) text += ',';
+    char number[32];
+    const auto [end, ec] = std::to_chars(number, number + sizeof number, s.pos);
+    text.append(number, end).append(":");
+    for (float c : s.rgb) {
+      const int byte = static_cast<int>(std::lround(c * 255.0f));
+      text += kHex[byte >> 4];
+      text += kHex[byte & 15];
+    }
+  }
+  return text;
+}
+
+int default_shade_frequency(ShadeFunction f) {
+  return f == ShadeFunction::kMarble ? 4 : f == ShadeFunction::kWood ? 8 : 0;
+}
+
+double default_shade_strength(ShadeFunction f) {
+  switch (f) {
+    case ShadeFunction::kMarble:
+      return 1.0;
+    case ShadeFunction::kWood:
+      return 0.5;
+    case ShadeFunction::kNormal:
+      return 4.0;
+    default:
+      return 0.0;
+  }
+}
+
+std::vector<ColorStop> default_stops(ShadeFunction f) {
+  switch (f) {
+    case ShadeFunction::kMarble:
+      return stops_of("0:2a2a33,0.15:7a7680,0.4:dcd8d0,1:f7f5f0");
+    case ShadeFunction::kWood:
+      return stops_of("0:d9a86c,0.7:a8733f,1:6b3d17");
+    case ShadeFunction::kClouds:
+      return stops_of("0:3d78d8,1:ffffff");
+    case ShadeFunction::kNormal:
+      return {};
+    default:
+      return stops_of("0:000000,1:ffffff");
+  }
+}
+
+ShadeOptions resolved(const ShadeOptions& o) {
+  ShadeOptions r = o;
+  if (r.frequency == 0) r.frequency = default_shade_frequency(r.function);
+  if (r.strength < 0) r.strength = default_shade_strength(r.function);
+  if (r.stops.empty()) r.stops = default_stops(r.function);
+  return r;
+}
+
+bool shade_option_applies(ShadeFunction f, std::string_view name) {
+  using enum ShadeFunction;
+  if (name == "stops") return f != kNormal;
+  if (name == "frequency") return f == kMarble || f == kWood;
+  if (name == "strength") return f == kMarble || f == kWood || f == kNormal;
+  if (name == "cover" || name == "softness") return f == kClouds;
+  if (name == "convention") return f == kNormal;
+  return false;
+}
+
+Status validate(const ShadeOptions& o) {
+  if (o.stops.size() > static_cast<size_t>(kMaxColorStops) ||
+      !std::is_sorted(o.stops.begin(), o.stops.end(),
+                      [](const ColorStop& a, const ColorStop& b) { return a.pos < b.pos; }) ||
+      std::any_of(o.stops.begin(), o.stops.end(),
+                  [](const ColorStop& s) { return !(s.pos >= 0 && s.pos <= 1); })) {
+    return Status::InvalidArgument("stops", "must be 1 to 32 stops, positions ascending in [0, 1]");
+  }
+  if (o.frequency != 0 && (o.frequency < kMinShadeFrequency || o.frequency > kMaxShadeFrequency)) {
+    return Status::InvalidArgument("frequency", "must be an integer from 1 to 256");
+  }
+  if (!(o.strength <= kMaxShadeStrength) || (o.strength < 0 && o.strength != -1)) {
+    return Status::InvalidArgument("strength", "must be a number in [0, 1000]");
+  }
+  if (!(o.cover >= 0 && o.cover <= 1)) {
+    return Status::InvalidArgument("cover", "must be a number in [0, 1]");
+  }
+  if (!(o.softness >= 0 && o.softness <= 1)) {
+    return Status::InvalidArgument("softness", "must be a number in [0, 1]");
+  }
+  return Status::Ok();
+}
+
+std::array<float, 3> ramp_color(std::span<const ColorStop> stops, float v) {
+  if (!(v > static_cast<float>(stops.front().pos))) return stops.front().rgb;
+  for (size_t i = 0; i + 1 < stops.size(); ++i) {
+    const float p0 = static_cast<float>(stops[i].pos), p1 = static_cast<float>(stops[i + 1].pos);
+    if (v < p1) {
+      const float t = (v - p0) / (p1 - p0);
+      std::array<float, 3> c;
+      for (int k = 0; k < 3; ++k)
+        c[k] = stops[i].rgb[k] + (stops[i + 1].rgb[k] - stops[i].rgb[k]) * t;
+      return c;
+    }
+  }
+  return stops.back().rgb;
+}
+
+ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
+                     const ShadeOptions& shade, std::shared_ptr<const GaussianTiles> gaussian,
+                     int64_t max_shaded_tile_samples)
+    : variants_(variants),
+      map_(map),
+      shade_(resolved(shade)),
+      tile_width_(variants[0].width()),
+      tile_height_(variants[0].height()) {
+  MapOptions source = map;
+  if (shade_.function == ShadeFunction::kNormal) {
+    source.width += 2;
+    source.height += 2;
+    source.x -= 1;
+    source.y -= 1;
+  }
+  source_ = std::make_unique<MapRows>(variants, source, std::move(gaussian));
+  const int64_t samples = int64_t{tile_width_} * tile_height_ * variants.size();
+  // Worth it when the window has at least as many pixels as the tile set: a small window of a
+  // large tile is shaded pixel by pixel.
+  const bool shade_tiles = map.arrangement == Arrangement::kCells &&
+                           samples <= max_shaded_tile_samples &&
+                           samples <= int64_t{map.width} * map.height;
+  const size_t tile_floats = size_t(tile_width_) * tile_height_ * kShadeChannels;
+  if (shade_.function == ShadeFunction::kNormal) {
+    if (!shade_tiles) return;
+    // Each variant's normals with its own pixels as neighbours: right inside the cell; rows()
+    // recomputes the cells' edges from their real neighbours.
+    shaded_tiles_.resize(tile_floats * variants.size());
+    parallel_for(static_cast<int>(variants.size()) * tile_height_, 64, [&](int begin, int end) {
+      std::vector<float> above(tile_width_ + 2), row(tile_width_ + 2), below(tile_width_ + 2);
+      for (int r = begin; r < end; ++r) {
+        const int v = r / tile_height_, ty = r % tile_height_;
+        for (int x = -1; x <= tile_width_; ++x) {
+          above[x + 1] = variants[v].at_periodic(x, ty - 1);
+          row[x + 1] = variants[v].at_periodic(x, ty);
+          below[x + 1] = variants[v].at_periodic(x, ty + 1);
+        }
+        normal_row(
+            above.data(), row.data(), below.data(), tile_width_,
+            shaded_tiles_.data() + tile_floats * v + size_t(ty) * tile_width_ * kShadeChannels);
+      }
+    });
+    return;
+  }
+  column_.resize(map.width);
+  for (int i = 0; i < map.width; ++i)
+    column_[i] = column_of(periodic_index(map.x + i, tile_width_));
+  // The colour of each u in [0, 1] on a grid of kLutSteps: the ramp of u, or for marble of
+  // ½ + ½ sin(2πu) (u the phase in turns), for clouds of the soft threshold of u.
+  const BlendOptions threshold{1.0 - shade_.cover, shade_.softness};
+  lut_.resize(3 * (kLutSteps + 1));
+  for (int i = 0; i <= kLutSteps; ++i) {
+    const double u = static_cast<double>(i) / kLutSteps;
+    float v = static_cast<float>(u);
+    if (shade_.function == ShadeFunction::kMarble) {
+      v = static_cast<float>(0.5 + 0.5 * std::sin(2.0 * std::numbers::pi * u));
+    } else if (shade_.function == ShadeFunction::kClouds) {
+      v = blend_weight(v, threshold);
+    }
+    const std::array<float, 3> c = ramp_color(shade_.stops, v);
+    std::copy(c.begin(), c.end(), lut_.begin() + 3 * i);
+  }
+  // A cells map shows each variant at its own tile coordinates, so its shaded rows are the
+  // shaded variants' rows: shade those once (the same operations on the same values, so the same
+  // floats) and copy, as the map itself does.
+  if (!shade_tiles) return;
+  std::vector<float> tile_column(tile_width_);
+  for (int x = 0; x < tile_width_; ++x) tile_column[x] = column_of(x);
+  shaded_tiles_.resize(tile_floats * variants.size());
+  parallel_for(static_cast<int>(variants.size()) * tile_height_, 64, [&](int begin, int end) {
+    for (int r = begin; r < end; ++r) {
+      const int v = r / tile_height_, ty = r % tile_height_;
+      shade_row(variants[v].row(ty), tile_column.data(), tile_width_, ty,
+                shaded_tiles_.data() + tile_floats * v + size_t(ty) * tile_width_ * kShadeChannels);
+    }
+  });
+}
+
+float ShadeRows::column_of(int64_t tile_x) const {
+  if (shade_.function == ShadeFunction::kMarble) {
+    return static_cast<float>(shade_.frequency * static_cast<double>(tile_x) / tile_width_);
+  }
+  if (shade_.function == ShadeFunction::kWood) {
+    return static_cast<float>(sin_squared(tile_x, tile_width_));
+  }
+  return 0.0f;
+}
+
+ShadeRows::~ShadeRows() = default;
+
+void ShadeRows::shade_row(const float* m, const float* column, int width, int64_t y,
+                          float* out) const {
+  const float* lut = lut_.data();
+  // Linear between the grid's colours: exact where the function is linear (a ramp between
+  // stops), within (2π/kLutSteps)²/8 of marble's sine.
+  auto put = [&](int i, float u) {
+    const float p = u * kLutSteps;
+    const int j = std::min(static_cast<int>(p), kLutSteps - 1);
+    const float t = p - static_cast<float>(j);
+    const float* c = lut + 3 * j;
+    for (int k = 0; k < 3; ++k) out[3 * i + k] = c[k] + (c[k + 3] - c[k]) * t;
+  };
+  switch (shade_.function) {
+    case ShadeFunction::kMarble: {
+      const float k = static_cast<float>(shade_.strength);
+      for (int i = 0; i < width; ++i) {
+        const float turns = column[i] + k * m[i];
+        put(i, turns - std::floor(turns));
+      }
+      break;
+    }
+    case ShadeFunction::kWood: {
+      const float row =
+          static_cast<float>(sin_squared(periodic_index(y, tile_height_), tile_height_));
+      const float f = static_cast<float>(shade_.frequency), k = static_cast<float>(shade_.strength);
+      for (int i = 0; i < width; ++i) {
+        const float ring = f * std::sqrt(0.5f * (column[i] + row)) + k * m[i];
+        put(i, ring - std::floor(ring));
+      }
+      break;
+    }
+    default:  // ramp and clouds: the map value itself, clamped
+      for (int i = 0; i < width; ++i) put(i, std::clamp(m[i], 0.0f, 1.0f));
+  }
+}
+
+// n = (−s ∂h/∂x, ±s ∂h/∂y, 1) normalized, with central differences in pixels: the image's y runs
+// down, so OpenGL's +Y up takes +s ∂h/∂y and DirectX's +Y down −s ∂h/∂y. One function for every
+// path, so they give the same floats.
+inline void normal_pixel(float left, float right, float up, float down, float s, float sy,
+                         float* out) {
+  const float nx = -s * 0.5f * (right - left);
+  const float ny = sy * 0.5f * (down - up);
+  const float inv = 1.0f / std::sqrt(nx * nx + ny * ny + 1.0f);
+  out[0] = 0.5f * (nx * inv + 1.0f);
+  out[1] = 0.5f * (ny * inv + 1.0f);
+  out[2] = 0.5f * (inv + 1.0f);
+}
+
+void ShadeRows::normal_row(const float* above, const float* m, const float* below, int width,
+                           float* out) const {
+  const float s = static_cast<float>(shade_.strength);
+  const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
+  for (int i = 0; i < width; ++i) {
+    normal_pixel(m[i], m[i + 2], above[i + 1], below[i + 1], s, sy, out + 3 * i);
+  }
+}
+
+// The normal at plane (x, y) of a cells map, its neighbours read from the cells they are in.
+void ShadeRows::normal_at(int64_t x, int64_t y, float* out) const {
+  const int variants = static_cast<int>(variants_.size());
+  auto height = [&](int64_t px, int64_t py) {
+    const int v =
+        cell_variant(map_.seed, period_of(px, tile_width_), period_of(py, tile_height_), variants);
+    return variants_[v].at_periodic(px, py);
+  };
+  const float s = static_cast<float>(shade_.strength);
+  const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
+  normal_pixel(height(x - 1, y), height(x + 1, y), height(x, y - 1), height(x, y + 1), s, sy, out);
+}
+
+void ShadeRows::rows(int begin, int end, float* out) const {
+  const size_t out_row = static_cast<size_t>(map_.width) * kShadeChannels;
+  if (shade_.function == ShadeFunction::kNormal && shaded_tiles_.empty()) {
+    const int width = map_.width + 2;
+    std::vector<float> m(static_cast<size_t>(width) * (end - begin + 2));
+    for (int r = begin; r < end + 2; ++r) source_->row(r, m.data() + size_t(r - begin) * width);
+    for (int r = begin; r < end; ++r) {
+      const float* center = m.data() + size_t(r - begin + 1) * width;
+      normal_row(center - width, center, center + width, map_.width,
+                 out + size_t(r - begin) * out_row);
+    }
+    return;
+  }
+  if (!shaded_tiles_.empty()) {
+    const size_t tile_floats = size_t(tile_width_) * tile_height_ * kShadeChannels;
+    const int variants = static_cast<int>(shaded_tiles_.size() / tile_floats);
+    for (int r = begin; r < end; ++r) {
+      const int ty = map_tile_row(map_, tile_height_, r);
+      float* row = out + size_t(r - begin) * out_row;
+      for_each_cell_run(map_, tile_width_, tile_height_, variants, r,
+                        [&](int variant, int tx, int length, int x) {
+                          const float* from = shaded_tiles_.data() + tile_floats * variant +
+                                              (size_t(ty) * tile_width_ + tx) * kShadeChannels;
+                          std::copy_n(from, size_t(length) * kShadeChannels,
+                                      row + size_t(x) * kShadeChannels);
+                          if (shade_.function != ShadeFunction::kNormal) return;
+                          // The cell's edges: their neighbours across the edge are another
+                          // cell's.
+                          const int64_t y = map_.y + r;
+                          const bool edge_row = ty == 0 || ty == tile_height_ - 1;
+                          for (int i = 0; i < length; ++i) {
+                            if (!edge_row && i == 1 && length > 2) i = length - 1;
+                            const int t = tx + i;
+                            if (edge_row || t == 0 || t == tile_width_ - 1) {
+                              normal_at(map_.x + x + i, y, row + size_t(x + i) * kShadeChannels);
+                            }
+                          }
+                        });
+    }
+    return;
+  }
+  std::vector<float> m(map_.width);
+  for (int r = begin; r < end; ++r) {
+    source_->row(r, m.data());
+    shade_row(m.data(), column_.data(), map_.width, map_.y + r, out + size_t(r - begin) * out_row);
+  }
+}
+
+Image render_shade(std::span<const Plane> variants, const MapOptions& map,
+                   const ShadeOptions& shade) {
+  const ShadeRows rows(variants, map, shade);
+  Image image(map.width, map.height, kShadeChannels);
+  parallel_for(map.height, 32,
+               [&](int begin, int end) { rows.rows(begin, end, image.row(begin)); });
+  return image;
+}
+
+}  // namespace blendtile
