@@ -467,6 +467,8 @@ Status run_splat(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
   return encode_rows_to_file(
       o.out, opts.width, opts.height, rows.channels(), [&](int y, float* row) { rows.row(y, row); },
       e);
+}
+
 // The function options as text, read as the server reads its query (from_chars), so the same
 // text gives the same options, and the same bytes, on both.
 struct ShadeFlags {
