@@ -1,9 +1,12 @@
 # The server: caches, store, admission, metrics, lifecycle. A library, so tests use its parts.
 add_library(blendtile_server
+  src/connection_stream.cc
   src/generation_gate.cc
   src/http_server.cc
   src/request_id.cc
+  src/request_deadlines.cc
   src/request_metrics.cc
+  src/request_waiter.cc
   src/server.cc
   src/store.cc
   src/tile_service.cc)

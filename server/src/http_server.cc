@@ -1,8 +1,107 @@
 #include "blendtile/server/http_server.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 
+#include "blendtile/server/connection_stream.h"
+#include "blendtile/server/request_waiter.h"
+
 namespace blendtile::server {
+namespace {
+
+// The connection this thread serves: a connection is served start to end on one HTTP thread.
+thread_local ConnectionStream* t_connection = nullptr;
+
+}  // namespace
+
+// httplib's task queue, which the accept loop gives every new socket. The job runs at once on the
+// accept thread (it only hands the socket to the waiter); the pool serves what the waiter hands
+// over. The waiter stops before the pool, so nothing is handed over to a stopped pool.
+class HttpServer::Queue final : public httplib::TaskQueue {
+ public:
+  Queue(HttpServer& server, size_t threads)
+      : deadlines_(server.current_deadlines()),
+        pool_(threads),
+        waiter_(
+            deadlines_,
+            [this, &server](int sock, Clock::time_point accepted) {
+              pool_.enqueue([&server, sock, accepted] { server.serve(sock, accepted); });
+            },
+            server.cut_off_observer_) {}
+
+  void enqueue(std::function<void()> job) override { job(); }
+  void shutdown() override {
+    waiter_.stop();
+    pool_.shutdown();
+  }
+  RequestWaiter& waiter() { return waiter_; }
+  const RequestDeadlines& deadlines() const { return deadlines_; }
+
+ private:
+  const RequestDeadlines deadlines_;
+  httplib::ThreadPool pool_;
+  RequestWaiter waiter_;
+};
+
+HttpServer::HttpServer() {
+  new_task_queue = [this] {
+    queue_ = new Queue(*this, threads_);
+    return queue_;
+  };
+}
+
+HttpServer::~HttpServer() = default;
+
+void HttpServer::set_http_threads(size_t threads) { threads_ = threads; }
+
+void HttpServer::set_request_deadlines(std::chrono::milliseconds header_timeout,
+                                       int64_t min_body_rate) {
+  deadlines_.header_timeout = header_timeout;
+  deadlines_.min_body_rate = min_body_rate;
+}
+
+void HttpServer::set_cut_off_observer(std::function<void(double seconds)> observer) {
+  cut_off_observer_ = std::move(observer);
+}
+
+RequestDeadlines HttpServer::current_deadlines() const {
+  using std::chrono::milliseconds;
+  using std::chrono::seconds;
+  RequestDeadlines d = deadlines_;
+  d.read_timeout = seconds(read_timeout_sec_) + milliseconds(read_timeout_usec_ / 1000);
+  d.write_timeout = seconds(write_timeout_sec_) + milliseconds(write_timeout_usec_ / 1000);
+  d.keep_alive = seconds(keep_alive_timeout_sec_);
+  return d;
+}
+
+void HttpServer::headers_read() {
+  if (t_connection != nullptr) t_connection->start_body();
+}
+
+bool HttpServer::request_timed_out() {
+  return t_connection != nullptr && t_connection->timed_out();
+}
+
+bool HttpServer::process_and_close_socket(socket_t sock) {
+  queue_->waiter().admit(sock);
+  return true;
+}
+
+void HttpServer::serve(socket_t sock, Clock::time_point accepted) {
+  ConnectionStream connection(sock, queue_->deadlines());
+  connection.start_headers(accepted);
+  t_connection = &connection;
+  for (size_t left = keep_alive_max_count_; left > 0 && svr_sock_ != INVALID_SOCKET; --left) {
+    if (left != keep_alive_max_count_ && !connection.wait_for_request(svr_sock_)) break;
+    bool connection_closed = false;
+    const bool ok = process_request(connection, left == 1, connection_closed, nullptr);
+    if (!ok || connection_closed || connection.timed_out()) break;
+  }
+  t_connection = nullptr;
+  ::shutdown(sock, SHUT_RDWR);
+  ::close(sock);
+}
 
 bool HttpServer::raise_listen_backlog(int backlog) {
   const socket_t fd = svr_sock_;

@@ -61,6 +61,18 @@ int main(int argc, char** argv) {
       ->envname("BLENDTILE_KEEP_ALIVE_TIMEOUT")
       ->check(CLI::Range(1, 3600))
       ->capture_default_str();
+  app.add_option("--header-timeout", c.header_timeout_s,
+                 "Seconds for a request's headers, from its first byte (a new connection's: from "
+                 "the accept); then 408")
+      ->envname("BLENDTILE_HEADER_TIMEOUT")
+      ->check(CLI::Range(1, 3600))
+      ->capture_default_str();
+  app.add_option("--min-body-rate", c.min_body_rate,
+                 "Bytes/s a request body must average after a grace of --header-timeout; then "
+                 "408. 0: no floor")
+      ->envname("BLENDTILE_MIN_BODY_RATE")
+      ->check(CLI::Range(int64_t{0}, int64_t{1} << 30))
+      ->capture_default_str();
   app.add_option("--log-format", c.log_format, "text or json")
       ->envname("BLENDTILE_LOG_FORMAT")
       ->check(CLI::IsMember({"text", "json"}))

@@ -115,7 +115,7 @@ class Log {
   // Access lines wait in the buffer until this (or another line) writes them out.
   void flush() { logger_->flush(); }
 
-  void access(const httplib::Request& req, const httplib::Response& res, double ms) {
+  void access(const httplib::Request& req, const httplib::Response& res, int status, double ms) {
     const size_t bytes = res.content_length_ > 0 ? res.content_length_ : res.body.size();
     std::string cache = res.get_header_value("X-Cache");
     if (cache.empty()) cache = "-";
@@ -129,7 +129,7 @@ class Log {
           {"level", "info"},
           {"method", req.method},
           {"path", target},
-          {"status", res.status},
+          {"status", status},
           {"bytes", bytes},
           {"ms", ms},
           {"cache", cache},
@@ -138,7 +138,7 @@ class Log {
     } else {
       char timing[32];
       std::snprintf(timing, sizeof timing, "%.2f", ms);
-      logger_->info("{} {} {} {} bytes {} ms {} {}", req.method, target, res.status, bytes, timing,
+      logger_->info("{} {} {} {} bytes {} ms {} {}", req.method, target, status, bytes, timing,
                     cache, id);
     }
   }
@@ -220,8 +220,8 @@ int run_server(const ServerConfig& config) {
   TileService service(store, service_options, &requests);
 
   HttpServer http;
-  const size_t threads = static_cast<size_t>(std::max(4, config.http_threads));
-  http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  http.set_http_threads(static_cast<size_t>(std::max(4, config.http_threads)));
+  http.set_request_deadlines(std::chrono::seconds(config.header_timeout_s), config.min_body_rate);
   http.set_tcp_nodelay(true);
   http.set_keep_alive_timeout(config.keep_alive_s);
   http.set_keep_alive_max_count(10000);
@@ -233,6 +233,7 @@ int run_server(const ServerConfig& config) {
   std::atomic<bool> draining{false};
   http.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
     t_request_start = Clock::now();
+    HttpServer::headers_read();
     ++in_flight;
     const std::string given = req.get_header_value("X-Request-Id");
     res.set_header("X-Request-Id", is_acceptable_request_id(given) ? given : new_request_id());
@@ -248,8 +249,18 @@ int run_server(const ServerConfig& config) {
   http.set_logger([&](const httplib::Request& req, const httplib::Response& res) {
     if (res.has_header("X-Request-Id")) --in_flight;  // it was counted at routing
     const double seconds = std::chrono::duration<double>(Clock::now() - t_request_start).count();
-    requests.observe(api::route_of(req.path), res.status, seconds);
-    log.access(req, res, seconds * 1000.0);
+    // Cut off at its deadline: httplib's own 400 never reached the client, the 408 did.
+    const int status = HttpServer::request_timed_out() ? 408 : res.status;
+    requests.observe(api::route_of(req.path), status, seconds);
+    log.access(req, res, status, seconds * 1000.0);
+  });
+  // Connections cut off before their request was in: a line each, as nginx logs its 408s.
+  http.set_cut_off_observer([&](double seconds) {
+    httplib::Request req;
+    req.method = "-";
+    req.target = "-";
+    httplib::Response res;
+    log.access(req, res, 408, seconds * 1000.0);
   });
 
   api::ApiOptions api_options;

@@ -22,6 +22,8 @@ struct ServerConfig {
   int read_timeout_s = 10;               // --read-timeout
   int write_timeout_s = 10;              // --write-timeout
   int keep_alive_s = 2;                  // --keep-alive-timeout
+  int header_timeout_s = 10;             // --header-timeout: a request's headers, whole
+  int64_t min_body_rate = 1024;          // --min-body-rate: bytes/s after a header-timeout grace
   std::string log_format = "text";       // --log-format text|json
 };
 

@@ -1,20 +1,58 @@
-// cpp-httplib's Server, able to raise the backlog of the socket it listens on.
+// cpp-httplib's Server with what its 0.11 lacks: whole-request deadlines (request_deadlines.h),
+// new connections held off the HTTP threads until their request is in (request_waiter.h), and a
+// listen backlog above 5.
 #pragma once
 
 #include <httplib.h>
 #include <sys/socket.h>
 
 #include <cstddef>
+#include <functional>
+#include <memory>
+
+#include "blendtile/server/request_deadlines.h"
 
 namespace blendtile::server {
 
+class RequestWaiter;
+
 class HttpServer : public httplib::Server {
  public:
+  HttpServer();
+  ~HttpServer() override;
+
+  // Connections served at once: the HTTP threads.
+  void set_http_threads(size_t threads);
+  // The header and body deadlines; the read, write and keep-alive timeouts are httplib's own.
+  void set_request_deadlines(std::chrono::milliseconds header_timeout, int64_t min_body_rate);
+  // Called (from another thread) for each connection cut off before its request reached an HTTP
+  // thread, with the seconds since its accept.
+  void set_cut_off_observer(std::function<void(double seconds)> observer);
+
+  // For the handlers, on the thread serving the request. The pre-routing handler calls this once
+  // the headers are read: the body deadline starts.
+  static void headers_read();
+  // True (in the logger) when the request was cut off at its deadline and answered with a 408.
+  static bool request_timed_out();
+
   // cpp-httplib listens with a backlog of 5, compiled into Debian's library: a burst of new
   // connections past that waits for a SYN retransmit (1 s, then 3 s). listen() again on the bound
   // socket raises it. The socket is the one this server bound (httplib keeps it in a protected
   // member), never found by scanning descriptors. False before bind_to_port or when listen fails.
   bool raise_listen_backlog(int backlog = SOMAXCONN);
+
+ private:
+  class Queue;
+  // Called by the accept loop (through Queue, on its own thread): hands the socket to the waiter.
+  bool process_and_close_socket(socket_t sock) override;
+  // On an HTTP thread: the connection's requests, as cpp-httplib's keep-alive loop serves them.
+  void serve(socket_t sock, Clock::time_point accepted);
+  RequestDeadlines current_deadlines() const;
+
+  size_t threads_ = 8;
+  RequestDeadlines deadlines_;
+  std::function<void(double)> cut_off_observer_;
+  Queue* queue_ = nullptr;  // owned by httplib while listening
 };
 
 // Bytes written but not yet acknowledged by the peers, over this machine's (network namespace's)

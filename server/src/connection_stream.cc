@@ -1,0 +1,176 @@
+#include "blendtile/server/connection_stream.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+
+namespace blendtile::server {
+namespace {
+
+bool ip_and_port(const sockaddr_storage& addr, std::string& ip, int& port) {
+  char text[INET6_ADDRSTRLEN] = {};
+  if (addr.ss_family == AF_INET) {
+    const auto& a = reinterpret_cast<const sockaddr_in&>(addr);
+    inet_ntop(AF_INET, &a.sin_addr, text, sizeof text);
+    port = ntohs(a.sin_port);
+  } else if (addr.ss_family == AF_INET6) {
+    const auto& a = reinterpret_cast<const sockaddr_in6&>(addr);
+    inet_ntop(AF_INET6, &a.sin6_addr, text, sizeof text);
+    port = ntohs(a.sin6_port);
+  } else {
+    return false;
+  }
+  ip = text;
+  return true;
+}
+
+}  // namespace
+
+ConnectionStream::ConnectionStream(socket_t sock, const RequestDeadlines& deadlines)
+    : sock_(sock), deadlines_(deadlines) {}
+
+void ConnectionStream::start_headers(Clock::time_point since) {
+  phase_ = Phase::kHeaders;
+  phase_start_ = since;
+}
+
+void ConnectionStream::start_body() {
+  phase_ = Phase::kBody;
+  phase_start_ = Clock::now();
+  body_bytes_ = static_cast<int64_t>(buffer_end_ - buffer_at_);  // read with the headers
+}
+
+void ConnectionStream::end_request() { phase_ = Phase::kIdle; }
+
+Clock::time_point ConnectionStream::phase_deadline() const {
+  switch (phase_) {
+    case Phase::kHeaders:
+      return phase_start_ + deadlines_.header_timeout;
+    case Phase::kBody:
+      return deadlines_.body_deadline(phase_start_, body_bytes_);
+    case Phase::kIdle:
+      break;
+  }
+  return Clock::time_point::max();
+}
+
+int ConnectionStream::wait(short events, std::chrono::milliseconds timeout,
+                           Clock::time_point deadline) const {
+  const Clock::time_point now = Clock::now();
+  if (deadline <= now) return 0;
+  const auto left = std::chrono::ceil<std::chrono::milliseconds>(deadline - now);
+  pollfd p{sock_, events, 0};
+  for (;;) {
+    const int r = ::poll(&p, 1, static_cast<int>(std::min(timeout, left).count()));
+    if (r >= 0 || errno != EINTR) return r;
+  }
+}
+
+void ConnectionStream::time_out() {
+  timed_out_ = true;
+  // What the client sent is dropped first: closing with unread bytes would reset the
+  // connection, and the 408 with it.
+  char sink[4096];
+  for (int i = 0; i < 16 && ::recv(sock_, sink, sizeof sink, MSG_DONTWAIT) > 0; ++i) {
+  }
+  const std::string_view response = request_timeout_response();
+  [[maybe_unused]] ssize_t n =
+      ::send(sock_, response.data(), response.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+  ::shutdown(sock_, SHUT_WR);
+}
+
+bool ConnectionStream::is_readable() const {
+  if (buffer_at_ < buffer_end_) return true;
+  if (timed_out_) return false;
+  return wait(POLLIN, deadlines_.read_timeout, phase_deadline()) > 0;
+}
+
+bool ConnectionStream::is_writable() const {
+  if (timed_out_) return false;
+  return wait(POLLOUT, deadlines_.write_timeout, Clock::time_point::max()) > 0;
+}
+
+ssize_t ConnectionStream::read(char* ptr, size_t size) {
+  if (buffer_at_ < buffer_end_) {
+    const size_t n = std::min(size, buffer_end_ - buffer_at_);
+    std::memcpy(ptr, buffer_.data() + buffer_at_, n);
+    buffer_at_ += n;
+    return static_cast<ssize_t>(n);
+  }
+  if (timed_out_) return -1;
+  // Small reads go through the buffer, one recv for many header lines; a read is tried before
+  // any poll, which a busy keep-alive connection seldom needs.
+  const bool buffered = size < buffer_.size();
+  for (;;) {
+    const ssize_t n = buffered ? ::recv(sock_, buffer_.data(), buffer_.size(), MSG_DONTWAIT)
+                               : ::recv(sock_, ptr, size, MSG_DONTWAIT);
+    if (n >= 0) {
+      if (phase_ == Phase::kBody) body_bytes_ += n;
+      if (!buffered || n == 0) return n;
+      const size_t given = std::min(size, static_cast<size_t>(n));
+      std::memcpy(ptr, buffer_.data(), given);
+      buffer_at_ = given;
+      buffer_end_ = static_cast<size_t>(n);
+      return static_cast<ssize_t>(given);
+    }
+    if (errno == EINTR) continue;
+    if (errno != EAGAIN && errno != EWOULDBLOCK) return -1;
+    const Clock::time_point deadline = phase_deadline();
+    if (wait(POLLIN, deadlines_.read_timeout, deadline) > 0) continue;
+    if (Clock::now() >= deadline) time_out();
+    return -1;
+  }
+}
+
+ssize_t ConnectionStream::write(const char* ptr, size_t size) {
+  if (timed_out_) return -1;
+  for (;;) {
+    const ssize_t n = ::send(sock_, ptr, size, MSG_DONTWAIT | MSG_NOSIGNAL);
+    if (n >= 0) return n;
+    if (errno == EINTR) continue;
+    if (errno != EAGAIN && errno != EWOULDBLOCK) return -1;
+    if (wait(POLLOUT, deadlines_.write_timeout, Clock::time_point::max()) <= 0) return -1;
+  }
+}
+
+bool ConnectionStream::wait_for_request(const std::atomic<socket_t>& listening) {
+  end_request();
+  if (buffer_at_ < buffer_end_) {
+    start_headers(Clock::now());
+    return true;
+  }
+  // In slices, so that a stopping server does not wait out every idle connection.
+  const Clock::time_point until = Clock::now() + deadlines_.keep_alive;
+  while (listening.load() != INVALID_SOCKET) {
+    const int r = wait(POLLIN, std::chrono::milliseconds(100), until);
+    if (r > 0) {
+      start_headers(Clock::now());
+      return true;
+    }
+    if (r < 0 || Clock::now() >= until) return false;
+  }
+  return false;
+}
+
+void ConnectionStream::get_remote_ip_and_port(std::string& ip, int& port) const {
+  sockaddr_storage addr{};
+  socklen_t len = sizeof addr;
+  if (::getpeername(sock_, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
+    ip_and_port(addr, ip, port);
+  }
+}
+
+void ConnectionStream::get_local_ip_and_port(std::string& ip, int& port) const {
+  sockaddr_storage addr{};
+  socklen_t len = sizeof addr;
+  if (::getsockname(sock_, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
+    ip_and_port(addr, ip, port);
+  }
+}
+
+}  // namespace blendtile::server
