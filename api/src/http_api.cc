@@ -3,7 +3,11 @@
 #include <httplib.h>
 
 #include <charconv>
+#include <memory>
+#include <mutex>
 #include <set>
+#include <shared_mutex>
+#include <unordered_map>
 
 #include "blendtile/api/output_contract.h"
 #include "blendtile/api/problem.h"
@@ -471,6 +475,30 @@ class Routes {
     send_static(res, playground_css(), "text/css; charset=utf-8");
   }
 
+  // The hit path (HitPath in http_api.h): what serve() answers for a target it answered before,
+  // from what it remembered of it. A target gives the same key whenever it is asked (ids are
+  // content hashes, outputs immutable), so only the backend's cache can have changed.
+  bool answer_from_cache(const Request& req, Response& res) {
+    if (req.method != "GET" && req.method != "HEAD") return false;
+    std::shared_ptr<const Answered> answered;
+    {
+      std::shared_lock lock(answered_mutex_);
+      auto it = answered_.find(req.target);
+      if (it == answered_.end()) return false;
+      answered = it->second;
+    }
+    if (answered_not_modified(req, res, answered->etag)) return true;
+    Body body = backend_.cached_response(answered->key);
+    if (!body) {
+      res.headers.erase("ETag");
+      res.headers.erase("Cache-Control");
+      return false;
+    }
+    res.set_header("X-Cache", "hit");
+    send_body(res, std::move(body), answered->content_type);
+    return true;
+  }
+
  private:
   using Prepare =
       std::function<Result<Backend::Renderer>(const Query&, const TileInfo&, std::string& key)>;
@@ -489,7 +517,8 @@ class Routes {
     Result<Backend::Renderer> renderer = prepare(*q, *tile, key);
     if (!renderer.ok()) return send_status(res, renderer.status());
     Result<Format> format = format_from_name(q->text("format", "png"));
-    if (answered_not_modified(req, res, etag_of(key))) return;
+    std::string etag = etag_of(key);
+    if (answered_not_modified(req, res, etag)) return;
     Result<Rendered> r = backend_.render(key, id, *renderer);
     if (!r.ok()) {
       res.headers.erase("ETag");
@@ -498,6 +527,7 @@ class Routes {
     }
     res.set_header("X-Cache", r->cache_hit ? "hit" : "miss");
     send_body(res, r->body, content_type(*format));
+    remember(req.target, key, std::move(etag), content_type(*format));
   }
 
   Result<MapOptions> map_of(const Query& q, const TileInfo& tile, std::string& key) {
@@ -627,8 +657,28 @@ class Routes {
     return Status::Ok();
   }
 
+  struct Answered {
+    std::string key;
+    std::string etag;
+    std::string content_type;
+  };
+  // Bounded apart from the backend's caches: some 300 bytes a target, forgotten all at once
+  // when full.
+  static constexpr size_t kAnsweredTargets = 4096;
+
+  void remember(const std::string& target, const std::string& key, std::string etag,
+                std::string_view type) {
+    auto answered =
+        std::make_shared<const Answered>(Answered{key, std::move(etag), std::string(type)});
+    std::unique_lock lock(answered_mutex_);
+    if (answered_.size() >= kAnsweredTargets) answered_.clear();
+    answered_.insert_or_assign(target, std::move(answered));
+  }
+
   Backend& backend_;
   ApiOptions limits_;
+  std::shared_mutex answered_mutex_;
+  std::unordered_map<std::string, std::shared_ptr<const Answered>> answered_;
 };
 
 using GetHandler = void (Routes::*)(const Request&, Response&);
@@ -694,7 +744,7 @@ std::vector<RouteInfo> route_table() {
   return table;
 }
 
-void register_routes(httplib::Server& server, Backend& backend, const ApiOptions& limits) {
+HitPath register_routes(httplib::Server& server, Backend& backend, const ApiOptions& limits) {
   auto routes = std::make_shared<Routes>(backend, limits);
   server.set_payload_max_length(limits.max_body_bytes);
 
@@ -758,6 +808,8 @@ void register_routes(httplib::Server& server, Backend& backend, const ApiOptions
         if (log) log(req.method + " " + req.path + ": " + what);
         send_problem(res, make_problem(500, "an internal error occurred; it has been logged"));
       });
+  return
+      [routes](const Request& req, Response& res) { return routes->answer_from_cache(req, res); };
 }
 
 }  // namespace blendtile::api

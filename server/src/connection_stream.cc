@@ -90,10 +90,9 @@ bool ConnectionStream::is_readable() const {
   return wait(POLLIN, deadlines_.read_timeout, phase_deadline()) > 0;
 }
 
-bool ConnectionStream::is_writable() const {
-  if (timed_out_) return false;
-  return wait(POLLOUT, deadlines_.write_timeout, Clock::time_point::max()) > 0;
-}
+// httplib asks before every write; a write waits itself when the socket is full, so asking needs
+// no poll (a syscall per response).
+bool ConnectionStream::is_writable() const { return !timed_out_; }
 
 ssize_t ConnectionStream::read(char* ptr, size_t size) {
   if (buffer_at_ < buffer_end_) {
@@ -158,19 +157,29 @@ bool ConnectionStream::wait_for_request(const std::atomic<socket_t>& listening) 
 }
 
 void ConnectionStream::get_remote_ip_and_port(std::string& ip, int& port) const {
-  sockaddr_storage addr{};
-  socklen_t len = sizeof addr;
-  if (::getpeername(sock_, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
-    ip_and_port(addr, ip, port);
+  if (remote_port_ < 0) {
+    sockaddr_storage addr{};
+    socklen_t len = sizeof addr;
+    if (::getpeername(sock_, reinterpret_cast<sockaddr*>(&addr), &len) != 0 ||
+        !ip_and_port(addr, remote_ip_, remote_port_)) {
+      return;
+    }
   }
+  ip = remote_ip_;
+  port = remote_port_;
 }
 
 void ConnectionStream::get_local_ip_and_port(std::string& ip, int& port) const {
-  sockaddr_storage addr{};
-  socklen_t len = sizeof addr;
-  if (::getsockname(sock_, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
-    ip_and_port(addr, ip, port);
+  if (local_port_ < 0) {
+    sockaddr_storage addr{};
+    socklen_t len = sizeof addr;
+    if (::getsockname(sock_, reinterpret_cast<sockaddr*>(&addr), &len) != 0 ||
+        !ip_and_port(addr, local_ip_, local_port_)) {
+      return;
+    }
   }
+  ip = local_ip_;
+  port = local_port_;
 }
 
 }  // namespace blendtile::server

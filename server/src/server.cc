@@ -231,13 +231,17 @@ int run_server(const ServerConfig& config) {
   // drain waits for. httplib's own stop() cuts bodies still being sent, so it comes last.
   std::atomic<int> in_flight{0};
   std::atomic<bool> draining{false};
+  api::HitPath hit_path;
   http.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
     t_request_start = Clock::now();
     HttpServer::headers_read();
     ++in_flight;
     const std::string given = req.get_header_value("X-Request-Id");
     res.set_header("X-Request-Id", is_acceptable_request_id(given) ? given : new_request_id());
-    if (!draining) return httplib::Server::HandlerResponse::Unhandled;
+    if (!draining) {
+      return hit_path(req, res) ? httplib::Server::HandlerResponse::Handled
+                                : httplib::Server::HandlerResponse::Unhandled;
+    }
     // Shutting down: new requests go elsewhere (a proxy retries them) while in-flight ones end.
     res.status = 503;
     res.set_header("Retry-After", "1");
@@ -268,7 +272,7 @@ int run_server(const ServerConfig& config) {
   api_options.max_tile_side = config.max_tile_side;
   api_options.max_map_pixels = config.max_map_pixels;
   api_options.log_error = [&log](const std::string& m) { log.error(m); };
-  api::register_routes(http, service, api_options);
+  hit_path = api::register_routes(http, service, api_options);
 
   int port = config.port;
   if (port == 0) {

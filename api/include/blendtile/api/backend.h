@@ -77,6 +77,9 @@ class Backend {
   using Renderer = std::function<Result<Bytes>(const RenderInputs& inputs)>;
   virtual Result<Rendered> render(const std::string& key, const std::string& tile_id,
                                   const Renderer& render) = 0;
+  // The response stored under `key` if it is kept (a hit, as render's), else null: a backend
+  // without a cache keeps nothing.
+  virtual Body cached_response([[maybe_unused]] const std::string& key) { return nullptr; }
 
   // Ok when the store can be read and written (readiness).
   virtual Status ready() = 0;

@@ -14,7 +14,9 @@
 
 namespace httplib {
 class Server;
-}
+struct Request;
+struct Response;
+}  // namespace httplib
 
 namespace blendtile::api {
 
@@ -27,7 +29,13 @@ struct ApiOptions {
 
 // Registers every route, the 404/405 problems, the error and exception handlers. The Backend must
 // outlive the server.
-void register_routes(httplib::Server& server, Backend& backend, const ApiOptions& options);
+//
+// Returns the hit path, for a pre-routing handler: it answers a GET or HEAD whose target (path and
+// query, byte for byte) an earlier request answered from an image route, while the backend still
+// holds that response, with the same headers and bytes as the route would, but without routing,
+// parsing or hashing again. False when it does not answer.
+using HitPath = std::function<bool(const httplib::Request&, httplib::Response&)>;
+HitPath register_routes(httplib::Server& server, Backend& backend, const ApiOptions& options);
 
 // The route pattern a path belongs to ("/v1/tiles/{id}/map", …, or "other"): a bounded label for
 // metrics and logs.

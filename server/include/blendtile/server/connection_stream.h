@@ -51,6 +51,9 @@ class ConnectionStream final : public httplib::Stream {
   Clock::time_point phase_start_{};
   int64_t body_bytes_ = 0;
   bool timed_out_ = false;
+  // The addresses, asked of the kernel once per connection rather than for every request.
+  mutable std::string remote_ip_, local_ip_;
+  mutable int remote_port_ = -1, local_port_ = -1;
   std::array<char, 4096> buffer_;
   size_t buffer_at_ = 0;
   size_t buffer_end_ = 0;

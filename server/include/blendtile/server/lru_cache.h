@@ -41,6 +41,14 @@ class LruCache {
     return find_locked(key);
   }
 
+  // The value under `key` counted as a hit, or null counted as nothing: for a lookup that falls
+  // back to get_or_compute, which counts the miss.
+  Value get_if_present(const std::string& key) {
+    std::lock_guard lock(mutex_);
+    if (!index_.contains(key)) return nullptr;
+    return find_locked(key);
+  }
+
   // Keeps `value` under `key` (replacing any), evicting the least recently used past capacity.
   void put(const std::string& key, Value value) {
     std::lock_guard lock(mutex_);

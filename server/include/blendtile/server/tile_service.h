@@ -51,6 +51,9 @@ class TileService : public api::Backend {
 
   Result<api::Rendered> render(const std::string& key, const std::string& tile_id,
                                const Renderer& render) override;
+  api::Body cached_response(const std::string& key) override {
+    return responses_.get_if_present(key);
+  }
 
   Status ready() override { return store_.check(); }
   std::string metrics_text() override;
