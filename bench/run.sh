@@ -13,5 +13,6 @@ echo "blendtile benchmarks on $(nproc) cores, $(date -u +%Y-%m-%d)"
 "$root/bench/map_vs_vips.sh" 10
 "$root/bench/stochastic_vs_vips.sh" 10
 "$root/bench/serve_vs_nginx.sh" 5 5 | tail -6
+"$root/bench/proxy_vs_static.sh" 5 5 | tail -2
 "$root/bench/core_ratios.sh" 5
 "$root/bench/tile_vs_convsep.sh" 10
