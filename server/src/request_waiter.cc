@@ -52,9 +52,15 @@ void RequestWaiter::stop() {
 void RequestWaiter::admit(int sock) {
   const Clock::time_point now = Clock::now();
   Watched watched{now, now, {}, 0, 0};
-  if (examine(sock, watched, now) == Verdict::kReady) {
-    ready_(sock, now);
-    return;
+  switch (examine(sock, watched, now)) {
+    case Verdict::kReady:
+      ready_(sock, now);
+      return;
+    case Verdict::kClose:
+      ::close(sock);
+      return;
+    case Verdict::kWait:
+      break;
   }
   std::lock_guard lock(mutex_);
   watched_.emplace(sock, watched);
