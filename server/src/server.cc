@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <spdlog/sinks/base_sink.h>
 #include <spdlog/spdlog.h>
+#include <strings.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -15,8 +16,10 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <string_view>
 #include <thread>
 
 #include "blendtile/api/http_api.h"
@@ -99,6 +102,16 @@ std::string iso_now() {
   return buf;
 }
 
+// The first value of header `name`, or "-" when there is none or it is empty.
+std::string_view header_or_dash(const httplib::Headers& headers, const char* name) {
+  const auto it = headers.equal_range(name).first;
+  if (it == headers.end() || it->first.size() != std::strlen(name) ||
+      strcasecmp(it->first.c_str(), name) != 0 || it->second.empty()) {
+    return "-";
+  }
+  return it->second;
+}
+
 class Log {
  public:
   Log(std::shared_ptr<spdlog::logger> logger, bool json)
@@ -117,18 +130,21 @@ class Log {
 
   void access(const httplib::Request& req, const httplib::Response& res, int status, double ms) {
     const size_t bytes = res.content_length_ > 0 ? res.content_length_ : res.body.size();
-    std::string cache = res.get_header_value("X-Cache");
-    if (cache.empty()) cache = "-";
-    std::string id = res.get_header_value("X-Request-Id");
-    if (id.empty()) id = "-";  // refused before routing (414, 431): no id was given
-    std::string target = req.target.empty() ? req.path : req.target;
-    if (target.size() > 300) target = target.substr(0, 300) + "…";
+    // Views, not copies: a text line is formatted on the stack, with no allocation of its own.
+    const std::string_view cache = header_or_dash(res.headers, "X-Cache");
+    // Refused before routing (414, 431): no id was given.
+    const std::string_view id = header_or_dash(res.headers, "X-Request-Id");
+    std::string_view target = req.target.empty() ? req.path : req.target;
+    const bool cut = target.size() > 300;
+    if (cut) target = target.substr(0, 300);
     if (json_) {
+      std::string path;
+      path.append(target).append(cut ? "…" : "");
       logger_->info(nlohmann::json{
           {"ts", iso_now()},
           {"level", "info"},
           {"method", req.method},
-          {"path", target},
+          {"path", path},
           {"status", status},
           {"bytes", bytes},
           {"ms", ms},
@@ -138,8 +154,8 @@ class Log {
     } else {
       char timing[32];
       std::snprintf(timing, sizeof timing, "%.2f", ms);
-      logger_->info("{} {} {} {} bytes {} ms {} {}", req.method, target, status, bytes, timing,
-                    cache, id);
+      logger_->info("{} {}{} {} {} bytes {} ms {} {}", req.method, target, cut ? "…" : "", status,
+                    bytes, std::string_view(timing), cache, id);
     }
   }
 
