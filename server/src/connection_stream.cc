@@ -4,6 +4,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -32,7 +33,13 @@ bool ip_and_port(const sockaddr_storage& addr, std::string& ip, int& port) {
 }  // namespace
 
 ConnectionStream::ConnectionStream(socket_t sock, const RequestDeadlines& deadlines)
-    : sock_(sock), deadlines_(deadlines) {}
+    : sock_(sock), deadlines_(deadlines) {
+  // Writes block in the kernel, bounded by the write timeout: a large body goes out in one call
+  // however small the send buffer, rather than a send, a poll and a wake-up per buffer's worth.
+  const auto ms = deadlines_.write_timeout.count();
+  const timeval timeout{static_cast<time_t>(ms / 1000), static_cast<suseconds_t>(ms % 1000 * 1000)};
+  ::setsockopt(sock_, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof timeout);
+}
 
 void ConnectionStream::start_headers(Clock::time_point since) {
   phase_ = Phase::kHeaders;
@@ -129,11 +136,8 @@ ssize_t ConnectionStream::read(char* ptr, size_t size) {
 ssize_t ConnectionStream::write(const char* ptr, size_t size) {
   if (timed_out_) return -1;
   for (;;) {
-    const ssize_t n = ::send(sock_, ptr, size, MSG_DONTWAIT | MSG_NOSIGNAL);
-    if (n >= 0) return n;
-    if (errno == EINTR) continue;
-    if (errno != EAGAIN && errno != EWOULDBLOCK) return -1;
-    if (wait(POLLOUT, deadlines_.write_timeout, Clock::time_point::max()) <= 0) return -1;
+    const ssize_t n = ::send(sock_, ptr, size, MSG_NOSIGNAL);
+    if (n >= 0 || errno != EINTR) return n;  // EAGAIN: the write timeout passed
   }
 }
 
