@@ -7,6 +7,7 @@
 start_server() {
   local log=$1
   shift
+  : >"$log"  # before the first read below, which may come before the background job opens it
   "$@" --port 0 >"$log" 2>&1 &
   server_pid=$!
   server_url=""
