@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <spdlog/sinks/base_sink.h>
 #include <spdlog/spdlog.h>
+#include <strings.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -15,8 +16,10 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <string_view>
 #include <thread>
 
 #include "blendtile/api/http_api.h"
@@ -99,6 +102,16 @@ std::string iso_now() {
   return buf;
 }
 
+// The first value of header `name`, or "-" when there is none or it is empty.
+std::string_view header_or_dash(const httplib::Headers& headers, const char* name) {
+  const auto it = headers.equal_range(name).first;
+  if (it == headers.end() || it->first.size() != std::strlen(name) ||
+      strcasecmp(it->first.c_str(), name) != 0 || it->second.empty()) {
+    return "-";
+  }
+  return it->second;
+}
+
 class Log {
  public:
   Log(std::shared_ptr<spdlog::logger> logger, bool json)
@@ -115,21 +128,24 @@ class Log {
   // Access lines wait in the buffer until this (or another line) writes them out.
   void flush() { logger_->flush(); }
 
-  void access(const httplib::Request& req, const httplib::Response& res, double ms) {
+  void access(const httplib::Request& req, const httplib::Response& res, int status, double ms) {
     const size_t bytes = res.content_length_ > 0 ? res.content_length_ : res.body.size();
-    std::string cache = res.get_header_value("X-Cache");
-    if (cache.empty()) cache = "-";
-    std::string id = res.get_header_value("X-Request-Id");
-    if (id.empty()) id = "-";  // refused before routing (414, 431): no id was given
-    std::string target = req.target.empty() ? req.path : req.target;
-    if (target.size() > 300) target = target.substr(0, 300) + "…";
+    // Views, not copies: a text line is formatted on the stack, with no allocation of its own.
+    const std::string_view cache = header_or_dash(res.headers, "X-Cache");
+    // Refused before routing (414, 431): no id was given.
+    const std::string_view id = header_or_dash(res.headers, "X-Request-Id");
+    std::string_view target = req.target.empty() ? req.path : req.target;
+    const bool cut = target.size() > 300;
+    if (cut) target = target.substr(0, 300);
     if (json_) {
+      std::string path;
+      path.append(target).append(cut ? "…" : "");
       logger_->info(nlohmann::json{
           {"ts", iso_now()},
           {"level", "info"},
           {"method", req.method},
-          {"path", target},
-          {"status", res.status},
+          {"path", path},
+          {"status", status},
           {"bytes", bytes},
           {"ms", ms},
           {"cache", cache},
@@ -138,8 +154,8 @@ class Log {
     } else {
       char timing[32];
       std::snprintf(timing, sizeof timing, "%.2f", ms);
-      logger_->info("{} {} {} {} bytes {} ms {} {}", req.method, target, res.status, bytes, timing,
-                    cache, id);
+      logger_->info("{} {}{} {} {} bytes {} ms {} {}", req.method, target, cut ? "…" : "", status,
+                    bytes, std::string_view(timing), cache, id);
     }
   }
 
@@ -220,8 +236,8 @@ int run_server(const ServerConfig& config) {
   TileService service(store, service_options, &requests);
 
   HttpServer http;
-  const size_t threads = static_cast<size_t>(std::max(4, config.http_threads));
-  http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  http.set_http_threads(static_cast<size_t>(std::max(4, config.http_threads)));
+  http.set_request_deadlines(std::chrono::seconds(config.header_timeout_s), config.min_body_rate);
   http.set_tcp_nodelay(true);
   http.set_keep_alive_timeout(config.keep_alive_s);
   http.set_keep_alive_max_count(10000);
@@ -231,12 +247,17 @@ int run_server(const ServerConfig& config) {
   // drain waits for. httplib's own stop() cuts bodies still being sent, so it comes last.
   std::atomic<int> in_flight{0};
   std::atomic<bool> draining{false};
+  api::HitPath hit_path;
   http.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
     t_request_start = Clock::now();
+    HttpServer::headers_read();
     ++in_flight;
     const std::string given = req.get_header_value("X-Request-Id");
     res.set_header("X-Request-Id", is_acceptable_request_id(given) ? given : new_request_id());
-    if (!draining) return httplib::Server::HandlerResponse::Unhandled;
+    if (!draining) {
+      return hit_path(req, res) ? httplib::Server::HandlerResponse::Handled
+                                : httplib::Server::HandlerResponse::Unhandled;
+    }
     // Shutting down: new requests go elsewhere (a proxy retries them) while in-flight ones end.
     res.status = 503;
     res.set_header("Retry-After", "1");
@@ -248,8 +269,18 @@ int run_server(const ServerConfig& config) {
   http.set_logger([&](const httplib::Request& req, const httplib::Response& res) {
     if (res.has_header("X-Request-Id")) --in_flight;  // it was counted at routing
     const double seconds = std::chrono::duration<double>(Clock::now() - t_request_start).count();
-    requests.observe(api::route_of(req.path), res.status, seconds);
-    log.access(req, res, seconds * 1000.0);
+    // Cut off at its deadline: httplib's own 400 never reached the client, the 408 did.
+    const int status = HttpServer::request_timed_out() ? 408 : res.status;
+    requests.observe(api::route_of(req.path), status, seconds);
+    log.access(req, res, status, seconds * 1000.0);
+  });
+  // Connections cut off before their request was in: a line each, as nginx logs its 408s.
+  http.set_cut_off_observer([&](double seconds) {
+    httplib::Request req;
+    req.method = "-";
+    req.target = "-";
+    httplib::Response res;
+    log.access(req, res, 408, seconds * 1000.0);
   });
 
   api::ApiOptions api_options;
@@ -257,7 +288,7 @@ int run_server(const ServerConfig& config) {
   api_options.max_tile_side = config.max_tile_side;
   api_options.max_map_pixels = config.max_map_pixels;
   api_options.log_error = [&log](const std::string& m) { log.error(m); };
-  api::register_routes(http, service, api_options);
+  hit_path = api::register_routes(http, service, api_options);
 
   int port = config.port;
   if (port == 0) {

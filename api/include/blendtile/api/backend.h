@@ -79,6 +79,9 @@ class Backend {
   using Renderer = std::function<Result<Bytes>(const RenderInputs& inputs)>;
   virtual Result<Rendered> render(const std::string& key, const std::string& tile_id,
                                   const Renderer& render) = 0;
+  // The response stored under `key` if it is kept (a hit, as render's), else null: a backend
+  // without a cache keeps nothing.
+  virtual Body cached_response([[maybe_unused]] const std::string& key) { return nullptr; }
 
   // The same from several tiles' planes at once (a splat or blend whose layers are tiles): one
   // RenderInputs per id, in the order given (an id may repeat). All are loaded or made under one

@@ -54,6 +54,9 @@ class TileService : public api::Backend {
   Result<api::Rendered> render_tiles(const std::string& key,
                                      const std::vector<std::string>& tile_ids,
                                      const TilesRenderer& render) override;
+  api::Body cached_response(const std::string& key) override {
+    return responses_.get_if_present(key);
+  }
 
   Status ready() override { return store_.check(); }
   std::string metrics_text() override;
