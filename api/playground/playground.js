@@ -4,6 +4,7 @@
 const $ = (id) => document.getElementById(id);
 let tile = null;  // the tile made last: {id, width, height, metrics, recipe}
 let tileRequests = 0;  // a tile answered after a newer request was sent is dropped
+let splatRequests = 0;  // likewise for a splat
 
 // Rejects an image load that a newer one on the same element replaced; callers ignore it.
 class Superseded extends Error {}
@@ -71,6 +72,8 @@ function recipeFromForm() {
       octaves: Number($("octaves").value),
       gain: Number($("gain").value),
     });
+  } else if ($("channel").value !== "luma") {
+    recipe.channel = $("channel").value;  // luma is the default and stays out of the recipe
   }
   return recipe;
 }
@@ -125,7 +128,10 @@ async function showTile() {
   $("blend-download").removeAttribute("href");
   $("shade-img").removeAttribute("src");
   $("shade-download").removeAttribute("href");
-  for (const id of ["tiles", "map", "blend", "shade"]) $(id).hidden = false;
+  $("splat-download").removeAttribute("href");
+  $("splat-layer-maps").replaceChildren();
+  $("splat-rgb").width = $("splat-rgb").height = 0;
+  for (const id of ["tiles", "map", "blend", "shade", "splat"]) $(id).hidden = false;
 }
 
 function arrangement() {
@@ -230,7 +236,75 @@ async function showShade(event) {
   }
 }
 
+// The splat's query: thresholds as typed (spaces dropped, commas kept), else the server's even ones.
+function splatQuery() {
+  let query = "layers=" + Number($("splat-layers").value);
+  const thresholds = $("splat-thresholds").value.replace(/\s+/g, "");
+  if (thresholds !== "") query += "&thresholds=" + encodeURIComponent(thresholds).replace(/%2C/g, ",");
+  return query + "&softness=" + $("splat-softness").value + "&" + mapQuery() + "&compression=1";
+}
+
+// Layers 1-3 as red, green, blue from the grayscale layer maps: drawing the RGBA splat itself
+// would lose its colour wherever layer 4 (alpha) is 0, as a browser premultiplies it.
+function drawSplatRgb(canvas, layerImages) {
+  const width = layerImages[0].naturalWidth, height = layerImages[0].naturalHeight;
+  canvas.width = width;
+  canvas.height = height;
+  const context = canvas.getContext("2d");
+  const rgb = context.createImageData(width, height);
+  for (let i = 3; i < rgb.data.length; i += 4) rgb.data[i] = 255;
+  const plain = document.createElement("canvas");
+  plain.width = width;
+  plain.height = height;
+  const plainContext = plain.getContext("2d");
+  layerImages.slice(0, 3).forEach((img, channel) => {
+    plainContext.drawImage(img, 0, 0);
+    const gray = plainContext.getImageData(0, 0, width, height).data;
+    for (let i = 0; i < gray.length; i += 4) rgb.data[i + channel] = gray[i];
+  });
+  context.putImageData(rgb, 0, 0);
+}
+
+// The splat of the map with the map's parameters: its RGBA part first (whose problem, if any, is
+// shown), then each layer's grayscale weights.
+async function showSplat(event) {
+  if (event) event.preventDefault();
+  if (!tile) return;
+  const request = ++splatRequests;
+  const url = "/v1/tiles/" + tile.id + "/splat?" + splatQuery();
+  setStatus("splatting…");
+  try {
+    const response = await fetch(url);
+    if (!response.ok) await expectOk(response);
+    const layers = Number($("splat-layers").value);
+    const images = [];
+    for (let layer = 1; layer <= layers; ++layer) {
+      const img = document.createElement("img");
+      img.alt = "layer " + layer + " weights";
+      img.title = "layer " + layer;
+      images.push(img);
+    }
+    await Promise.all(images.map((img, i) => loadImage(img, url + "&layer=" + (i + 1))));
+    if (request !== splatRequests) return;
+    $("splat-layer-maps").replaceChildren(...images);
+    drawSplatRgb($("splat-rgb"), images);
+    $("splat-download").href = url;
+    setStatus("splat of " + layers + " layers" + (layers > 4 ? " (layers 5-8 in part=2)" : ""));
+  } catch (error) {
+    if (!(error instanceof Superseded) && request === splatRequests) setStatus(error.message, true);
+  }
+}
+
+function toggleSource() {
+  const source = document.querySelector("input[name=source]:checked").value;
+  $("channel-field").hidden = source !== "texture";
+}
+
 $("tile-form").addEventListener("submit", makeTile);
+$("splat-form").addEventListener("submit", showSplat);
+for (const input of document.querySelectorAll("input[name=source]")) {
+  input.addEventListener("change", toggleSource);
+}
 $("shade-form").addEventListener("submit", showShade);
 $("shade-fn").addEventListener("change", showShade);
 $("map-form").addEventListener("submit", showMap);
@@ -238,6 +312,7 @@ $("blend-form").addEventListener("submit", showBlend);
 for (const input of document.querySelectorAll("input[name=arrangement]")) {
   input.addEventListener("change", toggleArrangement);
 }
+toggleSource();  // a browser may restore the texture choice on reload
 document.documentElement.dataset.ready = "true";
 // The page opens with the form's default tile and its map shown.
 makeTile();
