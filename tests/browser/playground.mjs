@@ -2,10 +2,74 @@
 // default tile and map shown, a Perlin tile and a texture tile are made, every image renders at
 // its size, the 2×2 views repeat the tile, the map and a blend appear, the arrangement toggle
 // asks for stochastic maps and blends (and cells ones exactly as before), a problem is shown as
-// such; a screenshot is kept.
+// such; a colour tile (channel rgb) of the texture has three channels that differ; the splat
+// panel shows as many layer maps as layers asked, each the server's answer to its URL, and the
+// RGB of the splat's first part; a screenshot is kept.
 //   node playground.mjs BASE_URL SCREENSHOT.png TEXTURE.png
 import assert from "node:assert/strict";
+import http from "node:http";
+import { inflateSync } from "node:zlib";
 import { chromium } from "playwright-core";
+
+// A plain PNG decoder (8 bits, not interlaced) for the server's bytes, independent of the browser.
+function decodePng(bytes) {
+  const png = Buffer.from(bytes);
+  assert.equal(png.readUInt32BE(0), 0x89504e47, "not a PNG");
+  let offset = 8, width = 0, height = 0, depth = 0, type = 0;
+  const idat = [];
+  while (offset < png.length) {
+    const length = png.readUInt32BE(offset);
+    const kind = png.toString("latin1", offset + 4, offset + 8);
+    const data = png.subarray(offset + 8, offset + 8 + length);
+    if (kind === "IHDR") {
+      [width, height, depth, type] = [data.readUInt32BE(0), data.readUInt32BE(4), data[8], data[9]];
+      assert.equal(data[12], 0, "interlaced PNG");
+    } else if (kind === "IDAT") {
+      idat.push(data);
+    } else if (kind === "IEND") {
+      break;
+    }
+    offset += 12 + length;
+  }
+  assert.equal(depth, 8);
+  const channels = { 0: 1, 2: 3, 4: 2, 6: 4 }[type];
+  const stride = width * channels;
+  const raw = inflateSync(Buffer.concat(idat));
+  const pixels = new Uint8Array(stride * height);
+  for (let y = 0; y < height; ++y) {
+    const filter = raw[y * (stride + 1)];
+    const line = raw.subarray(y * (stride + 1) + 1);
+    for (let x = 0; x < stride; ++x) {
+      const left = x >= channels ? pixels[y * stride + x - channels] : 0;
+      const up = y > 0 ? pixels[(y - 1) * stride + x] : 0;
+      const corner = x >= channels && y > 0 ? pixels[(y - 1) * stride + x - channels] : 0;
+      const pa = Math.abs(up - corner), pb = Math.abs(left - corner);
+      const pc = Math.abs(left + up - 2 * corner);
+      const paeth = pa <= pb && pa <= pc ? left : pb <= pc ? up : corner;
+      const predictor = [0, left, up, (left + up) >> 1, paeth][filter];
+      assert.notEqual(predictor, undefined, "PNG filter " + filter);
+      pixels[y * stride + x] = (line[x] + predictor) & 255;
+    }
+  }
+  return { width, height, channels, pixels };
+}
+// On a connection of its own: the page's pixel reads between requests outlast the server's
+// keep-alive, and a reused connection closed meanwhile fails the request.
+const fetchPng = (url) => new Promise((resolve, reject) => {
+  http.get(url, { agent: false }, (response) => {
+    const chunks = [];
+    response.on("data", (chunk) => chunks.push(chunk));
+    response.on("end", () => {
+      try {
+        assert.equal(response.statusCode, 200, url);
+        assert.equal(response.headers["content-type"], "image/png", url);
+        resolve(decodePng(Buffer.concat(chunks)));
+      } catch (error) {
+        reject(error);
+      }
+    });
+  }).on("error", reject);
+});
 
 const [base, screenshot, texture] = process.argv.slice(2);
 // Whether the server renders arrangement=stochastic on /map and /blend. While false, only the
@@ -206,8 +270,75 @@ try {
     assert.deepEqual((await sizes())["shade-img"], [512, 256]);
   }
 
+  // The splat panel: as many layer maps as layers, each what the server gives for its URL (the
+  // page's pixels against an independent decoding of the server's bytes), summing to 255, and
+  // the RGB preview the first three channels of the splat's RGBA part.
+  // Pixels of an image or canvas as the page has them, as RGBA.
+  const pagePixels = (selector) => page.evaluate(async (selector) => {
+    const e = document.querySelector(selector);
+    if (e instanceof HTMLCanvasElement) {
+      return Array.from(e.getContext("2d").getImageData(0, 0, e.width, e.height).data);
+    }
+    const plain = document.createElement("canvas");
+    plain.width = e.naturalWidth;
+    plain.height = e.naturalHeight;
+    plain.getContext("2d").drawImage(e, 0, 0);
+    return Array.from(plain.getContext("2d").getImageData(0, 0, plain.width, plain.height).data);
+  }, selector);
+  const splatCases = [{ layers: "4", thresholds: "" },
+                      { layers: "6", thresholds: "0.2, 0.35,0.5,0.65,0.8" }];
+  for (const { layers, thresholds } of splatCases) {
+    await page.fill("#splat-layers", layers);
+    await page.fill("#splat-thresholds", thresholds);
+    const splatAsked = page.waitForRequest((r) => r.url().includes(`/v1/tiles/${id}/splat?`));
+    await page.click("#splat-form button[type=submit]");
+    asked = (await splatAsked).url();
+    const expectedParams = { layers, softness: "0.2", ...cellsMap };
+    if (thresholds) expectedParams.thresholds = thresholds.replace(/ /g, "");
+    assert.deepEqual(params(asked), expectedParams);
+    await page.waitForFunction((n) => document.getElementById("status").textContent ===
+                                      "splat of " + n + " layers" + (n > 4 ? " (layers 5-8 in part=2)" : ""),
+                               Number(layers));
+    assert.equal(await page.locator("#splat-download").getAttribute("href"), asked.slice(base.length));
+    const sources = await page.$$eval("#splat-layer-maps img", (imgs) => imgs.map((img) => img.src));
+    assert.equal(sources.length, Number(layers));
+    const part1 = await fetchPng(asked);
+    assert.deepEqual([part1.width, part1.height, part1.channels], [512, 256, 4]);
+    const pixelCount = 512 * 256;
+    const sums = new Uint32Array(pixelCount);
+    for (let layer = 1; layer <= sources.length; ++layer) {
+      assert.equal(sources[layer - 1], `${asked}&layer=${layer}`);
+      const server = await fetchPng(sources[layer - 1]);
+      assert.deepEqual([server.width, server.height, server.channels], [512, 256, 1]);
+      const shown = await pagePixels(`#splat-layer-maps img:nth-child(${layer})`);
+      assert.equal(shown.length, pixelCount * 4);
+      for (let i = 0; i < pixelCount; ++i) {
+        const v = server.pixels[i];
+        if (shown[4 * i] !== v || shown[4 * i + 1] !== v || shown[4 * i + 2] !== v) {
+          assert.fail(`layer ${layer} pixel ${i}: page ${shown.slice(4 * i, 4 * i + 3)}, server ${v}`);
+        }
+        if (layer <= 4) assert.equal(part1.pixels[4 * i + layer - 1], v, `part 1 channel ${layer}`);
+        sums[i] += v;
+      }
+    }
+    assert.ok(sums.every((sum) => sum === 255), "layer weights do not sum to 255");
+    const rgb = await pagePixels("#splat-rgb");
+    assert.equal(rgb.length, pixelCount * 4);
+    for (let i = 0; i < pixelCount; ++i) {
+      for (let c = 0; c < 3; ++c) assert.equal(rgb[4 * i + c], part1.pixels[4 * i + c], `RGB ${i}.${c}`);
+    }
+  }
+  // Thresholds that do not ascend: the server's problem, naming them, is shown.
+  await page.fill("#splat-layers", "3");
+  await page.fill("#splat-thresholds", "0.6,0.4");
+  await page.click("#splat-form button[type=submit]");
+  await page.waitForFunction(() => document.getElementById("status").classList.contains("error"));
+  assert.match(await statusText(), /^422: .*thresholds/);
+
   // A tile from an uploaded texture (multipart), 128², its source a crop of the photograph.
+  assert.ok(await page.locator("#channel-field").isHidden());
   await page.check("input[name=source][value=texture]");
+  assert.ok(await page.locator("#channel-field").isVisible());
   await page.setInputFiles("#texture-file", texture);
   await page.click("#make-tile");
   await page.waitForFunction((old) => {
@@ -218,6 +349,47 @@ try {
   s = await sizes();
   assert.deepEqual(s["tile-img"], [128, 128]);
   assert.deepEqual(s["tile-2x2"], [256, 256]);
+  const lumaId = await page.locator("#tile-id").textContent();
+  const lumaInfo = await (await fetch(`${base}/v1/tiles/${lumaId}`)).json();
+  assert.ok([undefined, "luma"].includes(lumaInfo.recipe.channel), lumaInfo.recipe.channel);
+  assert.equal((await fetchPng(`${base}/v1/tiles/${lumaId}/image`)).channels, 1);
+
+  // The same texture as a colour tile: the request says channel rgb, and its image has three
+  // channels that differ, in the server's bytes and as the page shows it.
+  await page.selectOption("#channel", "rgb");
+  // The browser does not hand a multipart body with a file to the test: the page's fetch keeps
+  // the recipe part it sends.
+  await page.evaluate(() => {
+    const plainFetch = window.fetch;
+    window.fetch = (url, init) => {
+      if (init && init.body instanceof FormData) window.sentRecipe = init.body.get("recipe");
+      return plainFetch(url, init);
+    };
+  });
+  const colourAsked = page.waitForRequest((r) => r.method() === "POST" && r.url() === `${base}/v1/tiles`);
+  await page.click("#make-tile");
+  await colourAsked;
+  const sentRecipe = JSON.parse(await page.evaluate(() => window.sentRecipe));
+  assert.equal(sentRecipe.channel, "rgb");
+  await page.waitForFunction((old) => {
+    const status = document.getElementById("status").textContent;
+    return status.startsWith("tile ") && !status.startsWith("tile " + old);
+  }, lumaId);
+  await page.waitForFunction(() => document.getElementById("tile-img").naturalWidth > 0 &&
+                                   document.getElementById("tile-img").src.includes(
+                                       document.getElementById("tile-id").textContent));
+  const colourId = await page.locator("#tile-id").textContent();
+  assert.equal((await (await fetch(`${base}/v1/tiles/${colourId}`)).json()).recipe.channel, "rgb");
+  const colour = await fetchPng(`${base}/v1/tiles/${colourId}/image`);
+  assert.deepEqual([colour.width, colour.height, colour.channels], [128, 128, 3]);
+  const shownColour = await pagePixels("#tile-img");
+  const differing = [0, 0];  // pixels where R differs from G, G from B
+  for (let i = 0; i < 128 * 128; ++i) {
+    for (let c = 0; c < 3; ++c) assert.equal(shownColour[4 * i + c], colour.pixels[3 * i + c], `tile ${i}.${c}`);
+    if (colour.pixels[3 * i] !== colour.pixels[3 * i + 1]) ++differing[0];
+    if (colour.pixels[3 * i + 1] !== colour.pixels[3 * i + 2]) ++differing[1];
+  }
+  assert.ok(differing.every((n) => n > 128 * 128 / 2), `channels hardly differ: ${differing}`);
   await page.screenshot({ path: screenshot, fullPage: true });
 
   // A recipe the server refuses: its problem detail is shown, marked as an error.
@@ -234,7 +406,7 @@ try {
   const expected = (e) => e.includes("422") || (!serverTakesArrangement && e.includes("400"));
   assert.deepEqual(errors.filter((e) => !expected(e)), [], "errors in the page");
   console.log(`playground test: default tile ${defaultId} and map on load, Perlin tile ${id}, ` +
-              `texture tile, map, blend, function picker, arrangement toggle (stochastic ` +
+              `luma and colour texture tiles, map, blend, function picker, splat panel, arrangement toggle (stochastic ` +
               `${serverTakesArrangement ? "rendered" : "URLs only; the server refuses them"}), ` +
               `problem shown; screenshot ${screenshot}`);
 } catch (error) {
