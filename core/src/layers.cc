@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 
 #include "blendtile/blend.h"
@@ -12,6 +13,25 @@ std::vector<double> even_thresholds(int layers) {
   std::vector<double> t;
   for (int i = 1; i < layers; ++i) t.push_back(static_cast<double>(i) / layers);
   return t;
+}
+
+Result<std::vector<double>> parse_thresholds(std::string_view text) {
+  std::vector<double> t;
+  size_t pos = 0;
+  while (true) {
+    const size_t comma = std::min(text.find(',', pos), text.size());
+    const std::string_view part = text.substr(pos, comma - pos);
+    double v = 0;
+    const char* end = part.data() + part.size();
+    auto [p, ec] = std::from_chars(part.data(), end, v);
+    if (part.empty() || ec != std::errc() || p != end) {
+      return Status::Malformed("thresholds", "must be comma-separated numbers, not '" +
+                                                 std::string(part.substr(0, 40)) + "'");
+    }
+    t.push_back(v);
+    if (comma == text.size()) return t;
+    pos = comma + 1;
+  }
 }
 
 Status resolve(LayerOptions& o) {
@@ -57,8 +77,9 @@ void layer_weights(float m, const LayerOptions& o, float* out) {
 }
 
 Status validate_depth(double depth) {
-  if (!(depth > 0.0 && depth <= 1.0)) {
-    return Status::InvalidArgument("depth", "must be a number in (0, 1]");
+  // The weights use depth as a float: a positive double can become 0 or subnormal there.
+  if (!(depth >= kMinDepth && depth <= 1.0)) {
+    return Status::InvalidArgument("depth", "must be a number in [1e-6, 1]");
   }
   return Status::Ok();
 }

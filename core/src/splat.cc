@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "blendtile/blend.h"
+#include "blendtile/colour_map.h"
 #include "blendtile/periodic.h"
 
 namespace blendtile {
@@ -21,6 +22,7 @@ std::unique_ptr<MapRows> map_rows(const MapTiles& tiles, const MapOptions& map) 
 WeightRows::WeightRows(const MapTiles& tiles, const MapOptions& map, const LayerOptions& layers)
     : map_(map),
       layers_(layers.layers),
+      by_height_(false),
       thresholds_(layers),
       samples_(map.width),
       above_(static_cast<size_t>(map.width) * (layers.layers - 1)) {
@@ -30,6 +32,7 @@ WeightRows::WeightRows(const MapTiles& tiles, const MapOptions& map, const Layer
 WeightRows::WeightRows(std::span<const MapTiles> heights, const MapOptions& map, double depth)
     : map_(map),
       layers_(static_cast<int>(heights.size())),
+      by_height_(true),
       depth_(static_cast<float>(depth)),
       samples_(static_cast<size_t>(map.width) * heights.size()) {
   for (const MapTiles& t : heights) maps_.push_back(map_rows(t, map));
@@ -39,7 +42,7 @@ WeightRows::~WeightRows() = default;
 
 void WeightRows::row(int row, float* out) {
   const int width = map_.width;
-  if (depth_ == 0.0f) {
+  if (!by_height_) {
     maps_[0]->row(row, samples_.data());
     // layer_weights over the row, threshold by threshold so that each pass vectorizes: the same
     // float operations, so the same weights.
@@ -119,16 +122,30 @@ class TextureSource : public LayerBlendRows::Source {
   const Image* image_;
 };
 
-// A tile: its own map with the blend's options. Tiles are single-channel: their layer is gray
-// (and opaque). The one place a tile becomes a layer's pixels.
+// A tile: its own map with the blend's options, in colour for a colour tile (its colour map),
+// else gray; opaque unless the tile has alpha. The one place a tile becomes a layer's pixels.
 class TileSource : public LayerBlendRows::Source {
  public:
   TileSource(const MapTiles& tiles, int channels, const MapOptions& map)
-      : rows_(map_rows(tiles, map)), channels_(channels), samples_(map.width) {}
+      : channels_(channels), width_(map.width) {
+    if (tiles.colour && tiles.colour->channels() > 1) {
+      colour_ = std::make_unique<ColourMapRows>(*tiles.colour, map);
+      tile_channels_ = colour_->channels();
+    } else {
+      rows_ = map_rows(tiles, map);
+    }
+    samples_.resize(static_cast<size_t>(width_) * tile_channels_);
+  }
   void add(int row, const float* w, int stride, bool first, float* out) override {
-    rows_->row(row, samples_.data());
-    for (float v : samples_) {
-      const float pixel[4] = {v, v, v, 1.0f};
+    if (colour_) {
+      colour_->row(row, samples_.data());
+    } else {
+      rows_->row(row, samples_.data());
+    }
+    const float* s = samples_.data();
+    for (int x = 0; x < width_; ++x, s += tile_channels_) {
+      const float pixel[4] = {s[0], tile_channels_ > 1 ? s[1] : s[0],
+                              tile_channels_ > 1 ? s[2] : s[0], tile_channels_ == 4 ? s[3] : 1.0f};
       if (first) {
         for (int k = 0; k < channels_; ++k) out[k] = pixel[k] * *w;
       } else {
@@ -140,8 +157,9 @@ class TileSource : public LayerBlendRows::Source {
   }
 
  private:
-  std::unique_ptr<MapRows> rows_;
-  int channels_;
+  std::unique_ptr<MapRows> rows_;          // a one-channel tile
+  std::unique_ptr<ColourMapRows> colour_;  // a colour tile
+  int channels_, width_, tile_channels_ = 1;
   std::vector<float> samples_;
 };
 
@@ -150,6 +168,7 @@ class TileSource : public LayerBlendRows::Source {
 int blend_channels(std::span<const BlendLayer> layers) {
   for (const BlendLayer& l : layers) {
     if (l.texture && (l.texture->channels() == 2 || l.texture->channels() == 4)) return 4;
+    if (!l.texture && l.tile.colour && l.tile.colour->channels() == 4) return 4;
   }
   return 3;
 }

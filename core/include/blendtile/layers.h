@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "blendtile/status.h"
@@ -29,6 +30,10 @@ struct LayerOptions {
 // The thresholds of `layers` evenly spaced layers: i / N for i = 1 … N − 1.
 std::vector<double> even_thresholds(int layers);
 
+// Thresholds as a query or the command line gives them: comma-separated numbers. Fails
+// (kMalformed, "thresholds") on an entry that is not a number, or empty (so "" too).
+Result<std::vector<double>> parse_thresholds(std::string_view text);
+
 // Fills in evenly spaced thresholds when none are given; then Ok, or the first offending
 // parameter named ("layers", "thresholds", "softness").
 Status resolve(LayerOptions& options);
@@ -36,7 +41,9 @@ Status resolve(LayerOptions& options);
 // The N weights at map value m (out has options.layers floats).
 void layer_weights(float m, const LayerOptions& options, float* out);
 
-// Height blending's depth: in (0, 1].
+// Height blending's depth: in [kMinDepth, 1]. The weights take it as a float, where a smaller
+// positive depth could become 0 or subnormal.
+inline constexpr double kMinDepth = 1e-6;
 Status validate_depth(double depth);
 
 // The N weights of heights h (each layer's map value at one pixel).

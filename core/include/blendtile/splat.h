@@ -2,9 +2,9 @@
 // weights). WeightRows gives each pixel's N layer weights, from one map and thresholds or from
 // one map per layer by height; LayerBlendRows weighs N layers with them. A layer is a texture,
 // sampled periodically in plane coordinates, or a tile, whose own map with the blend's map
-// options is the layer: either way a blend fetched in pieces joins like its map.
-// Rules: options that passed validate()/resolve(); every span, tile set and image given must
-// outlive the object; one object per thread.
+// options is the layer (in colour for a colour tile): either way a blend fetched in pieces joins
+// like its map. Rules: options that passed validate()/resolve(); every span, tile set and image
+// given must outlive the object; one object per thread.
 #pragma once
 
 #include <memory>
@@ -15,13 +15,16 @@
 #include "blendtile/layers.h"
 #include "blendtile/map.h"
 #include "blendtile/plane.h"
+#include "blendtile/tile.h"
 
 namespace blendtile {
 
-// A tile's variants, and their Gaussianized form for a stochastic map (null: made here).
+// A tile's variants, and their Gaussianized form for a stochastic map (null: made here). As a
+// blend layer, a colour tile set (channels() 3 or 4) is given too: the layer is its colour map.
 struct MapTiles {
   std::span<const Plane> variants;
   std::shared_ptr<const GaussianTiles> gaussian;
+  const TileSet* colour = nullptr;
 };
 
 class WeightRows {
@@ -40,6 +43,7 @@ class WeightRows {
  private:
   MapOptions map_;
   int layers_;
+  bool by_height_;           // one map per layer (else thresholds on one map)
   LayerOptions thresholds_;  // one map
   float depth_ = 0.0f;       // height blending
   std::vector<std::unique_ptr<MapRows>> maps_;
@@ -53,7 +57,8 @@ struct BlendLayer {
   MapTiles tile;  // when texture is null
 };
 
-// Channels of a blend of `layers`: 4 if any has alpha, else 3.
+// Channels of a blend of `layers`: 4 if any has alpha (a texture of 2 or 4 channels, an rgba
+// tile), else 3.
 int blend_channels(std::span<const BlendLayer> layers);
 
 class LayerBlendRows {
@@ -91,5 +96,9 @@ class SplatRows {
 // The integer scale a splat is written at: 255 or 65535 for 8- and 16-bit integer formats, 0 for
 // float ones (EXR, 32-bit TIFF, raw).
 uint32_t splat_scale(bool float_format, int bits);
+
+// Why a splat's EXR is 32-bit float only: its weights must sum to 1 within 1e-6.
+inline constexpr char kSplatExrBits[] =
+    "a splat's exr is 32-bit float: half precision cannot keep its weights' sum within 1e-6";
 
 }  // namespace blendtile
