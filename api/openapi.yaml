@@ -209,7 +209,7 @@ paths:
         schema: {type: string, pattern: "^([0-9a-f]{32}|[0-9a-f]{64})$"}
       - name: b
         in: query
-        description: the layer where the map is high, as a
+        description: the two-layer form's layer where the map is high, an id as for a
         schema: {type: string, pattern: "^([0-9a-f]{32}|[0-9a-f]{64})$"}
       - {name: threshold, in: query, description: the two-layer form's threshold, schema: {type: number, minimum: 0, maximum: 1, default: 0.5}}
       - name: layers
@@ -220,7 +220,7 @@ paths:
           thresholds t(i) and t(i+1) with smooth transitions of width softness; the blend is the
           weight-sum of its layers, with the weights of the splat route. With two layers the
           bytes are those of a, b and threshold.
-        schema: {type: string, pattern: "^[0-9a-f]{32,64}(,[0-9a-f]{32,64}){1,7}$"}
+        schema: {type: string, pattern: "^([0-9a-f]{32}|[0-9a-f]{64})(,([0-9a-f]{32}|[0-9a-f]{64})){1,7}$"}
       - {$ref: "#/components/parameters/Thresholds"}
       - {$ref: "#/components/parameters/Softness"}
       - {$ref: "#/components/parameters/Width"}
@@ -275,8 +275,9 @@ paths:
         G, B, A (part=1, unused channels 0), layers 5-8 in part=2, or one layer as a grayscale
         map (layer=i, Unreal's form). At 8 and 16 bits the channels of every pixel, over all
         parts, sum exactly to 255 or 65535 (largest-remainder rounding over all N layers, ties
-        to the lower layer); float outputs (exr, tiff 32, raw) sum to 1 within 1e-6 at 32 bits
-        and within half precision at exr 16.
+        to the lower layer); float outputs (exr, tiff 32, raw) sum to 1 within 1e-6. A splat's
+        exr is 32-bit float by default, and bits=16 is refused (422 naming bits): half precision
+        cannot keep the sum within 1e-6.
       operationId: getTileSplat
       responses:
         "200": {$ref: "#/components/responses/Image"}
@@ -333,7 +334,7 @@ paths:
         description: |
           One layer per tile, comma-separated: texture ids (sampled as they are) or tile ids
           (that tile's map with this request's map parameters). Weighed as getSplat weighs.
-        schema: {type: string, pattern: "^[0-9a-f]{32,64}(,[0-9a-f]{32,64}){1,7}$"}
+        schema: {type: string, pattern: "^([0-9a-f]{32}|[0-9a-f]{64})(,([0-9a-f]{32}|[0-9a-f]{64})){1,7}$"}
       - {$ref: "#/components/parameters/Depth"}
       - {$ref: "#/components/parameters/Width"}
       - {$ref: "#/components/parameters/Height"}
@@ -452,13 +453,18 @@ components:
       name: tiles
       in: query
       required: true
-      description: 2 to 8 comma-separated tile ids (an id may repeat), one per layer
+      description: |
+        2 to 8 comma-separated tile ids (an id may repeat), one per layer. The planes of the
+        distinct tiles a request names (here and as tile layers) must fit in the server's
+        processed cache together, else 422 naming tiles.
       schema: {type: string, pattern: "^[0-9a-f]{32}(,[0-9a-f]{32}){1,7}$"}
     Depth:
       name: depth
       in: query
-      description: the height blend's depth, in (0, 1]; larger blends more of the lower layers
-      schema: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.2}
+      description: |
+        the height blend's depth, in [1e-6, 1] (the weights take it as a 32-bit float, where a
+        smaller depth would be lost); larger blends more of the lower layers
+      schema: {type: number, minimum: 0.000001, maximum: 1, default: 0.2}
     Format:
       name: format
       in: query

@@ -12,15 +12,15 @@
 #include "blendtile/api/recipe_codec.h"
 #include "blendtile/blend.h"
 #include "blendtile/codec.h"
-#include "blendtile/layers.h"
 #include "blendtile/colour_encode.h"
 #include "blendtile/colour_map.h"
+#include "blendtile/layers.h"
 #include "blendtile/map.h"
 #include "blendtile/map_encode.h"
 #include "blendtile/metrics.h"
 #include "blendtile/parallel.h"
-#include "blendtile/splat.h"
 #include "blendtile/seamless_layer.h"
+#include "blendtile/splat.h"
 #include "blendtile/texture.h"
 #include "blendtile/tile.h"
 
@@ -316,6 +316,7 @@ struct BlendFlags {
   std::vector<std::string> layers;  // N-layer form: image files
   std::string thresholds;           // t1,t2,…; empty: evenly spaced
   bool seamless = false;
+  bool threshold_given = false, thresholds_given = false;  // as the command line gave them
 };
 
 Result<Image> load_image(const std::string& path, const std::string& field) {
@@ -334,19 +335,8 @@ Result<LayerOptions> layer_options(int layers, const std::string& thresholds, do
   LayerOptions o;
   o.layers = layers;
   o.softness = softness;
-  size_t pos = 0;
-  while (!thresholds.empty()) {
-    const size_t comma = std::min(thresholds.find(',', pos), thresholds.size());
-    const std::string part = thresholds.substr(pos, comma - pos);
-    double t = 0.0;
-    const char* end = part.data() + part.size();
-    if (auto [p, ec] = std::from_chars(part.data(), end, t);
-        part.empty() || ec != std::errc() || p != end) {
-      return Status::InvalidArgument("thresholds", "'" + part + "' is not a number");
-    }
-    o.thresholds.push_back(t);
-    if (comma == thresholds.size()) break;
-    pos = comma + 1;
+  if (!thresholds.empty()) {
+    BLENDTILE_ASSIGN_OR_RETURN(o.thresholds, parse_thresholds(thresholds));
   }
   BLENDTILE_RETURN_IF_ERROR(resolve(o));
   return o;
@@ -356,6 +346,10 @@ Status run_layer_blend(const TileFlags& f, const OutputFlags& o, const MapFlags&
                        const BlendFlags& bf) {
   if (!bf.a.empty() || !bf.b.empty()) {
     return Status::InvalidArgument("layers", "give --layers or --a and --b, not both");
+  }
+  if (bf.threshold_given) {
+    return Status::InvalidArgument(
+        "threshold", "belongs to the two-layer form; with --layers give --thresholds");
   }
   BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
   BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
@@ -381,6 +375,7 @@ Status run_layer_blend(const TileFlags& f, const OutputFlags& o, const MapFlags&
 Status run_blend(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
                  const BlendFlags& bf) {
   if (!bf.layers.empty()) return run_layer_blend(f, o, m, bf);
+  if (bf.thresholds_given) return Status::InvalidArgument("thresholds", "belongs to --layers");
   if (bf.a.empty() || bf.b.empty()) {
     const std::string detail = "give --a and --b, or --layers";
     return bf.a.empty() ? Status::InvalidArgument("a", detail)
@@ -418,6 +413,9 @@ struct SplatFlags {
   int part = 0, layer = 0;         // 0: not given
   std::vector<std::string> tiles;  // height splat: one recipe file per layer
   double depth = 0.2;
+  // The threshold splat's flags the command line gave, which a height splat refuses.
+  std::vector<std::string> threshold_flags_given;
+  bool depth_given = false;  // which only a height splat takes
 };
 
 Status run_splat(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
@@ -425,6 +423,10 @@ Status run_splat(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
   BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
   if (e.format == Format::kJpeg) {
     return Status::InvalidArgument("output", "splat maps are png, tiff, exr or raw: jpeg is lossy");
+  }
+  if (e.format == Format::kExr) {
+    if (o.bits == 0) e.bits = 32;
+    if (e.bits != 32) return Status::InvalidArgument("bits", kSplatExrBits);
   }
   BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
   if (sf.part != 0 && sf.layer != 0) {
@@ -436,6 +438,11 @@ Status run_splat(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
   if (!sf.tiles.empty()) {
     if (sf.tiles.size() < kMinLayers || sf.tiles.size() > kMaxLayers) {
       return Status::InvalidArgument("tiles", "give from 2 to 8 recipe files");
+    }
+    if (!sf.threshold_flags_given.empty()) {
+      const std::string& flag = sf.threshold_flags_given[0];
+      return Status::InvalidArgument(Field(std::string_view(flag).substr(2)),
+                                     "belongs to the threshold splat, not --tiles (height)");
     }
     BLENDTILE_RETURN_IF_ERROR(validate_depth(sf.depth));
     for (const std::string& recipe : sf.tiles) {
@@ -450,6 +457,7 @@ Status run_splat(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
     for (const TileSet& set : sets) heights.push_back({set.variants, nullptr});
     weights.emplace(heights, opts, sf.depth);
   } else {
+    if (sf.depth_given) return Status::InvalidArgument("depth", "belongs to --tiles (height)");
     BLENDTILE_ASSIGN_OR_RETURN(LayerOptions layers,
                                layer_options(sf.layers, sf.thresholds, sf.softness));
     BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
@@ -578,9 +586,15 @@ int run(int argc, char** argv) {
       s = run_map(map_flags, map_out, map_area);
     } else if (blend->parsed()) {
       set_thread_count(blend_flags.threads);
+      bf.threshold_given = blend->count("--threshold") > 0;
+      bf.thresholds_given = blend->count("--thresholds") > 0;
       s = run_blend(blend_flags, blend_out, blend_area, bf);
     } else if (splat->parsed()) {
       set_thread_count(splat_flags.threads);
+      for (const char* flag : {"--layers", "--thresholds", "--softness"}) {
+        if (splat->count(flag) > 0) sf.threshold_flags_given.push_back(flag);
+      }
+      sf.depth_given = splat->count("--depth") > 0;
       s = run_splat(splat_flags, splat_out, splat_area, sf);
     } else {
       s = run_score(score_file);

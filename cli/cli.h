@@ -1,4 +1,5 @@
-// The `blendtile` command line: tile, map, blend, splat and score, with the same recipes as the API.
+// The `blendtile` command line: tile, map, blend, splat and score, with the same recipes as the
+// API.
 #pragma once
 
 namespace blendtile::cli {

@@ -24,6 +24,8 @@ using httplib::Request;
 using httplib::Response;
 using nlohmann::json;
 
+namespace {
+
 constexpr char kImmutable[] = "public, max-age=31536000, immutable";
 
 void send_problem(Response& res, const Problem& p) {
@@ -32,7 +34,11 @@ void send_problem(Response& res, const Problem& p) {
   res.set_content(problem_json(p), "application/problem+json");
 }
 
+}  // namespace
+
 void send_status(Response& res, const Status& s) { send_problem(res, problem_from_status(s)); }
+
+namespace {
 
 // A body refused part-way leaves unread bytes on the connection, so it cannot carry another
 // request. httplib closes a connection when a content provider reports failure; this one writes
@@ -73,6 +79,8 @@ void send_json(Response& res, int status, const json& body) {
   res.set_content(body.dump(), "application/json");
 }
 
+}  // namespace
+
 // Sends a shared body without copying it: the response holds a reference until it is written.
 void send_body(Response& res, Body body, std::string_view content_type) {
   const size_t size = body->size();
@@ -91,6 +99,8 @@ std::string etag_of(std::string_view key) {
       "v" + std::to_string(kOutputContractVersion) + "/" + std::string(key);
   return "\"" + sha256_hex(versioned).substr(0, 32) + "\"";
 }
+
+namespace {
 
 // True when If-None-Match names `etag` (weak comparison, as RFC 9110 asks for GET) or is "*".
 bool not_modified(const Request& req, const std::string& etag) {
@@ -115,6 +125,8 @@ void set_cache_headers(Response& res, const std::string& etag) {
   res.set_header("Cache-Control", kImmutable);
 }
 
+}  // namespace
+
 // Sets the headers of an immutable response; answers 304 and returns true when the client has it.
 bool answered_not_modified(const Request& req, Response& res, const std::string& etag) {
   set_cache_headers(res, etag);
@@ -126,6 +138,8 @@ bool answered_not_modified(const Request& req, Response& res, const std::string&
 std::multimap<std::string, std::string> params_of(const Request& req) {
   return {req.params.begin(), req.params.end()};
 }
+
+namespace {
 
 Status body_too_large(size_t limit) {
   return Status::TooLarge(
@@ -222,6 +236,8 @@ json tile_json(const TileInfo& t) {
             {"blend", self + "/blend"}}}};
 }
 
+}  // namespace
+
 Status check_tile_id(const std::string& id) {
   if (!is_hex_id(id, 32)) {
     return Status::NotFound("no tile '" + id.substr(0, 40) +
@@ -229,6 +245,8 @@ Status check_tile_id(const std::string& id) {
   }
   return Status::Ok();
 }
+
+namespace {
 
 bool is_image_type(const std::string& content_type) {
   return content_type.rfind("image/", 0) == 0 || content_type == "application/octet-stream";
@@ -238,10 +256,12 @@ bool is_json_type(const std::string& content_type) {
   return content_type.rfind("application/json", 0) == 0;
 }
 
-Result<Output> output_of(const Query& q) {
+}  // namespace
+
+Result<Output> output_of(const Query& q, int exr_bits) {
   Output out;
   BLENDTILE_ASSIGN_OR_RETURN(out.encode.format, format_from_name(q.text("format", "png")));
-  const int default_bits = out.encode.format == Format::kExr   ? 16
+  const int default_bits = out.encode.format == Format::kExr   ? exr_bits
                            : out.encode.format == Format::kRaw ? 32
                                                                : 8;
   BLENDTILE_ASSIGN_OR_RETURN(int64_t bits, q.integer("bits", default_bits, 1, 64));
@@ -276,6 +296,8 @@ std::shared_ptr<const GaussianTiles> gaussian_of(const RenderInputs& in, const M
   return in.gaussian();
 }
 
+namespace {
+
 // A float in the shortest form that reads back as the same float ("2.5", "0.3"): one text per
 // value.
 std::string shortest(float value) {
@@ -309,6 +331,8 @@ Status arrangement_of(const Query& q, MapOptions& m) {
   m.sharpness = static_cast<float>(sharpness);
   return Status::Ok();
 }
+
+}  // namespace
 
 Result<MapOptions> map_options_of(const Query& q, const TileInfo& tile, int64_t max_map_pixels,
                                   std::string& key) {
@@ -346,6 +370,8 @@ std::set<std::string, std::less<>> with_output(std::initializer_list<const char*
   for (const char* n : names) s.insert(n);
   return s;
 }
+
+namespace {
 
 class Routes {
  public:
@@ -590,13 +616,14 @@ class Routes {
 
   Result<std::shared_ptr<const Image>> texture_param(const Query& q, const char* name) {
     if (!q.has(name)) {
-      return Status::Malformed(Field(std::string_view(name)),
-                               "is required: the id of an uploaded texture");
+      return Status::Malformed(Field(std::string_view(name)), "is required: a texture or tile id");
     }
     const std::string id = q.text(name, "");
     if (!is_hex_id(id, 64)) {
       return Status::InvalidArgument(Field(std::string_view(name)),
-                                     "must be a texture id: 64 lowercase hex digits");
+                                     "must be a texture id (64 lowercase hex digits) or a tile id "
+                                     "(32), not '" +
+                                         id.substr(0, 70) + "'");
     }
     Result<std::shared_ptr<const Image>> image = backend_.decoded_texture(id);
     if (!image.ok() && image.status().code() == StatusCode::kNotFound) {
@@ -715,6 +742,8 @@ bool matches_route(std::string_view pattern, std::string_view path) {
   }
   return path.empty();
 }
+
+}  // namespace
 
 }  // namespace http_support
 

@@ -28,9 +28,13 @@ struct Output {
   EncodeOptions encode;
   std::string key;  // "format=…&bits=…&compression=…", part of the cache key
 };
-Result<Output> output_of(const Query& q);
+// exr_bits: the default bits of an exr (16, half; a splat's is 32).
+Result<Output> output_of(const Query& q, int exr_bits = 16);
 Status check_encodable(const EncodeOptions& e, int64_t width, int64_t height);
 std::shared_ptr<const GaussianTiles> gaussian_of(const RenderInputs& in, const MapOptions& map);
+
+// The channels of a tile's images and maps: 3 or 4 for a colour recipe, else 1.
+int channels_of(const TileInfo& tile);
 
 // The map parameters of a map of `tile`, checked, and their part of the cache key appended.
 Result<MapOptions> map_options_of(const Query& q, const TileInfo& tile, int64_t max_map_pixels,

@@ -1,9 +1,9 @@
 // The layer routes: splat maps of one map (thresholds) or of several tiles (heights), and blends
 // of N layers, each a texture or a tile (http_support.h).
-#include <charconv>
 #include <nlohmann/json.hpp>
 
 #include "blendtile/api/recipe_codec.h"
+#include "blendtile/colour_map.h"
 #include "blendtile/layers.h"
 #include "blendtile/splat.h"
 #include "http_support.h"
@@ -55,19 +55,8 @@ Result<std::vector<std::string>> list_param(const Query& q, const char* name) {
 }
 
 Result<std::vector<double>> thresholds_param(const Query& q) {
-  std::vector<double> t;
-  if (!q.has("thresholds")) return t;  // evenly spaced
-  for (const std::string& part : split(q.text("thresholds", ""))) {
-    double v = 0;
-    const char* end = part.data() + part.size();
-    auto [p, ec] = std::from_chars(part.data(), end, v);
-    if (ec != std::errc() || p != end || part.empty()) {
-      return Status::Malformed("thresholds",
-                               "must be comma-separated numbers, not '" + part.substr(0, 40) + "'");
-    }
-    t.push_back(v);
-  }
-  return t;
+  if (!q.has("thresholds")) return std::vector<double>{};  // evenly spaced
+  return parse_thresholds(q.text("thresholds", ""));
 }
 
 std::string thresholds_key(const LayerOptions& o) {
@@ -102,9 +91,12 @@ Result<SplatOutput> splat_output_of(const Query& q, int layers, const MapOptions
   }
   s.selection = {static_cast<int>(part), static_cast<int>(layer)};
   BLENDTILE_RETURN_IF_ERROR(validate(s.selection, layers));
-  BLENDTILE_ASSIGN_OR_RETURN(s.out, output_of(q));
+  BLENDTILE_ASSIGN_OR_RETURN(s.out, output_of(q, 32));
   if (s.out.encode.format == Format::kJpeg) {
     return Status::InvalidArgument("format", "splat maps are png, tiff, exr or raw: jpeg is lossy");
+  }
+  if (s.out.encode.format == Format::kExr && s.out.encode.bits != 32) {
+    return Status::InvalidArgument("bits", kSplatExrBits);
   }
   BLENDTILE_RETURN_IF_ERROR(validate(s.out.encode, s.selection.channels()));
   BLENDTILE_RETURN_IF_ERROR(check_encodable(s.out.encode, map.width, map.height));
@@ -124,7 +116,7 @@ Result<Bytes> encode_splat(WeightRows& weights, const SplatOutput& s, const MapO
 }
 
 MapTiles map_tiles(const RenderInputs& in, const MapOptions& map) {
-  return {in.tiles.variants, gaussian_of(in, map)};
+  return {in.tiles.variants, gaussian_of(in, map), &in.tiles};
 }
 
 // The shape every layer route ends with: 304 on a matching ETag, else the backend's cached or
@@ -169,6 +161,7 @@ std::string patch_key(const MapOptions& map, const TileInfo& tile) {
 struct LayerRef {
   std::shared_ptr<const Image> texture;
   int tile_input = -1;
+  int tile_channels = 1;  // 3 or 4: a colour tile, whose layer is its colour map
 };
 
 struct Layers {
@@ -198,6 +191,11 @@ Result<Layers> layers_of(Backend& backend, const std::vector<std::string>& ids,
       BLENDTILE_ASSIGN_OR_RETURN(TileInfo info, tile_of(backend, id, param));
       std::string unused;
       BLENDTILE_ASSIGN_OR_RETURN(MapOptions map, map_options_of(q, info, max_map_pixels, unused));
+      ref.tile_channels = channels_of(info);
+      if (ref.tile_channels > 1 && map.arrangement == Arrangement::kStochastic) {
+        BLENDTILE_RETURN_IF_ERROR(check_colour_stochastic_tiles(
+            info.width, info.height, info.recipe.value("variants", 1), ref.tile_channels));
+      }
       out.key += patch_key(map, info);
       ref.tile_input = static_cast<int>(tile_ids.size());
       tile_ids.push_back(id);
@@ -213,8 +211,13 @@ Result<Layers> layers_of(Backend& backend, const std::vector<std::string>& ids,
 }
 
 int layer_channels(const std::vector<LayerRef>& refs) {
+  for (const LayerRef& r : refs) {
+    if (r.tile_channels == 4) return 4;
+  }
   std::vector<BlendLayer> layers;
-  for (const LayerRef& r : refs) layers.push_back({r.texture.get(), {}});
+  for (const LayerRef& r : refs) {
+    if (r.texture) layers.push_back({r.texture.get(), {}});
+  }
   return blend_channels(layers);
 }
 

@@ -1,6 +1,7 @@
 #include "blendtile/server/tile_service.h"
 
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "blendtile/map_encode.h"
@@ -74,6 +75,16 @@ Result<json> parse_stored_json(const Bytes& bytes) {
   json j = json::parse(bytes.begin(), bytes.end(), nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) return Status::Internal("a stored record is not JSON");
   return j;
+}
+
+// The planes a tile's set holds, from its metadata: each variant and the source, in luma and,
+// for a colour tile, in each channel too; and its 8-bit map samples.
+size_t tile_set_bytes(const api::TileInfo& info) {
+  const size_t pixels = static_cast<size_t>(info.width) * info.height;
+  const size_t variants = info.recipe.value("variants", 1);
+  const std::string channel = info.recipe.value("channel", "luma");
+  const size_t channels = channel == "rgb" ? 3 : channel == "rgba" ? 4 : 0;
+  return pixels * (variants + 1) * (channels + 1) * sizeof(float) + pixels * variants;
 }
 
 }  // namespace
@@ -303,6 +314,25 @@ Result<api::Rendered> TileService::render(const std::string& key, const std::str
 Result<api::Rendered> TileService::render_tiles(const std::string& key,
                                                 const std::vector<std::string>& tile_ids,
                                                 const TilesRenderer& render) {
+  // A render keeps every tile set it names alive until it ends, outside the cache's bound: the
+  // sets of several tiles must fit in the processed cache together (one tile alone always may).
+  std::set<std::string_view> distinct(tile_ids.begin(), tile_ids.end());
+  if (distinct.size() > 1) {
+    size_t bytes = 0;
+    for (std::string_view id : distinct) {
+      BLENDTILE_ASSIGN_OR_RETURN(api::TileInfo info, tile_info(std::string(id)));
+      bytes += tile_set_bytes(info);
+    }
+    const size_t capacity = processed_.stats().capacity;
+    if (bytes > capacity) {
+      return Status::InvalidArgument(
+          "tiles", "the " + std::to_string(distinct.size()) +
+                       " tiles named (as tiles or tile layers) need " +
+                       std::to_string(bytes >> 20) + " MiB of planes together; at most " +
+                       std::to_string(capacity >> 20) +
+                       " MiB (the processed cache, --cache-mb x 15/32) fit");
+    }
+  }
   bool hit = false;
   BLENDTILE_ASSIGN_OR_RETURN(
       api::Body body,

@@ -246,8 +246,35 @@ TEST_F(Cli, BadInputExitsOneWithOneLine) {
     std::ofstream f(out("future.json"));
     f << "{\"source\": \"perlin\", \"version\": " << api::kOutputContractVersion + 1 << "}";
   }
+  for (const char* name : {"r1.json", "r2.json"}) {
+    std::ofstream f(out(name));
+    f << R"({"source": "perlin", "width": 64, "height": 64})";
+  }
+  const std::string tiles = out("r1.json") + "," + out("r2.json");
   const std::string o = out("never.png");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      // Positive, but 0 or subnormal as the float the weights use.
+      {{"splat", "--tiles", tiles, "--width", "8", "--height", "8", "--depth", "1e-300", "-o", o},
+       "depth"},
+      {{"splat", "--tiles", tiles, "--width", "8", "--height", "8", "--depth", "1e-46", "-o", o},
+       "depth"},
+      // What the server refuses on the same forms.
+      {{"splat", "--tiles", tiles, "--width", "8", "--height", "8", "--layers", "3", "-o", o},
+       "layers"},
+      {{"splat", "--tiles", tiles, "--width", "8", "--height", "8", "--thresholds", "0.5", "-o", o},
+       "thresholds"},
+      {{"splat", "--tiles", tiles, "--width", "8", "--height", "8", "--softness", "0.3", "-o", o},
+       "softness"},
+      {{"blend", "--perlin", "--layers", image("brick.png") + "," + image("coffee.png"),
+        "--threshold", "0.9", "--width", "8", "--height", "8", "-o", o},
+       "threshold:"},
+      {{"blend", "--perlin", "--a", image("brick.png"), "--b", image("coffee.png"), "--thresholds",
+        "0.5", "--width", "8", "--height", "8", "-o", o},
+       "thresholds:"},
+      {{"splat", "--perlin", "--depth", "0.3", "--width", "8", "--height", "8", "-o", o}, "depth:"},
+      {{"splat", "--perlin", "--layers", "3", "--thresholds", "0.3,x", "--width", "8", "--height",
+        "8", "-o", o},
+       "comma-separated numbers"},
       {{"tile", "--texture", out("missing.png"), "-o", o}, "cannot open"},
       {{"tile", "--texture", out("garbage.png"), "-o", o}, "not an image"},
       {{"tile", "--texture", image("chelsea.png"), "-o", o}, "even"},  // 451x300

@@ -145,6 +145,8 @@ export function badCases(f) {
     get("too few thresholds", `${tile}/splat?layers=4&thresholds=0.3`, 422),
     get("a splat's part 2 of four layers", `${tile}/splat?layers=4&part=2`, 422),
     get("an unknown tile as a layer", `${tile}/blend?a=${f.tex}&b=${"0".repeat(32)}`, 404),
+    get("a depth that is 0 as a float", `/v1/splat?tiles=${f.tile},${f.tile}&depth=1e-300`, 422),
+    get("a splat exr at half precision", `${tile}/splat?format=exr&bits=16`, 422),
     get("an unknown tile in a height splat", `/v1/splat?tiles=${f.tile},${"0".repeat(32)}`, 404),
     get("a layer id that is neither", `${tile}/blend?layers=${f.tex},xyz`, 422),
     get("a height blend with too few layers", `/v1/blend?tiles=${f.tile},${f.tile}&layers=${f.tex}`, 422),

@@ -106,7 +106,8 @@ TEST_F(Splat, SumsAreExactOverWholeMapsInEveryPart) {
             for (int c = (n - 1) % 4 + 1; c < 4; ++c) ASSERT_EQ(last.pixel(x, y)[c], 0.0f);
       }
     }
-    for (const char* format : {"format=raw", "format=exr&bits=32", "format=tiff&bits=32"}) {
+    for (const char* format :
+         {"format=raw", "format=exr", "format=exr&bits=32", "format=tiff&bits=32"}) {
       const std::string base = tile + "/splat?" + q + "&layers=" + layers + "&" + format;
       std::vector<Image> parts;
       for (const char* part : {"1", "2"}) {
@@ -225,6 +226,58 @@ TEST_F(Splat, TheBlendIsTheSplatsWeightsTimesItsLayers) {
       }
     }
     EXPECT_LE(worst, 2.5 / 255) << form.blend;
+  }
+}
+
+// A colour tile's layer is its colour map, arranged like the request's map: each form of blend
+// with one is the plain composition of the splat's weights with that map and the textures.
+TEST_F(Splat, ColourTileLayersAreTheirColourMaps) {
+  const std::string tile_id = make_tile(kPerlin);
+  const std::string coffee = upload("coffee.png"), brick = upload("brick.png");
+  const std::string colour = make_tile(R"({"source":"texture","texture":")" + coffee +
+                                       R"(","width":64,"height":48,"variants":2,"channel":"rgb"})");
+  const Image brick_image = test::load_test_image("brick.png");
+  const std::string tile = "/v1/tiles/" + tile_id;
+  const std::string weights = "&thresholds=0.45&softness=0.3";
+  for (const std::string map : {"width=150&height=90&x=-7&y=40&seed=4",
+                                "width=150&height=90&x=5&y=-3&seed=2&arrangement=stochastic"}) {
+    const Image colour_map =
+        get_image("/v1/tiles/" + colour + "/map?" + map + "&format=tiff&bits=32");
+    ASSERT_EQ(colour_map.channels(), 3);
+    struct Form {
+      std::string splat, blend;
+      bool colour_first;  // the colour tile is layer 1, else layer 2
+    };
+    for (const Form& form : std::vector<Form>{
+             {tile + "/splat?" + map + "&layers=2" + weights + "&bits=16",
+              tile + "/blend?" + map + "&layers=" + colour + "," + brick + weights, true},
+             {tile + "/splat?" + map + "&layers=2" + weights + "&bits=16",
+              tile + "/blend?" + map + "&a=" + brick + "&b=" + colour + "&threshold=0.45" +
+                  "&softness=0.3",
+              false},
+             {"/v1/splat?tiles=" + tile_id + "," + colour + "&" + map + "&depth=0.3&bits=16",
+              "/v1/blend?tiles=" + tile_id + "," + colour + "&" + map +
+                  "&depth=0.3&layers=" + brick + "," + colour,
+              false}}) {
+      const Image splat = get_image(form.splat), blend = get_image(form.blend);
+      ASSERT_EQ(blend.channels(), 3) << form.blend;
+      const int64_t x0 = std::stoi(map.substr(map.find("x=") + 2));
+      const int64_t y0 = std::stoi(map.substr(map.find("y=") + 2));
+      double worst = 0;
+      for (int y = 0; y < blend.height(); ++y) {
+        for (int x = 0; x < blend.width(); ++x) {
+          const double w1 = level(splat.pixel(x, y)[0], 65535) / 65535.0;
+          const double w2 = level(splat.pixel(x, y)[1], 65535) / 65535.0;
+          for (int c = 0; c < 3; ++c) {
+            const double tex = texel(brick_image, x0 + x, y0 + y, c);
+            const double col = colour_map.pixel(x, y)[c];
+            const double expect = form.colour_first ? w1 * col + w2 * tex : w1 * tex + w2 * col;
+            worst = std::max(worst, std::abs(blend.pixel(x, y)[c] - expect));
+          }
+        }
+      }
+      EXPECT_LE(worst, 2.5 / 255) << form.blend;
+    }
   }
 }
 
@@ -389,6 +442,8 @@ TEST_F(Splat, BadParametersAreNamed) {
       {tile + "/splat?layers=4&layer=5", 422, "layer", ""},
       {tile + "/splat?part=1&layer=1", 422, "layer", ""},
       {tile + "/splat?format=jpeg", 422, "format", ""},
+      {tile + "/splat?format=exr&bits=16", 422, "bits", ""},
+      {"/v1/splat?tiles=" + id + "," + id + "&format=exr&bits=16", 422, "bits", ""},
       {tile + "/blend?layers=" + tex, 422, "layers", ""},
       {tile + "/blend?layers=" + tex + ",x", 422, "layers", ""},
       {tile + "/blend?layers=" + tex + "," + unknown_tex, 404, "", "layers"},
@@ -405,6 +460,12 @@ TEST_F(Splat, BadParametersAreNamed) {
       {"/v1/splat?tiles=" + id + "," + tex, 422, "tiles", ""},
       {"/v1/splat?tiles=" + id + "," + id + "&depth=0", 422, "depth", ""},
       {"/v1/splat?tiles=" + id + "," + id + "&depth=1.5", 422, "depth", ""},
+      // Positive, but 0 or subnormal as the float the weights use.
+      {"/v1/splat?tiles=" + id + "," + id + "&depth=1e-300", 422, "depth", ""},
+      {"/v1/splat?tiles=" + id + "," + id + "&depth=1e-46", 422, "depth", ""},
+      {"/v1/splat?tiles=" + id + "," + id + "&depth=1e-7", 422, "depth", ""},
+      {"/v1/blend?tiles=" + id + "," + id + "&layers=" + tex + "," + tex + "&depth=1e-300", 422,
+       "depth", ""},
       {"/v1/blend?tiles=" + id + "," + id + "&layers=" + tex, 422, "layers", ""},
       {"/v1/blend?tiles=" + id + "," + id + "&layers=" + tex + "," + tex + "," + tex, 422, "layers",
        ""},
@@ -421,6 +482,40 @@ TEST_F(Splat, BadParametersAreNamed) {
     }
     if (!k.names.empty()) {
       EXPECT_NE(p.value("detail", "").find("parameter " + k.names), std::string::npos) << r->body;
+    }
+  }
+}
+
+// A render keeps every tile set it names: several must fit in the processed cache together
+// (15/32 of 1 MiB here), while one tile alone, or one tile named twice, always may.
+TEST(SplatLimits, SeveralTilesMustFitThePlanesCacheTogether) {
+  test::TempDir data;
+  ServerProcess server({"--data-dir", data.path(), "--cache-mb", "1"});
+  httplib::Client c = server.client();
+  auto tile_of = [&](int seed, int side) {
+    const std::string recipe = R"({"source":"perlin","seed":)" + std::to_string(seed) +
+                               R"(,"width":)" + std::to_string(side) + R"(,"height":)" +
+                               std::to_string(side) + "}";
+    httplib::Result r = c.Post("/v1/tiles", recipe, "application/json");
+    EXPECT_TRUE(r && (r->status == 201 || r->status == 200));
+    return r ? json::parse(r->body).value("id", "") : "";
+  };
+  // 256² with its source: 2 planes of 256 KiB and the map samples, over 512 KiB together.
+  const std::string big1 = tile_of(1, 256), big2 = tile_of(2, 256);
+  const std::string small1 = tile_of(3, 64), small2 = tile_of(4, 64);
+  const std::string q = "&width=32&height=32";
+  for (auto [target, status] : std::vector<std::pair<std::string, int>>{
+           {"/v1/tiles/" + big1 + "/splat?layers=3" + q, 200},
+           {"/v1/splat?tiles=" + big1 + "," + big1 + q, 200},
+           {"/v1/splat?tiles=" + small1 + "," + small2 + q, 200},
+           {"/v1/splat?tiles=" + big1 + "," + big2 + q, 422},
+           {"/v1/blend?tiles=" + small1 + "," + small2 + "&layers=" + small1 + "," + big2 + q, 422},
+           {"/v1/tiles/" + big1 + "/blend?layers=" + small1 + "," + big2 + q, 422}}) {
+    httplib::Result r = c.Get(target);
+    ASSERT_TRUE(r) << target;
+    EXPECT_EQ(r->status, status) << target << ": " << r->body;
+    if (status == 422) {
+      EXPECT_EQ(json::parse(r->body).value("field", ""), "tiles") << r->body;
     }
   }
 }
