@@ -2,7 +2,8 @@
 # Runs the README's example blocks as written, in a scratch folder where texture.png, a.png and
 # b.png exist: every ```sh example block with the built `blendtile` on PATH, and every
 # ```sh server-example block against a blendtile-server started here (port 0, its URL in
-# $BLENDTILE). Fails on the first error.
+# $BLENDTILE). The files a `<!-- same-bytes: FILE… -->` comment names must come out of both
+# kinds of block byte for byte. Fails on the first error.
 #   tests/readme_examples.sh README.md BIN_DIR SERVER_BIN TESTDATA_DIR
 set -euo pipefail
 source "$(dirname "$0")/server_lib.sh"
@@ -32,10 +33,17 @@ for b in "${cli_blocks[@]}"; do
   PATH="$bin_dir:$PATH" bash -euo pipefail -x "$b"
 done
 
+same_bytes=$(sed -n 's/^<!-- same-bytes: \(.*\) -->$/\1/p' "$readme")
+mkdir "$work/cli-made"
+for f in $same_bytes; do mv "$f" "$work/cli-made/$f"; done
+
 start_server "$work/server.log" "$server_bin" --data-dir "$work/data"
 export BLENDTILE=$server_url
 for b in "${server_blocks[@]}"; do
   echo "== $(basename "$b") against $BLENDTILE"
   bash -euo pipefail -x "$b"
+done
+for f in $same_bytes; do
+  cmp "$work/cli-made/$f" "$f" || { echo "$f: the command line and the server differ"; exit 1; }
 done
 echo "${#cli_blocks[@]} command-line and ${#server_blocks[@]} server example block(s) ran"
