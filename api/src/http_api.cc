@@ -18,8 +18,8 @@
 #include "blendtile/colour_map.h"
 #include "blendtile/map.h"
 #include "blendtile/map_encode.h"
-#include "http_support.h"
 #include "blendtile/shade_encode.h"
+#include "http_support.h"
 
 namespace blendtile::api {
 // Shared with the routes of other files (http_support.h).
