@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -192,5 +193,21 @@ class TempDir {
  private:
   std::string path_;
 };
+
+// sup |F_a − F_b| of the two samples' distribution functions (Kolmogorov–Smirnov).
+inline double ks_distance(std::vector<float> a, std::vector<float> b) {
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  size_t i = 0, j = 0;
+  double worst = 0;
+  while (i < a.size() && j < b.size()) {
+    const float v = std::min(a[i], b[j]);
+    while (i < a.size() && a[i] == v) ++i;
+    while (j < b.size() && b[j] == v) ++j;
+    worst = std::max(
+        worst, std::fabs(static_cast<double>(i) / a.size() - static_cast<double>(j) / b.size()));
+  }
+  return worst;
+}
 
 }  // namespace blendtile::test

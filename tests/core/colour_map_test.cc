@@ -135,21 +135,6 @@ TEST(ColourMap, StochasticOfOnePlaneInColourIsThatPlanesMap) {
   EXPECT_LE(worst, 1e-5);
 }
 
-double ks_distance(std::vector<float> a, std::vector<float> b) {
-  std::sort(a.begin(), a.end());
-  std::sort(b.begin(), b.end());
-  size_t i = 0, j = 0;
-  double worst = 0;
-  while (i < a.size() && j < b.size()) {
-    const float v = std::min(a[i], b[j]);
-    while (i < a.size() && a[i] == v) ++i;
-    while (j < b.size() && b[j] == v) ++j;
-    worst = std::max(
-        worst, std::abs(static_cast<double>(i) / a.size() - static_cast<double>(j) / b.size()));
-  }
-  return worst;
-}
-
 // Values of pixels on one axis: e · (rgb − mean).
 std::vector<float> projected(const Plane& r, const Plane& g, const Plane& b, const ColourAxes& a,
                              int j) {
@@ -175,15 +160,15 @@ TEST(ColourMap, StochasticKeepsEachChannelsHistogram) {
     Plane map[4];
     for (int c = 0; c < 4; ++c) {
       map[c] = channel_of(rows, c);
-      const double ks = ks_distance(map[c].samples(), set.variants_of(c)[0].samples());
+      const double ks = test::ks_distance(map[c].samples(), set.variants_of(c)[0].samples());
       std::printf("%-14s channel %d: KS distance %.4f\n", name, c, ks);
       EXPECT_LE(ks, c == 3 ? 0.02 : 0.08) << name << " channel " << c;
     }
     const auto& v = set.colour_variants;
     const ColourAxes axes = colour_axes(v[0], v[1], v[2]);
     for (int j = 0; j < 3; ++j) {
-      const double ks = ks_distance(projected(map[0], map[1], map[2], axes, j),
-                                    projected(v[0][0], v[1][0], v[2][0], axes, j));
+      const double ks = test::ks_distance(projected(map[0], map[1], map[2], axes, j),
+                                          projected(v[0][0], v[1][0], v[2][0], axes, j));
       std::printf("%-14s axis %d: KS distance %.4f\n", name, j, ks);
       EXPECT_LE(ks, 0.02) << name << " axis " << j;
     }

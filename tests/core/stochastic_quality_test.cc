@@ -68,22 +68,6 @@ double repetition_score(const Plane& map, int min_shift, int max_shift) {
   return best;
 }
 
-// sup |F_a − F_b| of the two samples' distribution functions.
-double ks_distance(std::vector<float> a, std::vector<float> b) {
-  std::sort(a.begin(), a.end());
-  std::sort(b.begin(), b.end());
-  size_t i = 0, j = 0;
-  double worst = 0;
-  while (i < a.size() && j < b.size()) {
-    const float v = std::min(a[i], b[j]);
-    while (i < a.size() && a[i] == v) ++i;
-    while (j < b.size() && b[j] == v) ++j;
-    worst = std::max(
-        worst, std::fabs(static_cast<double>(i) / a.size() - static_cast<double>(j) / b.size()));
-  }
-  return worst;
-}
-
 // |∇| by forward differences at (x, y); periodic for a tile, inside the map for a map.
 double gradient_at(const Plane& p, int x, int y) {
   const double gx = p.at_periodic(x + 1, y) - p.at(x, y);
@@ -139,7 +123,7 @@ Figures measure(const std::vector<Plane>& variants, const MapOptions& o) {
   for (const Plane& v : variants) tile.insert(tile.end(), v.samples().begin(), v.samples().end());
   Figures f;
   f.repetition = repetition_score(map, kTile / 4, kMap / 4);
-  f.ks = ks_distance(map.samples(), tile);
+  f.ks = test::ks_distance(map.samples(), tile);
   f.deviation = deviation_of(map.samples()) / deviation_of(tile);
   if (o.arrangement == Arrangement::kStochastic) {
     const Gradients g = map_gradients(map, o, effective_patch(o, kTile, kTile));
