@@ -276,19 +276,39 @@ std::vector<MapTiles> heights_of(std::span<const RenderInputs> inputs, size_t n,
   return heights;
 }
 
+// What a route on one tile reads first: the tile id checked, the query against `allowed`, and
+// the map options of the tile's record, with the cache key begun as "<kind>/<id>?" and the
+// map's part of it.
+struct TileRequest {
+  std::string id;
+  Query query;
+  std::string key;
+  MapOptions map;
+};
+
+Result<TileRequest> tile_request(const Request& req,
+                                 const std::set<std::string, std::less<>>& allowed,
+                                 const char* kind, Backend& backend, int64_t max_map_pixels) {
+  TileRequest r;
+  r.id = req.matches[1];
+  BLENDTILE_RETURN_IF_ERROR(check_tile_id(r.id));
+  BLENDTILE_ASSIGN_OR_RETURN(r.query, Query::from(params_of(req), allowed));
+  BLENDTILE_ASSIGN_OR_RETURN(TileInfo tile, backend.tile_info(r.id));
+  r.key = std::string(kind) + "/" + r.id + "?";
+  BLENDTILE_ASSIGN_OR_RETURN(r.map, map_options_of(r.query, tile, max_map_pixels, r.key));
+  return r;
+}
+
 }  // namespace
 
 void get_tile_splat(const Request& req, Response& res, Backend& backend, const ApiOptions& limits) {
   static const auto kAllowed = allowed({"layers", "thresholds", "softness", "part", "layer"});
-  const std::string id = req.matches[1];
-  if (Status s = check_tile_id(id); !s.ok()) return send_status(res, s);
-  Result<Query> q = Query::from(params_of(req), kAllowed);
-  if (!q.ok()) return send_status(res, q.status());
-  Result<TileInfo> tile = backend.tile_info(id);
-  if (!tile.ok()) return send_status(res, tile.status());
-  std::string key = "splat/" + id + "?";
-  Result<MapOptions> map = map_options_of(*q, *tile, limits.max_map_pixels, key);
-  if (!map.ok()) return send_status(res, map.status());
+  Result<TileRequest> r = tile_request(req, kAllowed, "splat", backend, limits.max_map_pixels);
+  if (!r.ok()) return send_status(res, r.status());
+  const std::string& id = r->id;
+  const Query* q = &r->query;
+  std::string& key = r->key;
+  const MapOptions* map = &r->map;
   Result<int64_t> n = q->integer("layers", 4, kMinLayers, kMaxLayers);
   if (!n.ok()) return send_status(res, n.status());
   Result<LayerOptions> layers = layer_options_of(*q, static_cast<int>(*n));
@@ -368,15 +388,12 @@ bool wants_layer_blend(const Request& req) {
 void get_layer_blend(const Request& req, Response& res, Backend& backend,
                      const ApiOptions& limits) {
   static const auto kAllowed = allowed({"a", "b", "threshold", "layers", "thresholds", "softness"});
-  const std::string id = req.matches[1];
-  if (Status s = check_tile_id(id); !s.ok()) return send_status(res, s);
-  Result<Query> q = Query::from(params_of(req), kAllowed);
-  if (!q.ok()) return send_status(res, q.status());
-  Result<TileInfo> tile = backend.tile_info(id);
-  if (!tile.ok()) return send_status(res, tile.status());
-  std::string key = "blend/" + id + "?";
-  Result<MapOptions> map = map_options_of(*q, *tile, limits.max_map_pixels, key);
-  if (!map.ok()) return send_status(res, map.status());
+  Result<TileRequest> r = tile_request(req, kAllowed, "blend", backend, limits.max_map_pixels);
+  if (!r.ok()) return send_status(res, r.status());
+  const std::string& id = r->id;
+  const Query* q = &r->query;
+  std::string& key = r->key;
+  const MapOptions* map = &r->map;
 
   std::vector<std::string> ids;
   LayerOptions options;
