@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "blendtile/blend.h"
@@ -51,6 +52,24 @@ Result<ColorStop> parse_stop(std::string_view text) {
 std::vector<ColorStop> stops_of(std::string_view text) {
   Result<std::vector<ColorStop>> stops = parse_stops(text);
   return stops.ok() ? *stops : std::vector<ColorStop>{};
+}
+
+// Whether all variants have the same first and last rows and columns, bit for bit: then a
+// neighbour across a cell's edge is the value the cell's own variant wraps to.
+bool edges_shared(std::span<const Plane> variants) {
+  const Plane& first = variants[0];
+  const int w = first.width(), h = first.height();
+  for (const Plane& v : variants.subspan(1)) {
+    for (int y : {0, h - 1}) {
+      if (std::memcmp(v.row(y), first.row(y), sizeof(float) * w) != 0) return false;
+    }
+    for (int y = 0; y < h; ++y) {
+      for (int x : {0, w - 1}) {
+        if (std::memcmp(v.row(y) + x, first.row(y) + x, sizeof(float)) != 0) return false;
+      }
+    }
+  }
+  return true;
 }
 
 // sin² of π i / n for i in [0, n): a period of n, and continuous across it.
@@ -223,8 +242,10 @@ ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
   const size_t tile_floats = size_t(tile_width_) * tile_height_ * kShadeChannels;
   if (shade_.function == ShadeFunction::kNormal) {
     if (!shade_tiles) return;
-    // Each variant's normals with its own pixels as neighbours: right inside the cell; rows()
-    // recomputes the cells' edges from their real neighbours.
+    // Each variant's normals with its own pixels as neighbours: right inside the cell, and at its
+    // edges when the variants share them; else rows() recomputes the edges from their real
+    // neighbours.
+    edges_apart_ = !edges_shared(variants);
     shaded_tiles_.resize(tile_floats * variants.size());
     parallel_for(static_cast<int>(variants.size()) * tile_height_, 64, [&](int begin, int end) {
       std::vector<float> above(tile_width_ + 2), row(tile_width_ + 2), below(tile_width_ + 2);
@@ -384,7 +405,7 @@ void ShadeRows::rows(int begin, int end, float* out) const {
                                               (size_t(ty) * tile_width_ + tx) * kShadeChannels;
                           std::copy_n(from, size_t(length) * kShadeChannels,
                                       row + size_t(x) * kShadeChannels);
-                          if (shade_.function != ShadeFunction::kNormal) return;
+                          if (!edges_apart_) return;
                           // The cell's edges: their neighbours across the edge are another
                           // cell's.
                           const int64_t y = map_.y + r;
@@ -405,6 +426,11 @@ void ShadeRows::rows(int begin, int end, float* out) const {
     source_->row(r, m.data());
     shade_row(m.data(), column_.data(), map_.width, map_.y + r, out + size_t(r - begin) * out_row);
   }
+}
+
+std::span<const float> ShadeRows::cell_tiles() const {
+  if (edges_apart_) return {};
+  return shaded_tiles_;
 }
 
 Image render_shade(std::span<const Plane> variants, const MapOptions& map,

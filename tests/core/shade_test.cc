@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -158,6 +159,38 @@ TEST(Shade, ShadedTilesGiveTheSameFloatsAsEachPixel) {
       size_t differing = 0;
       for (size_t i = 0; i < a.size(); ++i) differing += a[i] != b[i];
       EXPECT_EQ(differing, 0u) << shade_function_name(f) << ", " << tiles.size() << " variants";
+    }
+  }
+}
+
+// The shaded variants' rows against shading each pixel, for windows whose offsets cut cells
+// anywhere, asked in pieces of rows and rendered on any thread count: the same floats. Normals of
+// make_tiles' variants, which share their edges, come from the shaded variants alone.
+TEST(Shade, ShadedTilesMatchEachPixelInAnyWindowPieceAndThreadCount) {
+  const std::vector<Plane> tiles = perlin_tiles(32, 16, 3);
+  const MapOptions windows[] = {
+      {64, 33, 31, 15, 2}, {97, 40, -1, -1, 9}, {70, 50, 1000000007, -123457, 4}};
+  for (const MapOptions& map : windows) {
+    for (ShadeFunction f : kAll) {
+      ShadeOptions o = options(f);
+      o.strength = f == ShadeFunction::kNormal ? 40 : o.strength;
+      const ShadeRows copied(tiles, map, o), each_pixel(tiles, map, o, nullptr, 0);
+      ASSERT_FALSE(copied.cell_tiles().empty()) << shade_function_name(f);
+      ASSERT_TRUE(each_pixel.cell_tiles().empty());
+      const size_t row = size_t(map.width) * 3;
+      std::vector<float> want(row * map.height), pieces(want.size());
+      each_pixel.rows(0, map.height, want.data());
+      for (int begin = 0; begin < map.height; begin += 7) {
+        copied.rows(begin, std::min(begin + 7, map.height), pieces.data() + row * begin);
+      }
+      EXPECT_EQ(pieces, want) << shade_function_name(f) << " at " << map.x << "," << map.y;
+      for (int threads : {1, 3}) {
+        set_thread_count(threads);
+        const Image image = render_shade(tiles, map, o);
+        EXPECT_TRUE(std::equal(want.begin(), want.end(), image.data()))
+            << shade_function_name(f) << ", " << threads << " threads";
+      }
+      set_thread_count(0);
     }
   }
 }

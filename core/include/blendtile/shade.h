@@ -89,9 +89,11 @@ std::array<float, 3> ramp_color(std::span<const ColorStop> stops, float v);
 inline constexpr int kShadeChannels = 3;
 
 // A cells map of a tile set of at most this many samples (W × H × variants), and no more than the
-// window's pixels, is shaded once per variant and its rows copied, normals at the cells' edges
-// computed from their real neighbours (the same floats as shading each pixel; 12 bytes a sample,
-// 12 MiB at most); a larger one and a stochastic map are shaded pixel by pixel.
+// window's pixels, is shaded once per variant and its rows copied (the same floats as shading
+// each pixel; 12 bytes a sample, 12 MiB at most); normals at the cells' edges are computed from
+// their real neighbours unless the variants share their edge rows and columns (make_tiles'
+// variants share their border band), where those are the shaded variants' own. A larger tile set
+// and a stochastic map are shaded pixel by pixel.
 inline constexpr int64_t kMaxShadedTileSamples = int64_t{1} << 20;
 
 // The shaded map of `variants` that `map` describes, rows at a time: options as resolved() gives
@@ -105,6 +107,12 @@ class ShadeRows {
   const MapOptions& map() const { return map_; }
   // Rows [begin, end) of the image: (end − begin) × map.width × 3 floats.
   void rows(int begin, int end, float* out) const;
+  // When every row is a cells map of the shaded variants (nothing at the cells' edges computed
+  // apart), those variants, W × H × 3 floats each, one after the other; else empty. The PNG
+  // encoder copies their samples as the map's does.
+  std::span<const float> cell_tiles() const;
+  int tile_width() const { return tile_width_; }
+  int tile_height() const { return tile_height_; }
 
  private:
   float column_of(int64_t tile_x) const;
@@ -122,7 +130,10 @@ class ShadeRows {
   std::vector<float> column_;  // per column: marble's f X/W (in turns), wood's sin²(πX/W)
   static constexpr int kLutSteps = 4096;
   std::vector<float> lut_;           // (kLutSteps + 1) × 3: the colour of u = i / kLutSteps
-  std::vector<float> shaded_tiles_;  // cells, not normal: each variant shaded, W × H × 3 each
+  std::vector<float> shaded_tiles_;  // cells: each variant shaded, W × H × 3 each
+  // Normal: whether the cells' edge pixels need their neighbours read across the edge (the
+  // variants differ on their edge rows or columns).
+  bool edges_apart_ = false;
 };
 
 // The whole shaded image (3 channels), rows in parallel: the same samples for any thread count.
