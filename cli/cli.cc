@@ -295,7 +295,7 @@ Status run_map(const TileFlags& f, const OutputFlags& o, const MapFlags& m) {
           check_colour_stochastic_tiles(set.variants[0].width(), set.variants[0].height(),
                                         static_cast<int>(set.variants.size()), set.channels()));
     }
-    BLENDTILE_RETURN_IF_ERROR(encode_image_rows_to_file(o.out, colour_map_rows(set, opts), e));
+    BLENDTILE_RETURN_IF_ERROR(encode_colour_map_to_file(o.out, set, opts, e));
   } else {
     BLENDTILE_RETURN_IF_ERROR(encode_map_to_file(o.out, set.variants, opts, e));
   }

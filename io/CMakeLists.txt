@@ -1,6 +1,7 @@
 # The file formats: image codecs (PNG through libpng, the rest through OpenImageIO in a module of
 # its own), container checks, and the blend-map encoder with its hinted deflater.
 add_library(blendtile_io
+  src/cells_png.cc
   src/codec.cc
   src/colour_encode.cc
   src/container_check.cc

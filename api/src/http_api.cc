@@ -511,7 +511,7 @@ class Routes {
                     tile.width, tile.height, tile.recipe.value("variants", 1), channels));
               }
               return Backend::Renderer([map, out](const RenderInputs& in) {
-                return encode_image_rows(colour_map_rows(in.tiles, map), out.encode);
+                return encode_colour_map(in.tiles, map, out.encode);
               });
             }
             return Backend::Renderer([map, out](const RenderInputs& in) {

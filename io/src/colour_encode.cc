@@ -5,6 +5,8 @@
 
 #include "blendtile/colour_map.h"
 #include "blendtile/parallel.h"
+#include "cells_png.h"
+#include "png_codec.h"
 
 namespace blendtile {
 namespace {
@@ -25,6 +27,31 @@ ImageRows interleaved(std::vector<const Plane*> planes) {
 }
 
 constexpr int kBandRows = 32;
+
+bool cells_apply(const TileSet& set, const MapOptions& map, const EncodeOptions& e) {
+  return cells_png_applies(set.variants_of(0)[0].width(), set.channels(), map, e);
+}
+
+// Each variant's channels interleaved, quantized and filtered as the map's fast path keeps them.
+Status encode_cells(const TileSet& set, const MapOptions& map, const EncodeOptions& e,
+                    const ByteSink& sink) {
+  BLENDTILE_RETURN_IF_ERROR(validate(e, set.channels()));
+  const int channels = set.channels();
+  const int w = set.variants_of(0)[0].width(), h = set.variants_of(0)[0].height();
+  const size_t k = set.variants_of(0).size(), pixels = static_cast<size_t>(w) * h;
+  std::vector<float> interleaved(pixels * channels * k);
+  std::vector<const float*> tiles;
+  for (size_t v = 0; v < k; ++v) {
+    float* tile = interleaved.data() + pixels * channels * v;
+    for (int c = 0; c < channels; ++c) {
+      const float* plane = set.variants_of(c)[v].data();
+      for (size_t i = 0; i < pixels; ++i) tile[i * channels + c] = plane[i];
+    }
+    tiles.push_back(tile);
+  }
+  const MapSamples samples = store_cell_samples(tiles, w, h, channels, e.bits);
+  return encode_cells_png(samples, w, h, channels, map, e, sink);
+}
 
 }  // namespace
 
@@ -60,6 +87,25 @@ ImageRows colour_map_rows(const TileSet& set, const MapOptions& map) {
     std::copy_n(band->data() + row_floats * (y % kBandRows), row_floats, row);
   };
   return out;
+}
+
+Result<Bytes> encode_colour_map(const TileSet& set, const MapOptions& map,
+                                const EncodeOptions& options) {
+  if (!cells_apply(set, map, options)) {
+    return encode_image_rows(colour_map_rows(set, map), options);
+  }
+  Bytes out;
+  BLENDTILE_RETURN_IF_ERROR(encode_cells(set, map, options, append_to(out)));
+  return out;
+}
+
+Status encode_colour_map_to_file(const std::string& path, const TileSet& set, const MapOptions& map,
+                                 const EncodeOptions& options) {
+  if (!cells_apply(set, map, options)) {
+    return encode_image_rows_to_file(path, colour_map_rows(set, map), options);
+  }
+  return write_streamed(
+      path, [&](const ByteSink& sink) { return encode_cells(set, map, options, sink); });
 }
 
 Result<Bytes> encode_image_rows(const ImageRows& image, const EncodeOptions& options) {

@@ -194,6 +194,20 @@ HintedDeflater::HintedDeflater(size_t block_symbols)
   literals_.reserve(block_symbols_limit_ + kMaxMatch);
 }
 
+void HintedDeflater::reset(size_t block_symbols) {
+  window_.clear();
+  tokens_.clear();
+  literals_.clear();
+  block_symbols_limit_ = std::max<size_t>(block_symbols, 1);
+  literals_.reserve(block_symbols_limit_ + kMaxMatch);
+  block_symbols_ = 0;
+  lit_freq_.fill(0);
+  dist_freq_.fill(0);
+  out_.clear();
+  bit_buffer_ = 0;
+  bit_count_ = 0;
+}
+
 void HintedDeflater::emit_literals(const unsigned char* bytes, uint32_t count) {
   if (count == 0) return;
   literals_.insert(literals_.end(), bytes, bytes + count);

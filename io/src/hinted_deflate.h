@@ -32,6 +32,8 @@ class HintedDeflater {
   void add(std::span<const unsigned char> data, std::span<const DeflateHint> hints);
   // Ends the stream (the final block); add() may not be called after.
   void finish();
+  // Starts a new stream, as a new deflater of `block_symbols` would, keeping the buffers.
+  void reset(size_t block_symbols = kDefaultBlockSymbols);
   // Ends the current block without ending the stream and brings the output to a byte boundary
   // (an empty stored block, as zlib's Z_SYNC_FLUSH), where another stream's blocks may follow.
   void sync();

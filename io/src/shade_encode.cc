@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "blendtile/parallel.h"
+#include "cells_png.h"
 #include "png_bands.h"
 #include "png_codec.h"
 
@@ -54,12 +55,36 @@ Status encode_bands(const ShadeRows& rows, const EncodeOptions& e, const ByteSin
       [&rows](int y, float* row) { rows.rows(y, y + 1, row); }, e, sink);
 }
 
+// A cells map shaded from its shaded variants (ShadeRows::cell_tiles) is a cells map of those:
+// its PNG at levels 1–9 takes the map's fast path.
+bool cells_apply(const ShadeRows& rows, const EncodeOptions& e) {
+  return !rows.cell_tiles().empty() &&
+         cells_png_applies(rows.tile_width(), kShadeChannels, rows.map(), e);
+}
+
+Status encode_cells(const ShadeRows& rows, const EncodeOptions& e, const ByteSink& sink) {
+  BLENDTILE_RETURN_IF_ERROR(validate(e, kShadeChannels));
+  const std::span<const float> all = rows.cell_tiles();
+  const size_t tile_floats = size_t(rows.tile_width()) * rows.tile_height() * kShadeChannels;
+  std::vector<const float*> tiles;
+  for (size_t at = 0; at < all.size(); at += tile_floats) tiles.push_back(all.data() + at);
+  const MapSamples samples =
+      store_cell_samples(tiles, rows.tile_width(), rows.tile_height(), kShadeChannels, e.bits);
+  return encode_cells_png(samples, rows.tile_width(), rows.tile_height(), kShadeChannels,
+                          rows.map(), e, sink);
+}
+
 }  // namespace
 
 Result<Bytes> encode_shade(std::span<const Plane> variants, const MapOptions& map,
                            const ShadeOptions& shade, const EncodeOptions& encode,
                            std::shared_ptr<const GaussianTiles> gaussian) {
   const ShadeRows rows(variants, map, shade, std::move(gaussian));
+  if (cells_apply(rows, encode)) {
+    Bytes out;
+    BLENDTILE_RETURN_IF_ERROR(encode_cells(rows, encode, append_to(out)));
+    return out;
+  }
   if (bands_apply(encode)) {
     Bytes out;
     BLENDTILE_RETURN_IF_ERROR(encode_bands(rows, encode, append_to(out)));
@@ -74,6 +99,10 @@ Status encode_shade_to_file(const std::string& path, std::span<const Plane> vari
                             const MapOptions& map, const ShadeOptions& shade,
                             const EncodeOptions& encode) {
   const ShadeRows rows(variants, map, shade);
+  if (cells_apply(rows, encode)) {
+    return write_streamed(path,
+                          [&](const ByteSink& sink) { return encode_cells(rows, encode, sink); });
+  }
   if (bands_apply(encode)) {
     return write_streamed(path,
                           [&](const ByteSink& sink) { return encode_bands(rows, encode, sink); });

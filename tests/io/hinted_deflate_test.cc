@@ -149,6 +149,30 @@ TEST(HintedDeflate, SyncJoinsStreams) {
   EXPECT_EQ(inflate_raw(d.output(), twice.size()), twice);
 }
 
+// A deflater reset after a stream, ended, synced or left open, makes the bytes a new one makes.
+TEST(HintedDeflate, ResetStartsAFreshStream) {
+  std::mt19937 rng(8);
+  ByteVector first(20000), second(30000);
+  for (auto& b : first) b = static_cast<unsigned char>(rng() % 11);
+  for (auto& b : second) b = static_cast<unsigned char>(rng() % 3);
+  const std::vector<DeflateHint> back = {{5000, 30000, 5000}};
+  for (size_t block_symbols : {HintedDeflater::kDefaultBlockSymbols, size_t{777}}) {
+    HintedDeflater fresh(block_symbols);
+    fresh.add(second, back);
+    fresh.finish();
+    for (const char* ending : {"finished", "synced", "open"}) {
+      HintedDeflater reused(1000);
+      reused.add(first, {});
+      if (ending[0] == 'f') reused.finish();
+      if (ending[0] == 's') reused.sync();
+      reused.reset(block_symbols);
+      reused.add(second, back);
+      reused.finish();
+      EXPECT_EQ(reused.output(), fresh.output()) << block_symbols << ", " << ending;
+    }
+  }
+}
+
 TEST(HintedDeflate, EmptyStreamIsValid) {
   HintedDeflater d;
   d.finish();

@@ -27,6 +27,15 @@ ImageRows tile_source_rows(const TileSet& set);
 // encoder, the same samples for any thread count.
 ImageRows colour_map_rows(const TileSet& set, const MapOptions& map);
 
+// The map of a colour tile set encoded: a cells map's PNG at zlib levels 1–9 through the map's
+// fast path (each variant's pixels quantized and filtered once, rows copied, deflate told where
+// the cells repeat), the rest as encode_image_rows(colour_map_rows(set, map)) encodes them; the
+// same decoded pixels either way.
+Result<Bytes> encode_colour_map(const TileSet& set, const MapOptions& map,
+                                const EncodeOptions& options);
+Status encode_colour_map_to_file(const std::string& path, const TileSet& set, const MapOptions& map,
+                                 const EncodeOptions& options);
+
 Result<Bytes> encode_image_rows(const ImageRows& image, const EncodeOptions& options);
 // Encodes the whole image first, then writes it: the same bytes as encode_image_rows.
 Status encode_image_rows_to_file(const std::string& path, const ImageRows& image,

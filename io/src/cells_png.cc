@@ -1,0 +1,239 @@
+#include "cells_png.h"
+
+#include <libdeflate.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cstring>
+#include <functional>
+#include <vector>
+
+#include "blendtile/map_layout.h"
+#include "blendtile/parallel.h"
+#include "hinted_deflate.h"
+#include "png_bands.h"
+#include "png_codec.h"
+
+namespace blendtile {
+namespace {
+
+constexpr uint32_t kWindow = 32768;
+constexpr size_t kChunkBytes = 256 << 10;  // IDAT chunks of about this size
+constexpr int kStretchGroup = 16;          // stretches deflated together, then written
+
+void put_u32(std::vector<unsigned char>& out, uint32_t v) {
+  for (int shift = 24; shift >= 0; shift -= 8)
+    out.push_back(static_cast<unsigned char>(v >> shift));
+}
+
+// Where a variant's tile row last appeared in the current map row: the stream position of its
+// byte 0, and which of its bytes [lo, hi) were there.
+struct Seen {
+  int64_t origin = 0;
+  size_t lo = 0, hi = 0;
+  bool valid = false;
+};
+
+}  // namespace
+
+MapSamples store_cell_samples(std::span<const float* const> tiles, int width, int height,
+                              int channels, int bits) {
+  MapSamples t;
+  t.bits = bits;
+  if (bits != 8 && bits != 16) return t;
+  t.pixel_bytes = static_cast<size_t>(channels) * (bits / 8);
+  t.row_bytes = static_cast<size_t>(width) * t.pixel_bytes;
+  const size_t samples = static_cast<size_t>(width) * height * channels;
+  for (const float* tile : tiles) {
+    std::vector<uint8_t> raw(t.row_bytes * height), filtered(raw.size());
+    store_png_samples(tile, samples, bits, raw.data());
+    for (int y = 0; y < height; ++y) {
+      const uint8_t* r = raw.data() + y * t.row_bytes;
+      paeth_filter(r, y > 0 ? r - t.row_bytes : nullptr, 0, t.row_bytes, t.pixel_bytes,
+                   filtered.data() + y * t.row_bytes);
+    }
+    t.raw.push_back(std::move(raw));
+    t.filtered.push_back(std::move(filtered));
+  }
+  return t;
+}
+
+bool cells_png_applies(int tile_width, int channels, const MapOptions& map,
+                       const EncodeOptions& e) {
+  if (e.format != Format::kPng || e.png_via_openimageio || e.compression < 1) return false;
+  if (e.bits != 8 && e.bits != 16) return false;
+  if (map.arrangement != Arrangement::kCells) return false;
+  return static_cast<int64_t>(tile_width) * channels * (e.bits / 8) <= kWindow &&
+         map.width >= 2 * tile_width;
+}
+
+namespace {
+
+// One stretch of rows deflated as a stream of its own: ends on a byte boundary (or the final
+// block), and its Adler-32.
+struct Segment {
+  std::vector<unsigned char> deflated;
+  uint32_t adler = 1;  // Adler-32 of nothing
+  size_t bytes = 0;    // filtered bytes
+};
+
+// Rows [y0, y1) filtered and deflated, `emit` handed the compressed bytes as they come but for the
+// stream's end, which goes to segment.deflated. Matches
+// reach back within a row, and a tile height of rows up when that fits the window and those rows
+// are in the stretch.
+void deflate_rows(const MapSamples& tiles, int tw, int th, const MapOptions& o,
+                  const EncodeOptions& e, int y0, int y1, bool last, HintedDeflater& deflater,
+                  Segment& segment, const std::function<void(std::vector<unsigned char>&)>& emit) {
+  const int k = static_cast<int>(tiles.raw.size());
+  const size_t px = tiles.pixel_bytes;
+  const size_t line = 1 + o.width * px;  // a filtered row: the filter type, then the row
+  std::vector<unsigned char> row(line);
+  std::vector<uint8_t> raw(o.width * px), above(o.width * px);
+  std::vector<DeflateHint> hints;
+  std::vector<Seen> seen(k);
+  // Rows a tile height apart repeat when their cells' variants do; deflate can reach back that far
+  // when a tile height of rows fits its window.
+  const bool vertical = static_cast<int64_t>(th) * static_cast<int64_t>(line) <= kWindow;
+  std::vector<std::vector<int>> row_variants(vertical ? th : 0);
+  std::vector<int> variants_now;  // the row's runs: each one's variant, and where it starts
+  std::vector<size_t> run_starts;
+  int64_t stream_pos = 0;
+  if (y0 > 0) {  // the row above the stretch, for the Paeth filter
+    const size_t tile_row = static_cast<size_t>(map_tile_row(o, th, y0 - 1)) * tiles.row_bytes;
+    for_each_cell_run(o, tw, th, k, y0 - 1, [&](int v, int tx, int length, int x) {
+      std::memcpy(above.data() + x * px, tiles.raw[v].data() + tile_row + tx * px, length * px);
+    });
+  }
+  for (int y = y0; y < y1; ++y) {
+    const int ty = map_tile_row(o, th, y);
+    const size_t tile_row = static_cast<size_t>(ty) * tiles.row_bytes;
+    uint8_t* filtered = row.data() + 1;
+    row[0] = 4;  // PNG filter type Paeth
+    hints.clear();
+    variants_now.clear();
+    run_starts.clear();
+    std::fill(seen.begin(), seen.end(), Seen{});
+    for_each_cell_run(o, tw, th, k, y, [&](int v, int tx, int length, int x) {
+      const size_t a = tx * px, b = (tx + length) * px, at_row = x * px;
+      std::memcpy(raw.data() + at_row, tiles.raw[v].data() + tile_row + a, b - a);
+      std::memcpy(filtered + at_row, tiles.filtered[v].data() + tile_row + a, b - a);
+      variants_now.push_back(v);
+      run_starts.push_back(at_row);
+      const int64_t at = stream_pos + 1 + static_cast<int64_t>(at_row);
+      // Where the same tile bytes were, in this variant first; then in the others, which share
+      // the tile's border band.
+      for (int i = 0; i < k; ++i) {
+        const int u = (v + i) % k;
+        const Seen& earlier = seen[u];
+        if (!earlier.valid || earlier.lo > a || b > earlier.hi) continue;
+        const int64_t distance = at - (earlier.origin + static_cast<int64_t>(a));
+        if (distance > kWindow) continue;
+        hints.push_back({static_cast<uint32_t>(1 + at_row),
+                         static_cast<uint32_t>(1 + at_row + b - a),
+                         static_cast<uint32_t>(distance)});
+      }
+      Seen& s = seen[v];
+      if (!s.valid || (a <= s.lo && s.hi <= b)) s = {at - static_cast<int64_t>(a), a, b, true};
+    });
+    // Pixels whose neighbours lie in another cell, or outside the map, are filtered here.
+    const uint8_t* up = y > 0 ? above.data() : nullptr;
+    if (ty == 0 || y == 0) {
+      paeth_filter(raw.data(), up, 0, raw.size(), px, filtered);
+    } else {
+      for (size_t start : run_starts) paeth_filter(raw.data(), up, start, start + px, px, filtered);
+    }
+    if (vertical) {
+      std::vector<int>& earlier = row_variants[ty];
+      // Row th's Paeth bytes depend on row th − 1, row 0's on nothing: from th + 1 on they match.
+      if (y > th && y - th >= y0 && earlier == variants_now) {
+        hints.assign(1, {0, static_cast<uint32_t>(line), static_cast<uint32_t>(th * line)});
+      }
+      earlier = variants_now;
+    }
+    segment.adler = libdeflate_adler32(segment.adler, row.data(), row.size());
+    segment.bytes += row.size();
+    deflater.add(row, hints);
+    stream_pos += static_cast<int64_t>(row.size());
+    std::swap(raw, above);
+    emit(deflater.output());
+  }
+  if (last) {
+    deflater.finish();
+  } else {
+    deflater.sync();
+  }
+  // The stream's end: in the stretch's bytes, never handed to emit alone.
+  segment.deflated.insert(segment.deflated.end(), deflater.output().begin(),
+                          deflater.output().end());
+}
+
+}  // namespace
+
+Status encode_cells_png(const MapSamples& tiles, int tw, int th, int channels, const MapOptions& o,
+                        const EncodeOptions& e, const ByteSink& sink, size_t stretch_bytes) {
+  static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  BLENDTILE_RETURN_IF_ERROR(sink(kSignature));
+  std::vector<unsigned char> ihdr;
+  put_u32(ihdr, static_cast<uint32_t>(o.width));
+  put_u32(ihdr, static_cast<uint32_t>(o.height));
+  static constexpr unsigned char kColorTypes[] = {0, 4, 2, 6};  // gray, gray + alpha, RGB, RGBA
+  ihdr.insert(ihdr.end(), {static_cast<unsigned char>(e.bits), kColorTypes[channels - 1], 0, 0, 0});
+  BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IHDR", ihdr));
+
+  std::vector<unsigned char> idat = {0x78, 0x01};  // zlib header: deflate, 32 KiB window
+  Status written = Status::Ok();
+  auto emit = [&](std::vector<unsigned char>& out) {
+    idat.insert(idat.end(), out.begin(), out.end());
+    out.clear();
+    if (written.ok() && idat.size() >= kChunkBytes) {
+      written = write_png_chunk(sink, "IDAT", idat);
+      idat.clear();
+    }
+  };
+  uint32_t adler = 1;
+  if (channels == 1) {
+    // Grey maps: one stream, row after row (their bytes predate the stretches below).
+    Segment all;
+    HintedDeflater deflater(static_cast<size_t>(e.map_deflate_block_symbols));
+    deflate_rows(tiles, tw, th, o, e, 0, o.height, true, deflater, all, emit);
+    idat.insert(idat.end(), all.deflated.begin(), all.deflated.end());
+    adler = all.adler;
+  } else {
+    // Stretches of rows of about stretch_bytes, deflated on every thread, a group at a time, and
+    // joined on byte boundaries: their bounds follow the image's size alone, so the bytes are the
+    // same for any thread count.
+    const size_t line = 1 + o.width * tiles.pixel_bytes;
+    const int rows = static_cast<int>(std::max<size_t>(1, stretch_bytes / line));
+    const int count = (o.height + rows - 1) / rows;
+    std::vector<Segment> group;
+    for (int first = 0; first < count && written.ok(); first += kStretchGroup) {
+      const int n = std::min(kStretchGroup, count - first);
+      group.assign(n, Segment{});
+      parallel_for(n, 1, [&](int begin, int end) {
+        for (int i = begin; i < end; ++i) {
+          const int s = first + i, y0 = s * rows, y1 = std::min(o.height, y0 + rows);
+          Segment& segment = group[i];
+          // A deflater per thread, kept: a new one's buffers would be paged in each time.
+          thread_local HintedDeflater deflater;
+          deflater.reset(static_cast<size_t>(e.map_deflate_block_symbols));
+          deflate_rows(tiles, tw, th, o, e, y0, y1, s + 1 == count, deflater, segment,
+                       [&](std::vector<unsigned char>& out) {
+                         segment.deflated.insert(segment.deflated.end(), out.begin(), out.end());
+                         out.clear();
+                       });
+        }
+      });
+      for (Segment& segment : group) {
+        adler = static_cast<uint32_t>(
+            adler32_combine(adler, segment.adler, static_cast<z_off_t>(segment.bytes)));
+        emit(segment.deflated);
+      }
+    }
+  }
+  BLENDTILE_RETURN_IF_ERROR(written);
+  put_u32(idat, adler);
+  BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IDAT", idat));
+  return write_png_chunk(sink, "IEND", {});
+}
+
+}  // namespace blendtile
