@@ -1,10 +1,13 @@
-// Functions of the map against the map alone, 4096² of a 256² tile with 4 variants: the rows as
-// an encoder takes them (ShadeRows beside MapRows, both over every core), and encoded as the
-// server encodes them by default (8-bit PNG at zlib level 6; the shade has 3 channels to the
-// map's 1, and no layout for the map's fast path to copy).
+// Functions of the map against the map alone, 4096² of a 256² tile with 4 variants, cells (arg 0)
+// and stochastic (arg 1): the rows as an encoder takes them (ShadeRows beside MapRows, both over
+// every core), and encoded as the server encodes them by default (8-bit PNG at zlib level 6; the
+// shade has 3 channels to the map's 1).
 // bench/shade_ratios.sh prints the ratios.
 #include <benchmark/benchmark.h>
 
+#include <memory>
+
+#include "blendtile/gaussian.h"
 #include "blendtile/map.h"
 #include "blendtile/map_encode.h"
 #include "blendtile/parallel.h"
@@ -26,7 +29,18 @@ const std::vector<Plane>& bench_tiles() {
   return tiles;
 }
 
-const MapOptions kMap{kSide, kSide, 0, 0, 1};
+MapOptions map_of(int64_t arrangement) {
+  MapOptions o{kSide, kSide, 0, 0, 1};
+  if (arrangement == 1) o.arrangement = Arrangement::kStochastic;
+  return o;
+}
+
+// The stochastic map's Gaussianized tiles, made once (a server keeps them with its tiles).
+std::shared_ptr<const GaussianTiles> gaussian_of(int64_t arrangement) {
+  if (arrangement != 1) return nullptr;
+  static const auto tiles = std::make_shared<const GaussianTiles>(bench_tiles());
+  return tiles;
+}
 
 ShadeOptions shade_of(int64_t index) {
   ShadeOptions o;
@@ -50,7 +64,7 @@ void stream_rows(int channels, const Render& render) {
 }
 
 void BM_MapRows(benchmark::State& state) {
-  const MapRows rows(bench_tiles(), kMap);
+  const MapRows rows(bench_tiles(), map_of(state.range(0)), gaussian_of(state.range(0)));
   for (auto _ : state) {
     stream_rows(1, [&](int begin, int end, float* out) {
       for (int y = begin; y < end; ++y) rows.row(y, out + size_t{kSide} * (y - begin));
@@ -58,11 +72,12 @@ void BM_MapRows(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * int64_t{kSide} * kSide);
 }
-BENCHMARK(BM_MapRows)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MapRows)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Arg: the function (0 ramp, 1 marble, 2 wood, 3 clouds, 4 normal).
+// Args: the function (0 ramp, 1 marble, 2 wood, 3 clouds, 4 normal), the arrangement.
 void BM_ShadeRows(benchmark::State& state) {
-  const ShadeRows rows(bench_tiles(), kMap, shade_of(state.range(0)));
+  const ShadeRows rows(bench_tiles(), map_of(state.range(1)), shade_of(state.range(0)),
+                       gaussian_of(state.range(1)));
   for (auto _ : state) {
     stream_rows(kShadeChannels,
                 [&](int begin, int end, float* out) { rows.rows(begin, end, out); });
@@ -70,25 +85,35 @@ void BM_ShadeRows(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * int64_t{kSide} * kSide);
   set_label(state, state.range(0));
 }
-BENCHMARK(BM_ShadeRows)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ShadeRows)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_MapEncodePng(benchmark::State& state) {
+  const auto gaussian = gaussian_of(state.range(0));
   for (auto _ : state) {
-    benchmark::DoNotOptimize(encode_map(bench_tiles(), kMap, EncodeOptions{}));
+    benchmark::DoNotOptimize(
+        encode_map(bench_tiles(), nullptr, map_of(state.range(0)), EncodeOptions{}, gaussian));
   }
   state.SetItemsProcessed(state.iterations() * int64_t{kSide} * kSide);
 }
-BENCHMARK(BM_MapEncodePng)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MapEncodePng)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_ShadeEncodePng(benchmark::State& state) {
   const ShadeOptions o = shade_of(state.range(0));
+  const auto gaussian = gaussian_of(state.range(1));
   for (auto _ : state) {
-    benchmark::DoNotOptimize(encode_shade(bench_tiles(), kMap, o, EncodeOptions{}));
+    benchmark::DoNotOptimize(
+        encode_shade(bench_tiles(), map_of(state.range(1)), o, EncodeOptions{}, gaussian));
   }
   state.SetItemsProcessed(state.iterations() * int64_t{kSide} * kSide);
   set_label(state, state.range(0));
 }
-BENCHMARK(BM_ShadeEncodePng)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ShadeEncodePng)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace blendtile

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Issue 15's figure: a 4096² shade of a 256² tile (4 variants) against the same map alone, per
-# function (medians of REPS repetitions of bench/shade_bench.cc): the rows an encoder takes, and the
-# 8-bit PNG at zlib level 6 the server makes by default.
+# function and arrangement (medians of REPS repetitions of bench/shade_bench.cc, all in one run):
+# the rows an encoder takes, and the 8-bit PNG at zlib level 6 the server makes by default.
 #   bench/shade_ratios.sh [REPS]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -20,11 +20,12 @@ med = {b["run_name"]: b for b in json.load(open(sys.argv[1]))["benchmarks"]
        if b.get("aggregate_name") == "median"}
 def ms(name): return med[name]["real_time"] * {"ms": 1, "us": 1e-3, "ns": 1e-6}[med[name]["time_unit"]]
 fns = ["ramp", "marble", "wood", "clouds", "normal"]
-render, encode = ms("BM_MapRows/real_time"), ms("BM_MapEncodePng/real_time")
-print(f"4096² map alone: rows {render:.1f} ms, PNG {encode:.1f} ms")
-for i, fn in enumerate(fns):
-    r = ms(f"BM_ShadeRows/{i}/real_time")
-    e = ms(f"BM_ShadeEncodePng/{i}/real_time")
-    print(f"{fn:>7}: rows {r:7.1f} ms ({r / render:5.2f}x the map's; the shading itself "
-          f"{(r - render) / render:5.2f}x); PNG {e:7.1f} ms ({e / encode:5.2f}x the map's)")
+for a, arrangement in enumerate(["cells", "stochastic"]):
+    render, encode = ms(f"BM_MapRows/{a}/real_time"), ms(f"BM_MapEncodePng/{a}/real_time")
+    print(f"4096² {arrangement} map alone: rows {render:.1f} ms, PNG {encode:.1f} ms")
+    for i, fn in enumerate(fns):
+        r = ms(f"BM_ShadeRows/{i}/{a}/real_time")
+        e = ms(f"BM_ShadeEncodePng/{i}/{a}/real_time")
+        print(f"{fn:>7}: rows {r:7.1f} ms ({r / render:5.2f}x the map's); "
+              f"PNG {e:7.1f} ms ({e / encode:5.2f}x the map's)")
 PY
