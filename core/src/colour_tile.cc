@@ -46,8 +46,9 @@ Plane luma_of(const Plane& r, const Plane& g, const Plane& b) {
 Result<TileSet> make_colour_tiles(const TileRecipe& r, const Image& texture) {
   BLENDTILE_ASSIGN_OR_RETURN(std::vector<Plane> planes, extract_planes(texture, r.channel));
   TileSet set;
-  for (const Plane& full : planes) {
+  for (Plane& full : planes) {
     BLENDTILE_ASSIGN_OR_RETURN(ChannelTiles made, channel_tiles(r, &full));
+    full = Plane();  // freed as soon as its channel is made
     set.colour_sources.push_back(std::move(made.source));
     set.colour_variants.push_back(std::move(made.variants));
   }

@@ -93,8 +93,9 @@ Plane upsample(const Plane& plane) {
 
 namespace {
 
-Plane sinc_lowpass(const Plane& plane, int levels) {
+Plane sinc_lowpass(Plane plane, int levels) {
   internal::Spectrum s = internal::forward_dft(plane);
+  plane = Plane();
   const int64_t scale = int64_t{1} << (levels + 1);
   for (int r = 0; r < s.height; ++r) {
     const bool keep_r = std::abs(internal::signed_frequency(r, s.height)) * scale < s.height;
@@ -108,7 +109,7 @@ Plane sinc_lowpass(const Plane& plane, int levels) {
 
 }  // namespace
 
-Result<Plane> lowpass(const Plane& plane, Basis basis, int levels) {
+Result<Plane> lowpass(Plane plane, Basis basis, int levels) {
   if (levels < 0 || levels > 12) {
     return Status::InvalidArgument("levels",
                                    "must be between 0 and 12, got " + std::to_string(levels));
@@ -122,9 +123,11 @@ Result<Plane> lowpass(const Plane& plane, Basis basis, int levels) {
                                                  std::to_string(step));
   }
   if (levels == 0) return plane;
-  if (basis == Basis::kSinc) return sinc_lowpass(plane, levels);
-  Plane p = plane;
-  for (int l = 0; l < levels; ++l) p = downsample(p);
+  if (basis == Basis::kSinc) return sinc_lowpass(std::move(plane), levels);
+  // The input is freed once downsampled: at most the input, a half and a quarter plane at once.
+  Plane p = downsample(plane);
+  plane = Plane();
+  for (int l = 1; l < levels; ++l) p = downsample(p);
   for (int l = 0; l < levels; ++l) p = upsample(p);
   return p;
 }

@@ -1,10 +1,12 @@
 #include "blendtile/tile.h"
 
+#include <algorithm>
 #include <string>
 
 #include "blendtile/hash.h"
 #include "blendtile/metrics.h"
 #include "blendtile/periodic_component.h"
+#include "blendtile/tile_memory.h"
 #include "blendtile/variants.h"
 #include "tile_steps.h"
 
@@ -15,11 +17,14 @@ uint64_t variant_seed(uint64_t seed, int k) {
   return hash_values({0x76617269616e74ULL /* "variant" */, seed, static_cast<uint64_t>(k)});
 }
 
-// Steps 2 and 3 of the pipeline on one source tile: periodic component, then the filter.
+// Steps 2 and 3 of the pipeline on one source tile: periodic component, then the filter. Holds
+// the source, the periodic component and the filter's scratch (docs/design.md §2.10); the
+// periodic component goes into the low-pass by move, so it is freed once downsampled.
 Result<Plane> filter_source(const TileRecipe& r, const Plane& source) {
-  const Plane periodic = r.periodize ? periodic_component(source) : source;
+  if (!r.periodize && r.mode == Mode::kLowpass) return lowpass(source, r.basis, r.levels);
+  Plane periodic = r.periodize ? periodic_component(source) : source;
+  if (r.mode == Mode::kLowpass) return lowpass(std::move(periodic), r.basis, r.levels);
   BLENDTILE_ASSIGN_OR_RETURN(Plane low, lowpass(periodic, r.basis, r.levels));
-  if (r.mode == Mode::kLowpass) return low;
   for (size_t i = 0; i < low.size(); ++i) low.data()[i] = periodic.data()[i] - low.data()[i];
   return low;
 }
@@ -79,26 +84,84 @@ Status validate(const TileRecipe& r) {
   return Status::Ok();
 }
 
+namespace {
+
+// Planes of the tile's size that filter_source holds beside its source (docs/design.md §2.12).
+double filter_planes(const TileRecipe& r) {
+  // The low-pass of a plane it was given: the input, then at most a half and a quarter plane
+  // more (down), or a quarter, a half and the output (up); the sinc basis holds a complex double
+  // spectrum (4 planes) and then the output.
+  const double low = r.levels == 0 ? 1.0 : r.basis == Basis::kSinc ? 5.0 : 1.75;
+  // The bandpass keeps the periodic component (or a copy of the source) beside its low-pass.
+  return r.mode == Mode::kBandpass ? 1.0 + low : low;
+}
+
+// Planes one channel holds at its peak: the source, the filter, and with variants the ones made,
+// the window and the next one's crop and filter; a histogram match copies and sorts them all.
+double channel_planes(const TileRecipe& r) {
+  const double k = r.variants;
+  double peak = 1.0 + filter_planes(r);
+  if (r.variants > 1) peak = std::max(peak, 1.0 + k + 2.0 + filter_planes(r));
+  if (r.normalize == Normalize::kHistogram) peak = std::max(peak, 1.0 + k + 1.0 + 3.0 * k);
+  return peak;
+}
+
+}  // namespace
+
+size_t peak_tile_bytes(const TileRecipe& r, int source_width, int source_height) {
+  const double plane = static_cast<double>(r.width) * r.height * sizeof(float);
+  const bool perlin = r.source == SourceKind::kPerlin;
+  const double texture_plane =
+      perlin ? 0.0 : static_cast<double>(source_width) * source_height * sizeof(float);
+  const bool same_size = !perlin && source_width == r.width && source_height == r.height;
+  // A texture plane of another size stays beside the channel's tiles (crops, resampling); one of
+  // the tile's size becomes the source.
+  const double kept_texture = perlin || same_size ? 0.0 : texture_plane;
+  const double resample_rows =
+      r.fit == Fit::kResize && !perlin ? static_cast<double>(r.width) * source_height * 4.0 : 0.0;
+  const double channel = std::max(channel_planes(r) * plane, plane + resample_rows) + kept_texture;
+  const double tiles = (r.variants + 1.0) * plane;  // one channel's result: source and variants
+  const int colours = channel_count(r.channel);
+  if (colours == 1) return static_cast<size_t>(channel);
+  // Colour: every channel's texture plane is extracted first and freed once its channel is made;
+  // the channels' results, then their luma, stay.
+  double peak = 0;
+  for (int c = 0; c < colours; ++c) {
+    const double pending = (colours - c - 1) * texture_plane;
+    peak = std::max(peak, pending + c * tiles + channel);
+  }
+  const double result = (colours + 1) * tiles;
+  if (r.normalize == Normalize::kHistogram) {
+    peak = std::max(peak, colours * tiles + (1.0 + 3.0 * r.variants) * plane);
+  }
+  return static_cast<size_t>(std::max(peak, result));
+}
+
 namespace detail {
 
-Result<ChannelTiles> channel_tiles(const TileRecipe& r, const Plane* full) {
+Result<ChannelTiles> channel_tiles(const TileRecipe& r, Plane* full) {
   ChannelTiles out;
+  const bool perlin = full == nullptr;
   bool larger = false;  // other crops of the texture exist
-  if (full == nullptr) {
+  if (perlin) {
     BLENDTILE_ASSIGN_OR_RETURN(out.source, perlin_source(r, r.seed));
+  } else if (full->width() == r.width && full->height() == r.height) {
+    out.source = std::move(*full);  // the texture is the source tile: no copy
   } else {
     BLENDTILE_ASSIGN_OR_RETURN(out.source, fit_to_size(*full, r.width, r.height, r.fit));
     larger = r.fit == Fit::kCrop && (full->width() > r.width || full->height() > r.height);
   }
 
-  BLENDTILE_ASSIGN_OR_RETURN(Plane tile, filter_source(r, out.source));
-  out.variants.push_back(tile);
+  out.variants.reserve(r.variants);
+  BLENDTILE_ASSIGN_OR_RETURN(Plane made, filter_source(r, out.source));
+  out.variants.push_back(std::move(made));
   if (r.variants > 1) {
+    const Plane& tile = out.variants[0];
     const Plane window = variant_window(r.width, r.height, r.border);
     for (int k = 1; k < r.variants; ++k) {
       const uint64_t vs = variant_seed(r.seed, k);
       Plane other;
-      if (full == nullptr) {
+      if (perlin) {
         BLENDTILE_ASSIGN_OR_RETURN(Plane s, perlin_source(r, vs));
         BLENDTILE_ASSIGN_OR_RETURN(other, filter_source(r, s));
       } else if (larger) {
@@ -132,6 +195,7 @@ Result<TileSet> make_tiles(const TileRecipe& r, const Image* texture) {
   }
   BLENDTILE_ASSIGN_OR_RETURN(detail::ChannelTiles made,
                              detail::channel_tiles(r, perlin ? nullptr : &full));
+  full = Plane();
   set.source = std::move(made.source);
   set.variants = std::move(made.variants);
   if (perlin) set.source = range_normalized(std::move(set.source));

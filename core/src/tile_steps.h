@@ -13,7 +13,8 @@ struct ChannelTiles {
   Plane source;
   std::vector<Plane> variants;
 };
-Result<ChannelTiles> channel_tiles(const TileRecipe& recipe, const Plane* full);
+// A texture plane of the tile's size is moved into the source (so `full` may be left empty).
+Result<ChannelTiles> channel_tiles(const TileRecipe& recipe, Plane* full);
 
 // make_tiles of a colour recipe (channel rgb or rgba) and a texture; the recipe passed validate().
 Result<TileSet> make_colour_tiles(const TileRecipe& recipe, const Image& texture);

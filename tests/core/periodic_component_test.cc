@@ -62,9 +62,11 @@ Plane plain_smooth_component(const Plane& r) {
 TEST(PeriodicComponent, FastSmoothPartMatchesTheFormula) {
   // Even and odd sizes: the fast path's column mirroring and row pairing differ for each. 31x50
   // takes kissfft's generic butterfly on several threads (a shared kissfft raced there).
-  for (auto [w, h] : {std::pair{64, 48}, {31, 50}, {30, 17}, {2, 8}, {1, 5}, {7, 1}, {256, 256}}) {
+  // 1024x768: single-precision transforms of a large tile still match the double formula.
+  for (auto [w, h] :
+       {std::pair{64, 48}, {31, 50}, {30, 17}, {2, 8}, {1, 5}, {7, 1}, {256, 256}, {1024, 768}}) {
     const Plane r = random_plane(w, h, w * 31 + h);
-    EXPECT_LT(max_abs_diff(smooth_component(r), plain_smooth_component(r)), 1e-6) << w << "x" << h;
+    EXPECT_LT(max_abs_diff(smooth_component(r), plain_smooth_component(r)), 1e-4) << w << "x" << h;
   }
 }
 

@@ -44,7 +44,8 @@ enum class Basis {
 };
 
 // up^L(down^L(plane)) in the given basis; levels 0 returns the plane unchanged. Fails when W or H
-// is not a multiple of 2^levels, or levels is outside [0, 12].
-Result<Plane> lowpass(const Plane& plane, Basis basis, int levels);
+// is not a multiple of 2^levels, or levels is outside [0, 12]. Takes the plane by value: a caller
+// that moves it in lets it go once downsampled.
+Result<Plane> lowpass(Plane plane, Basis basis, int levels);
 
 }  // namespace blendtile
