@@ -1,10 +1,13 @@
 #include "blendtile/server/tile_service.h"
 
+#include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
 #include "blendtile/map_encode.h"
+#include "blendtile/tile_memory.h"
 
 namespace blendtile::server {
 namespace {
@@ -12,6 +15,9 @@ namespace {
 using nlohmann::json;
 
 constexpr char kTextures[] = "textures";
+// The resident memory beside generations and caches: code, libraries, thread stacks, allocator
+// slack, the records of connections (docs/design.md §4.2).
+constexpr size_t kMemoryMarginBytes = size_t{96} << 20;
 constexpr char kTiles[] = "tiles";
 
 size_t bytes_of(const TileSet& t, const MapSamples& samples) {
@@ -89,12 +95,39 @@ size_t tile_set_bytes(const api::TileInfo& info) {
 
 }  // namespace
 
+size_t decode_bytes(const ImageHeader& t) {
+  const size_t samples = static_cast<size_t>(t.width) * t.height * t.channels;
+  return samples * (sizeof(float) + (t.bits > 8 ? 2 : 1));
+}
+
+size_t generation_bytes(const api::Recipe& recipe, const ImageHeader* texture) {
+  const TileRecipe& r = recipe.tile;
+  const bool has_texture = texture != nullptr && r.source == SourceKind::kTexture;
+  const size_t planes =
+      has_texture ? peak_tile_bytes(r, texture->width, texture->height) : peak_tile_bytes(r, 0, 0);
+  const size_t samples = static_cast<size_t>(r.width) * r.height * r.variants;
+  return (has_texture ? decode_bytes(*texture) : 0) + planes + samples;
+}
+
+size_t generation_bound_bytes(int64_t max_source_pixels) {
+  const int side = static_cast<int>(std::sqrt(static_cast<double>(max_source_pixels)));
+  const ImageHeader largest{side, side, 4, 16, "png"};
+  api::Recipe recipe;
+  recipe.tile.source = SourceKind::kTexture;
+  recipe.tile.width = recipe.tile.height = side - side % 2;
+  return generation_bytes(recipe, &largest);
+}
+
 TileService::TileService(Store& store, const ServiceOptions& options,
                          const RequestMetrics* requests)
     : store_(store),
       options_(options),
       requests_(requests),
-      gate_(options.generation_workers, options.generation_queue),
+      generation_budget_(options.generation_budget_bytes > 0
+                             ? options.generation_budget_bytes
+                             : options.generation_workers *
+                                   generation_bound_bytes(options.max_source_pixels)),
+      gate_(options.generation_workers, options.generation_queue, generation_budget_),
       processed_(options.processed_cache_bytes, processed_size),
       // capacity, not size: an encoder's buffer grows by doubling.
       responses_(options.response_cache_bytes,
@@ -133,7 +166,7 @@ Result<api::Stored<api::TextureInfo>> TileService::put_texture(
                                          std::to_string(options_.max_source_pixels) + " pixels");
   }
   // A full decode proves the bytes are a whole image before anything is acknowledged.
-  std::optional<GenerationGate::Ticket> ticket = gate_.enter();
+  std::optional<GenerationGate::Ticket> ticket = gate_.enter(decode_bytes(header));
   if (!ticket) {
     ++rejected_;
     return busy();
@@ -202,8 +235,8 @@ Result<std::shared_ptr<const Image>> TileService::decoded_admitted(const std::st
 Result<std::shared_ptr<const Image>> TileService::decoded_texture(const std::string& id) {
   if (auto v = processed_.get("texture/" + id))
     return std::shared_ptr<const Image>(v, &std::get<Image>(*v));
-  BLENDTILE_RETURN_IF_ERROR(texture_info(id).status());
-  std::optional<GenerationGate::Ticket> ticket = gate_.enter();
+  BLENDTILE_ASSIGN_OR_RETURN(api::TextureInfo info, texture_info(id));
+  std::optional<GenerationGate::Ticket> ticket = gate_.enter(decode_bytes(info.header));
   if (!ticket) {
     ++rejected_;
     return busy();
@@ -264,7 +297,19 @@ Result<api::Stored<api::TileInfo>> TileService::put_tile(const api::Recipe& reci
     BLENDTILE_ASSIGN_OR_RETURN(api::TileInfo info, tile_info(id));
     return api::Stored<api::TileInfo>{info, false};
   }
-  std::optional<GenerationGate::Ticket> ticket = gate_.enter();
+  std::optional<ImageHeader> texture;
+  if (recipe.tile.source == SourceKind::kTexture) {
+    BLENDTILE_ASSIGN_OR_RETURN(api::TextureInfo t, texture_info(recipe.texture));
+    texture = t.header;
+  }
+  const size_t bytes = generation_bytes(recipe, texture ? &*texture : nullptr);
+  if (bytes > generation_budget_) {
+    return Status::TooLarge("recipe", "making this tile needs " + std::to_string(bytes >> 20) +
+                                          " MiB; the server's generations may hold " +
+                                          std::to_string(generation_budget_ >> 20) +
+                                          " MiB together");
+  }
+  std::optional<GenerationGate::Ticket> ticket = gate_.enter(bytes);
   if (!ticket) {
     ++rejected_;
     return busy();
@@ -339,7 +384,9 @@ Result<api::Rendered> TileService::render_tiles(const std::string& key,
       responses_.get_or_compute(
           key,
           [&]() -> Result<api::Body> {
-            std::optional<GenerationGate::Ticket> ticket = gate_.enter();
+            // A render counts as one generation's bound: it may make the tile sets it names.
+            std::optional<GenerationGate::Ticket> ticket =
+                gate_.enter(generation_budget_ / std::max(1, options_.generation_workers));
             if (!ticket) {
               ++rejected_;
               return busy();
@@ -394,6 +441,19 @@ std::string TileService::metrics_text() {
       << "# HELP blendtile_generations_queued Generations waiting for a worker.\n"
       << "# TYPE blendtile_generations_queued gauge\n"
       << "blendtile_generations_queued " << gate_.waiting() << "\n"
+      << "# HELP blendtile_generation_bytes Bytes the running generations may hold at their peak.\n"
+      << "# TYPE blendtile_generation_bytes gauge\n"
+      << "blendtile_generation_bytes " << gate_.bytes_in_flight() << "\n"
+      << "# HELP blendtile_generation_budget_bytes Bytes the generations may hold together.\n"
+      << "# TYPE blendtile_generation_budget_bytes gauge\n"
+      << "blendtile_generation_budget_bytes " << generation_budget_ << "\n"
+      << "# HELP blendtile_memory_ceiling_bytes The documented resident-memory ceiling: generation "
+         "budget, caches, a fixed margin.\n"
+      << "# TYPE blendtile_memory_ceiling_bytes gauge\n"
+      << "blendtile_memory_ceiling_bytes "
+      << generation_budget_ + options_.processed_cache_bytes + options_.response_cache_bytes +
+             options_.info_cache_bytes + kMemoryMarginBytes
+      << "\n"
       << "# HELP blendtile_generations_rejected_total Generations refused with 503 (queue full).\n"
       << "# TYPE blendtile_generations_rejected_total counter\n"
       << "blendtile_generations_rejected_total " << rejected_.load() << "\n";

@@ -32,6 +32,33 @@ TEST(GenerationGate, RefusesAtOnceWhenWorkersAndQueueAreFull) {
   EXPECT_EQ(gate.running(), 0);
 }
 
+// Bytes: a generation waits while those running would pass the budget, a lone one always runs,
+// and the bytes in flight are those of the tickets alive.
+TEST(GenerationGate, KeepsTheBytesInFlightWithinItsBudget) {
+  GenerationGate gate(4, 4, 100);
+  auto a = gate.enter(60);
+  ASSERT_TRUE(a.has_value());
+  EXPECT_EQ(gate.bytes_in_flight(), 60u);
+  auto b = gate.enter(40);  // 100: fits exactly
+  ASSERT_TRUE(b.has_value());
+  std::atomic<bool> c_in{false};
+  std::thread waiter([&] {
+    auto c = gate.enter(30);  // 130 would pass the budget: waits though workers are free
+    c_in = c.has_value();
+  });
+  while (gate.waiting() == 0) std::this_thread::yield();
+  EXPECT_FALSE(c_in.load());
+  EXPECT_EQ(gate.running(), 2);
+  b.reset();  // 60 + 30 fits
+  waiter.join();
+  EXPECT_TRUE(c_in.load());
+  a.reset();
+  EXPECT_EQ(gate.bytes_in_flight(), 0u);
+  auto lone = gate.enter(500);  // over the budget, but alone: runs
+  EXPECT_TRUE(lone.has_value());
+  EXPECT_EQ(gate.bytes_in_flight(), 500u);
+}
+
 // Generations that hold their slot until the test lets them go: exactly `workers` get in (a gate
 // that ran fewer at a time would never get there), the rest wait, and none gets in beyond.
 TEST(GenerationGate, RunsAsManyAsItsWorkersAndNeverMore) {

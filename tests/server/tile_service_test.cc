@@ -9,6 +9,7 @@
 #include <set>
 #include <thread>
 
+#include "blendtile/tile_memory.h"
 #include "test_util.h"
 
 namespace blendtile::server {
@@ -47,6 +48,31 @@ TEST_F(TileServiceTest, TexturesAreStoredOnceUnderTheirHash) {
   // A fresh service on the same store knows it too.
   start();
   EXPECT_EQ(service->texture_info(first->info.id)->header.height, 512);
+}
+
+// A generation counts its decoded texture, its planes and its map samples; one over the whole
+// budget is refused before anything is made, one within it is made.
+TEST_F(TileServiceTest, GenerationsAreCountedAgainstTheByteBudget) {
+  const api::Recipe r = perlin_recipe(9);
+  const size_t pixels = 64 * 64;
+  EXPECT_EQ(generation_bytes(r, nullptr), peak_tile_bytes(r.tile, 0, 0) + pixels);
+  const ImageHeader texture{512, 512, 3, 8, "png"};
+  api::Recipe textured;
+  textured.tile.source = SourceKind::kTexture;
+  textured.tile.width = textured.tile.height = 128;
+  EXPECT_EQ(generation_bytes(textured, &texture),
+            512 * 512 * 3 * 5 + peak_tile_bytes(textured.tile, 512, 512) + 128 * 128);
+  // The default budget: two workers, each the bound of the largest upload's default tile.
+  EXPECT_EQ(service->generation_budget(), 2 * generation_bound_bytes(options.max_source_pixels));
+
+  options.generation_budget_bytes = generation_bytes(r, nullptr) - 1;
+  start();
+  const Result<api::Stored<api::TileInfo>> refused = service->put_tile(r);
+  EXPECT_EQ(refused.status().code(), StatusCode::kTooLarge);
+  EXPECT_FALSE(service->has_tile(api::recipe_id(r)));
+  options.generation_budget_bytes = generation_bytes(r, nullptr);
+  start();
+  EXPECT_TRUE(service->put_tile(r).ok());
 }
 
 TEST_F(TileServiceTest, BadTexturesAreRefusedAndNothingIsStored) {

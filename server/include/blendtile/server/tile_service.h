@@ -26,6 +26,18 @@ struct CachedTiles {
   MapSamples map_samples;
 };
 
+// The bytes a decode of this texture holds at its peak: its float image and the decoder's rows.
+size_t decode_bytes(const ImageHeader& texture);
+
+// The most bytes one generation of a resolved recipe holds at its peak (docs/design.md §4.2): the
+// texture decoded (null for Perlin), the pipeline's planes (peak_tile_bytes) and the 8-bit map
+// samples kept beside them.
+size_t generation_bytes(const api::Recipe& recipe, const ImageHeader* texture);
+
+// The bound of one generation the gate counts against: that of the default recipe (luma, its own
+// size) on the largest upload, a square 4-channel 16-bit image of `max_source_pixels`.
+size_t generation_bound_bytes(int64_t max_source_pixels);
+
 struct ServiceOptions {
   size_t processed_cache_bytes = size_t{128} << 20;  // tiles' float planes, decoded textures
   size_t response_cache_bytes = size_t{128} << 20;   // encoded bodies
@@ -33,6 +45,9 @@ struct ServiceOptions {
   int64_t max_source_pixels = int64_t{16} << 20;     // uploaded textures, read from the header
   int generation_workers = 2;
   int generation_queue = 64;
+  // Bytes the gate lets generations hold together; 0: generation_workers × the bound of
+  // generation_bound_bytes(max_source_pixels). A generation needing more is refused (413).
+  size_t generation_budget_bytes = 0;
 };
 
 class TileService : public api::Backend {
@@ -62,6 +77,7 @@ class TileService : public api::Backend {
   std::string metrics_text() override;
 
   CacheStats processed_stats() const { return processed_.stats(); }
+  size_t generation_budget() const { return generation_budget_; }
   CacheStats response_stats() const { return responses_.stats(); }
 
  private:
@@ -77,6 +93,7 @@ class TileService : public api::Backend {
   Store& store_;
   const ServiceOptions options_;
   const RequestMetrics* requests_;
+  const size_t generation_budget_;
   GenerationGate gate_;
   LruCache<Processed> processed_;
   LruCache<Bytes> responses_;
