@@ -4,7 +4,6 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
-#include <sys/time.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -32,14 +31,9 @@ bool ip_and_port(const sockaddr_storage& addr, std::string& ip, int& port) {
 
 }  // namespace
 
-ConnectionStream::ConnectionStream(socket_t sock, const RequestDeadlines& deadlines)
-    : sock_(sock), deadlines_(deadlines) {
-  // Writes block in the kernel, bounded by the write timeout: a large body goes out in one call
-  // however small the send buffer, rather than a send, a poll and a wake-up per buffer's worth.
-  const auto ms = deadlines_.write_timeout.count();
-  const timeval timeout{static_cast<time_t>(ms / 1000), static_cast<suseconds_t>(ms % 1000 * 1000)};
-  ::setsockopt(sock_, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof timeout);
-}
+ConnectionStream::ConnectionStream(socket_t sock, const RequestDeadlines& deadlines,
+                                   std::string held)
+    : sock_(sock), deadlines_(deadlines), held_(std::move(held)) {}
 
 void ConnectionStream::start_headers(Clock::time_point since) {
   phase_ = Phase::kHeaders;
@@ -49,10 +43,18 @@ void ConnectionStream::start_headers(Clock::time_point since) {
 void ConnectionStream::start_body() {
   phase_ = Phase::kBody;
   phase_start_ = Clock::now();
-  body_bytes_ = static_cast<int64_t>(buffer_end_ - buffer_at_);  // read with the headers
+  // What came with the headers counts.
+  body_bytes_ = static_cast<int64_t>(held_.size() - held_at_ + buffer_end_ - buffer_at_);
 }
 
-void ConnectionStream::end_request() { phase_ = Phase::kIdle; }
+std::string ConnectionStream::take_unread() {
+  phase_ = Phase::kIdle;
+  held_.erase(0, held_at_);
+  held_at_ = 0;
+  held_.append(buffer_.data() + buffer_at_, buffer_end_ - buffer_at_);
+  buffer_at_ = buffer_end_ = 0;
+  return std::move(held_);
+}
 
 Clock::time_point ConnectionStream::phase_deadline() const {
   switch (phase_) {
@@ -92,7 +94,7 @@ void ConnectionStream::time_out() {
 }
 
 bool ConnectionStream::is_readable() const {
-  if (buffer_at_ < buffer_end_) return true;
+  if (held_at_ < held_.size() || buffer_at_ < buffer_end_) return true;
   if (timed_out_) return false;
   return wait(POLLIN, deadlines_.read_timeout, phase_deadline()) > 0;
 }
@@ -102,6 +104,12 @@ bool ConnectionStream::is_readable() const {
 bool ConnectionStream::is_writable() const { return !timed_out_; }
 
 ssize_t ConnectionStream::read(char* ptr, size_t size) {
+  if (held_at_ < held_.size()) {
+    const size_t n = std::min(size, held_.size() - held_at_);
+    std::memcpy(ptr, held_.data() + held_at_, n);
+    held_at_ += n;
+    return static_cast<ssize_t>(n);
+  }
   if (buffer_at_ < buffer_end_) {
     const size_t n = std::min(size, buffer_end_ - buffer_at_);
     std::memcpy(ptr, buffer_.data() + buffer_at_, n);
@@ -139,25 +147,6 @@ ssize_t ConnectionStream::write(const char* ptr, size_t size) {
     const ssize_t n = ::send(sock_, ptr, size, MSG_NOSIGNAL);
     if (n >= 0 || errno != EINTR) return n;  // EAGAIN: the write timeout passed
   }
-}
-
-bool ConnectionStream::wait_for_request(const std::atomic<socket_t>& listening) {
-  end_request();
-  if (buffer_at_ < buffer_end_) {
-    start_headers(Clock::now());
-    return true;
-  }
-  // In slices, so that a stopping server does not wait out every idle connection.
-  const Clock::time_point until = Clock::now() + deadlines_.keep_alive;
-  while (listening.load() != INVALID_SOCKET) {
-    const int r = wait(POLLIN, std::chrono::milliseconds(100), until);
-    if (r > 0) {
-      start_headers(Clock::now());
-      return true;
-    }
-    if (r < 0 || Clock::now() >= until) return false;
-  }
-  return false;
 }
 
 void ConnectionStream::get_remote_ip_and_port(std::string& ip, int& port) const {

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "blendtile/server/connection_stream.h"
@@ -17,16 +18,19 @@ thread_local ConnectionStream* t_connection = nullptr;
 
 // httplib's task queue, which the accept loop gives every new socket. The job runs at once on the
 // accept thread (it only hands the socket to the waiter); the pool serves what the waiter hands
-// over. The waiter stops before the pool, so nothing is handed over to a stopped pool.
+// over, one request at a time. The waiter stops before the pool, so nothing is handed over to a
+// stopped pool.
 class HttpServer::Queue final : public httplib::TaskQueue {
  public:
-  Queue(HttpServer& server, size_t threads)
+  Queue(HttpServer& server, size_t threads, size_t max_body_bytes)
       : deadlines_(server.current_deadlines()),
         pool_(threads),
+        // Four of the largest bodies, or 64 MiB: a few uploads at once, and hundreds of headers.
         waiter_(
-            deadlines_,
-            [this, &server](int sock, Clock::time_point accepted) {
-              pool_.enqueue([&server, sock, accepted] { server.serve(sock, accepted); });
+            deadlines_, max_body_bytes, std::max<size_t>(64 << 20, 4 * max_body_bytes),
+            [this, &server](HeldConnection connection) {
+              pool_.enqueue(
+                  [&server, c = std::move(connection)]() mutable { server.serve(std::move(c)); });
             },
             server.cut_off_observer_) {}
 
@@ -46,7 +50,8 @@ class HttpServer::Queue final : public httplib::TaskQueue {
 
 HttpServer::HttpServer() {
   new_task_queue = [this] {
-    queue_ = new Queue(*this, threads_);
+    // The waiter gathers bodies up to the limit the routes set; httplib's default is unbounded.
+    queue_ = new Queue(*this, threads_, std::min<size_t>(payload_max_length_, size_t{1} << 30));
     return queue_;
   };
 }
@@ -88,19 +93,23 @@ bool HttpServer::process_and_close_socket(socket_t sock) {
   return true;
 }
 
-void HttpServer::serve(socket_t sock, Clock::time_point accepted) {
-  ConnectionStream connection(sock, queue_->deadlines());
-  connection.start_headers(accepted);
+void HttpServer::serve(HeldConnection held) {
+  ConnectionStream connection(held.sock, queue_->deadlines(), std::move(held.bytes));
+  connection.start_headers(held.since);
   t_connection = &connection;
-  for (size_t left = keep_alive_max_count_; left > 0 && svr_sock_ != INVALID_SOCKET; --left) {
-    if (left != keep_alive_max_count_ && !connection.wait_for_request(svr_sock_)) break;
-    bool connection_closed = false;
-    const bool ok = process_request(connection, left == 1, connection_closed, nullptr);
-    if (!ok || connection_closed || connection.timed_out()) break;
-  }
+  ++held.served;
+  const bool last = held.served >= keep_alive_max_count_;
+  bool connection_closed = false;
+  const bool ok = process_request(connection, last, connection_closed, nullptr);
   t_connection = nullptr;
-  ::shutdown(sock, SHUT_RDWR);
-  ::close(sock);
+  // Kept alive: the next request is awaited off this thread.
+  if (ok && !connection_closed && !last && !connection.timed_out() && svr_sock_ != INVALID_SOCKET) {
+    held.bytes = connection.take_unread();
+    queue_->waiter().resume(std::move(held));
+    return;
+  }
+  ::shutdown(held.sock, SHUT_RDWR);
+  ::close(held.sock);
 }
 
 bool HttpServer::raise_listen_backlog(int backlog) {

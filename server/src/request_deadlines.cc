@@ -17,6 +17,14 @@ bool name_is(std::string_view line, std::string_view lower_name) {
   return true;
 }
 
+bool equals_lower(std::string_view s, std::string_view lower) {
+  if (s.size() != lower.size()) return false;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(s[i])) != lower[i]) return false;
+  }
+  return true;
+}
+
 std::string_view trimmed(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
@@ -32,29 +40,90 @@ Clock::time_point RequestDeadlines::body_deadline(Clock::time_point body_start,
 }
 
 ArrivedRequest scan_request(std::string_view received) {
+  using Body = ArrivedRequest::Body;
   ArrivedRequest arrived;
   const size_t end = received.find("\r\n\r\n");
   if (end == std::string_view::npos) return arrived;
   arrived.headers_complete = true;
   arrived.header_bytes = end + 4;
-  std::string_view headers = received.substr(0, end + 2);
-  headers.remove_prefix(std::min(headers.size(), headers.find("\r\n") + 2));  // the request line
-  size_t length = 0;
+  size_t at = std::min(end + 2, received.find("\r\n") + 2);  // past the request line
   bool has_length = false;
-  while (!headers.empty()) {
-    const size_t eol = headers.find("\r\n");
-    const std::string_view line = headers.substr(0, eol);
-    headers.remove_prefix(eol + 2);
-    if (name_is(line, "transfer-encoding") || name_is(line, "expect")) return arrived;
-    if (name_is(line, "content-length")) {
+  bool has_coding = false;
+  while (at < end + 2) {
+    const size_t eol = received.find("\r\n", at);
+    const std::string_view line = received.substr(at, eol - at);
+    if (name_is(line, "transfer-encoding")) {
       const std::string_view value = trimmed(line.substr(line.find(':') + 1));
-      const auto [at, error] = std::from_chars(value.data(), value.data() + value.size(), length);
-      if (error != std::errc() || at != value.data() + value.size() || has_length) return arrived;
+      arrived.body = has_coding || !equals_lower(value, "chunked") ? Body::kOther : Body::kChunked;
+      has_coding = true;
+    } else if (name_is(line, "expect")) {
+      if (equals_lower(trimmed(line.substr(line.find(':') + 1)), "100-continue")) {
+        arrived.expect_at = at;
+        arrived.expect_bytes = eol + 2 - at;
+      }
+    } else if (name_is(line, "content-length")) {
+      const std::string_view value = trimmed(line.substr(line.find(':') + 1));
+      size_t length = 0;
+      const auto [end_of_number, error] =
+          std::from_chars(value.data(), value.data() + value.size(), length);
+      if (error != std::errc() || end_of_number != value.data() + value.size() || has_length) {
+        arrived.body = Body::kOther;
+        return arrived;
+      }
       has_length = true;
+      arrived.content_length = length;
     }
+    at = eol + 2;
   }
-  arrived.whole_bytes = arrived.header_bytes + length;
+  if (has_length && has_coding) {
+    arrived.body = Body::kOther;  // ambiguous framing: the HTTP layer's to refuse
+  } else if (has_length && arrived.body == Body::kNone) {
+    arrived.body = Body::kLength;
+  }
   return arrived;
+}
+
+void scan_chunks(std::string_view body, size_t max_data, ChunkScan& scan) {
+  using State = ChunkScan::State;
+  constexpr size_t kLongestLine = 4096;  // a size line with extensions, or a trailer
+  while (scan.state == State::kMore) {
+    const size_t eol = body.find("\r\n", scan.at);
+    if (eol == std::string_view::npos) {
+      if (body.size() - scan.at > kLongestLine) scan.state = State::kBad;
+      return;
+    }
+    const std::string_view line = body.substr(scan.at, eol - scan.at);
+    if (scan.trailers) {
+      scan.at = eol + 2;
+      if (line.empty()) scan.state = State::kDone;
+      continue;
+    }
+    const std::string_view hex = trimmed(line.substr(0, line.find(';')));
+    size_t size = 0;
+    const auto [end_of_number, error] =
+        std::from_chars(hex.data(), hex.data() + hex.size(), size, 16);
+    if (hex.empty() || error != std::errc() || end_of_number != hex.data() + hex.size()) {
+      scan.state = State::kBad;
+      return;
+    }
+    if (size > max_data - scan.data_bytes) {
+      scan.state = State::kTooLarge;
+      return;
+    }
+    if (size == 0) {
+      scan.trailers = true;
+      scan.at = eol + 2;
+      continue;
+    }
+    const size_t chunk_end = eol + 2 + size;
+    if (body.size() < chunk_end + 2) return;  // the chunk is still coming
+    if (body.substr(chunk_end, 2) != "\r\n") {
+      scan.state = State::kBad;
+      return;
+    }
+    scan.data_bytes += size;
+    scan.at = chunk_end + 2;
+  }
 }
 
 std::string_view request_timeout_response() {
@@ -65,6 +134,17 @@ std::string_view request_timeout_response() {
                           "--header-timeout, its body at --min-body-rate"));
     return "HTTP/1.1 408 Request Timeout\r\nContent-Type: application/problem+json\r\n"
            "Content-Length: " +
+           std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
+  }();
+  return response;
+}
+
+std::string_view too_busy_response() {
+  static const std::string response = [] {
+    const std::string body = api::problem_json(
+        api::make_problem(503, "too many requests are arriving at once; try again in a moment"));
+    return "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/problem+json\r\n"
+           "Retry-After: 1\r\nContent-Length: " +
            std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
   }();
   return response;

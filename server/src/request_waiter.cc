@@ -3,6 +3,7 @@
 #include <sys/epoll.h>
 #include <sys/eventfd.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -12,15 +13,32 @@
 namespace blendtile::server {
 namespace {
 
-// Requests larger than this (headers and body) are handed over once their headers are in; the
-// HTTP thread reads the rest under the body deadline.
-constexpr size_t kPeekBytes = 64 << 10;
+// Headers not complete within this many bytes are handed over for the HTTP layer to refuse.
+constexpr size_t kHeaderBytes = 64 << 10;
+constexpr size_t kReadBytes = 64 << 10;
 constexpr auto kTick = std::chrono::milliseconds(100);
+constexpr std::string_view kContinue = "HTTP/1.1 100 Continue\r\n\r\n";
+
+// Writes `response` and ends the stream. What the client sent is dropped first: closing with
+// unread bytes would reset the connection, and the response with it.
+void answer_and_end(int sock, std::string_view response) {
+  char sink[4096];
+  for (int i = 0; i < 32 && ::recv(sock, sink, sizeof sink, MSG_DONTWAIT) > 0; ++i) {
+  }
+  [[maybe_unused]] ssize_t n =
+      ::send(sock, response.data(), response.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+  ::shutdown(sock, SHUT_WR);
+}
 
 }  // namespace
 
-RequestWaiter::RequestWaiter(const RequestDeadlines& deadlines, Ready ready, CutOff cut_off)
-    : deadlines_(deadlines), ready_(std::move(ready)), cut_off_(std::move(cut_off)) {
+RequestWaiter::RequestWaiter(const RequestDeadlines& deadlines, size_t max_body_bytes,
+                             size_t held_bytes_limit, Ready ready, CutOff cut_off)
+    : deadlines_(deadlines),
+      max_body_bytes_(max_body_bytes),
+      held_bytes_limit_(held_bytes_limit),
+      ready_(std::move(ready)),
+      cut_off_(std::move(cut_off)) {
   epoll_ = ::epoll_create1(EPOLL_CLOEXEC);
   wake_ = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
   epoll_event event{};
@@ -42,7 +60,9 @@ void RequestWaiter::stop() {
   [[maybe_unused]] ssize_t n = ::write(wake_, &one, sizeof one);
   thread_.join();
   std::lock_guard lock(mutex_);
-  for (const auto& [sock, watched] : watched_) {
+  stopped_ = true;
+  for (auto& [sock, watched] : watched_) {
+    release(watched);
     ::shutdown(sock, SHUT_RDWR);
     ::close(sock);
   }
@@ -50,86 +70,160 @@ void RequestWaiter::stop() {
 }
 
 void RequestWaiter::admit(int sock) {
+  // Writes block in the kernel, bounded by the write timeout: a large body goes out in one call
+  // however small the send buffer, rather than a send, a poll and a wake-up per buffer's worth.
+  const auto ms = deadlines_.write_timeout.count();
+  const timeval timeout{static_cast<time_t>(ms / 1000), static_cast<suseconds_t>(ms % 1000 * 1000)};
+  ::setsockopt(sock, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof timeout);
   const Clock::time_point now = Clock::now();
-  Watched watched{now, now, {}, 0, 0};
-  switch (examine(sock, watched, now)) {
+  Watched watched;
+  watched.connection.sock = sock;
+  watched.connection.since = now;
+  watched.header_clock = true;
+  watched.idle_since = now;
+  watched.last_byte = now;
+  watch(std::move(watched), now);
+}
+
+void RequestWaiter::resume(HeldConnection connection) {
+  const Clock::time_point now = Clock::now();
+  Watched watched;
+  held_bytes_ += connection.bytes.size();
+  watched.connection = std::move(connection);
+  watched.idle_since = now;
+  watched.last_byte = now;
+  if (!watched.connection.bytes.empty()) {  // the next request came with the last (pipelined)
+    watched.connection.since = now;
+    watched.header_clock = true;
+  }
+  watch(std::move(watched), now);
+}
+
+void RequestWaiter::watch(Watched watched, Clock::time_point now) {
+  const int sock = watched.connection.sock;
+  switch (examine(watched, now)) {
     case Verdict::kReady:
-      ready_(sock, now);
+      release(watched);
+      ready_(std::move(watched.connection));
       return;
     case Verdict::kClose:
+      release(watched);
       ::close(sock);
       return;
     case Verdict::kWait:
       break;
   }
   std::lock_guard lock(mutex_);
-  watched_.emplace(sock, watched);
-  // Edge-triggered: each arrival wakes the thread once, though the bytes stay unread. Bytes that
-  // came before this call are reported at once.
+  if (stopped_) {
+    release(watched);
+    ::shutdown(sock, SHUT_RDWR);
+    ::close(sock);
+    return;
+  }
+  watched_.emplace(sock, std::move(watched));
+  // Edge-triggered: each arrival wakes the thread once; examine() reads until the socket is
+  // empty. Bytes that came before this call are reported at once.
   epoll_event event{};
   event.events = EPOLLIN | EPOLLRDHUP | EPOLLET;
   event.data.fd = sock;
   ::epoll_ctl(epoll_, EPOLL_CTL_ADD, sock, &event);
 }
 
-RequestWaiter::Verdict RequestWaiter::examine(int sock, Watched& watched, Clock::time_point now) {
-  static thread_local std::vector<char> peeked(kPeekBytes);
-  const ssize_t n = ::recv(sock, peeked.data(), peeked.size(), MSG_PEEK | MSG_DONTWAIT);
-  if (n < 0)
-    return errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR ? Verdict::kWait
-                                                                     : Verdict::kClose;
-  // The end of the stream: nothing sent is closed here; a partial request is the HTTP layer's
-  // to answer, as before.
-  if (n == 0) return watched.received == 0 ? Verdict::kClose : Verdict::kReady;
-  if (static_cast<size_t>(n) > watched.received) {
-    watched.received = static_cast<size_t>(n);
+RequestWaiter::Verdict RequestWaiter::examine(Watched& watched, Clock::time_point now) {
+  static thread_local std::vector<char> chunk(kReadBytes);
+  HeldConnection& connection = watched.connection;
+  for (;;) {
+    const Verdict verdict = judge(watched, now);
+    if (verdict != Verdict::kWait) return verdict;
+    const ssize_t n = ::recv(connection.sock, chunk.data(), chunk.size(), MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return errno == EAGAIN || errno == EWOULDBLOCK ? Verdict::kWait : Verdict::kClose;
+    }
+    // The end of the stream: nothing sent is closed here; a partial request is the HTTP layer's
+    // to answer, as before.
+    if (n == 0) return connection.bytes.empty() ? Verdict::kClose : Verdict::kReady;
+    if (held_bytes_.fetch_add(static_cast<size_t>(n)) + static_cast<size_t>(n) >
+        held_bytes_limit_) {
+      held_bytes_ -= static_cast<size_t>(n);
+      answer_and_end(connection.sock, too_busy_response());
+      return Verdict::kClose;
+    }
+    connection.bytes.append(chunk.data(), static_cast<size_t>(n));
     watched.last_byte = now;
+    if (!watched.header_clock) {
+      connection.since = now;
+      watched.header_clock = true;
+    }
   }
-  if (watched.received >= kPeekBytes) return Verdict::kReady;
-  const ArrivedRequest arrived = scan_request(std::string_view(peeked.data(), watched.received));
-  if (!arrived.headers_complete) return Verdict::kWait;
-  if (arrived.whole_bytes == 0 || arrived.whole_bytes > kPeekBytes ||
-      watched.received >= arrived.whole_bytes) {
-    return Verdict::kReady;
-  }
-  if (watched.header_bytes == 0) {
-    watched.header_bytes = arrived.header_bytes;
-    watched.headers_done = now;
-  }
-  return Verdict::kWait;
 }
 
-RequestWaiter::Verdict RequestWaiter::check_deadline(int sock, const Watched& watched,
+RequestWaiter::Verdict RequestWaiter::judge(Watched& watched, Clock::time_point now) {
+  using Body = ArrivedRequest::Body;
+  std::string& bytes = watched.connection.bytes;
+  ArrivedRequest& arrived = watched.arrived;
+  if (!arrived.headers_complete) {
+    if (bytes.empty()) return Verdict::kWait;
+    arrived = scan_request(bytes);
+    if (!arrived.headers_complete) {
+      return bytes.size() >= kHeaderBytes ? Verdict::kReady : Verdict::kWait;
+    }
+    watched.headers_done = now;
+    const bool gathered =
+        (arrived.body == Body::kLength && arrived.content_length <= max_body_bytes_) ||
+        arrived.body == Body::kChunked;
+    if (arrived.expect_bytes > 0 && gathered) {
+      // The body is gathered here: the client is told to send it now, and the HTTP layer, seeing
+      // no Expect, does not tell it again.
+      bytes.erase(arrived.expect_at, arrived.expect_bytes);
+      held_bytes_ -= arrived.expect_bytes;
+      arrived.header_bytes -= arrived.expect_bytes;
+      arrived.expect_bytes = 0;
+      [[maybe_unused]] ssize_t n = ::send(watched.connection.sock, kContinue.data(),
+                                          kContinue.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+    }
+  }
+  switch (arrived.body) {
+    case Body::kNone:
+    case Body::kOther:
+      return Verdict::kReady;
+    case Body::kLength:
+      // Past the limit, the HTTP layer answers 413 at once.
+      return arrived.content_length > max_body_bytes_ ||
+                     bytes.size() - arrived.header_bytes >= arrived.content_length
+                 ? Verdict::kReady
+                 : Verdict::kWait;
+    case Body::kChunked:
+      scan_chunks(std::string_view(bytes).substr(arrived.header_bytes), max_body_bytes_,
+                  watched.chunks);
+      return watched.chunks.state == ChunkScan::State::kMore ? Verdict::kWait : Verdict::kReady;
+  }
+  return Verdict::kReady;
+}
+
+RequestWaiter::Verdict RequestWaiter::check_deadline(const Watched& watched,
                                                      Clock::time_point now) {
-  if (watched.received == 0) {
-    if (now < watched.accepted + deadlines_.keep_alive) return Verdict::kWait;
-    ::shutdown(sock, SHUT_RDWR);
+  const HeldConnection& connection = watched.connection;
+  if (connection.bytes.empty()) {  // between requests, or none yet
+    if (now < watched.idle_since + deadlines_.keep_alive) return Verdict::kWait;
+    ::shutdown(connection.sock, SHUT_RDWR);
     return Verdict::kClose;
   }
   Clock::time_point deadline = watched.last_byte + deadlines_.read_timeout;
-  if (watched.header_bytes == 0) {
-    deadline = std::min(deadline, watched.accepted + deadlines_.header_timeout);
+  if (!watched.arrived.headers_complete) {
+    deadline = std::min(deadline, connection.since + deadlines_.header_timeout);
   } else {
-    const auto body_bytes = static_cast<int64_t>(watched.received - watched.header_bytes);
+    const auto body_bytes =
+        static_cast<int64_t>(connection.bytes.size() - watched.arrived.header_bytes);
     deadline = std::min(deadline, deadlines_.body_deadline(watched.headers_done, body_bytes));
   }
   if (now < deadline) return Verdict::kWait;
-  // The unread bytes go first: closing with them would reset the connection, and the 408 too.
-  char sink[4096];
-  for (int i = 0; i < 32 && ::recv(sock, sink, sizeof sink, MSG_DONTWAIT) > 0; ++i) {
-  }
-  const std::string_view response = request_timeout_response();
-  [[maybe_unused]] ssize_t n =
-      ::send(sock, response.data(), response.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
-  ::shutdown(sock, SHUT_WR);
-  if (cut_off_) cut_off_(std::chrono::duration<double>(now - watched.accepted).count());
+  answer_and_end(connection.sock, request_timeout_response());
+  if (cut_off_) cut_off_(std::chrono::duration<double>(now - connection.since).count());
   return Verdict::kClose;
 }
 
-void RequestWaiter::forget(int sock) {
-  ::epoll_ctl(epoll_, EPOLL_CTL_DEL, sock, nullptr);
-  watched_.erase(sock);
-}
+void RequestWaiter::release(Watched& watched) { held_bytes_ -= watched.connection.bytes.size(); }
 
 void RequestWaiter::run() {
   std::vector<epoll_event> events(256);
@@ -138,7 +232,7 @@ void RequestWaiter::run() {
     const int n = ::epoll_wait(epoll_, events.data(), static_cast<int>(events.size()),
                                static_cast<int>(kTick.count()));
     const Clock::time_point now = Clock::now();
-    std::vector<std::pair<int, Clock::time_point>> ready;
+    std::vector<HeldConnection> ready;
     bool stopping = false;
     {
       std::lock_guard lock(mutex_);
@@ -150,27 +244,32 @@ void RequestWaiter::run() {
         }
         auto it = watched_.find(sock);
         if (it == watched_.end()) continue;
-        const Verdict verdict = examine(sock, it->second, now);
+        const Verdict verdict = examine(it->second, now);
         if (verdict == Verdict::kWait) continue;
-        if (verdict == Verdict::kReady) ready.emplace_back(sock, it->second.accepted);
-        forget(sock);
-        if (verdict == Verdict::kClose) ::close(sock);
+        ::epoll_ctl(epoll_, EPOLL_CTL_DEL, sock, nullptr);
+        release(it->second);
+        if (verdict == Verdict::kReady) {
+          ready.push_back(std::move(it->second.connection));
+        } else {
+          ::close(sock);
+        }
+        watched_.erase(it);
       }
       if (now >= next_check) {
         next_check = now + kTick;
         for (auto it = watched_.begin(); it != watched_.end();) {
-          const int sock = it->first;
-          if (check_deadline(sock, it->second, now) == Verdict::kWait) {
+          if (check_deadline(it->second, now) == Verdict::kWait) {
             ++it;
             continue;
           }
-          ::epoll_ctl(epoll_, EPOLL_CTL_DEL, sock, nullptr);
-          ::close(sock);
+          ::epoll_ctl(epoll_, EPOLL_CTL_DEL, it->first, nullptr);
+          release(it->second);
+          ::close(it->first);
           it = watched_.erase(it);
         }
       }
     }
-    for (const auto& [sock, accepted] : ready) ready_(sock, accepted);
+    for (HeldConnection& connection : ready) ready_(std::move(connection));
     if (stopping) return;
   }
 }

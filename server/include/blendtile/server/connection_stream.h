@@ -1,5 +1,6 @@
-// One connection's bytes for cpp-httplib, as its SocketStream does, plus the request deadlines
-// (request_deadlines.h): a read that would wait past the current phase's deadline writes the 408
+// One request's bytes for cpp-httplib, as its SocketStream does: first those the waiter gathered
+// (request_waiter.h), then the socket's. Reads that must wait keep the request deadlines
+// (request_deadlines.h): one that would wait past the current phase's deadline writes the 408
 // instead and fails. A deadline is only ever checked in a read, so a request whose body has all
 // arrived is never cut, however long its handler takes. Used by one thread at a time.
 #pragma once
@@ -7,7 +8,6 @@
 #include <httplib.h>
 
 #include <array>
-#include <atomic>
 #include <string>
 
 #include "blendtile/server/request_deadlines.h"
@@ -16,7 +16,8 @@ namespace blendtile::server {
 
 class ConnectionStream final : public httplib::Stream {
  public:
-  ConnectionStream(socket_t sock, const RequestDeadlines& deadlines);
+  // `held`: bytes already received, read before the socket's.
+  ConnectionStream(socket_t sock, const RequestDeadlines& deadlines, std::string held);
 
   bool is_readable() const override;
   bool is_writable() const override;
@@ -30,11 +31,8 @@ class ConnectionStream final : public httplib::Stream {
   void start_headers(Clock::time_point since);
   // The headers are parsed; what is read from now on is the body.
   void start_body();
-  // The response is written: no deadline until the next request's first byte.
-  void end_request();
-  // Waits up to the keep-alive timeout for the next request's first byte (and starts its header
-  // phase); false when none came, or when `listening` says the server is stopping.
-  bool wait_for_request(const std::atomic<socket_t>& listening);
+  // The bytes received and not read: the start of the next request (pipelined), if any.
+  std::string take_unread();
   // True once the connection was cut off at a deadline.
   bool timed_out() const { return timed_out_; }
 
@@ -54,6 +52,8 @@ class ConnectionStream final : public httplib::Stream {
   // The addresses, asked of the kernel once per connection rather than for every request.
   mutable std::string remote_ip_, local_ip_;
   mutable int remote_port_ = -1, local_port_ = -1;
+  std::string held_;
+  size_t held_at_ = 0;
   std::array<char, 4096> buffer_;
   size_t buffer_at_ = 0;
   size_t buffer_end_ = 0;

@@ -1,5 +1,5 @@
 // cpp-httplib's Server with what its 0.11 lacks: whole-request deadlines (request_deadlines.h),
-// new connections held off the HTTP threads until their request is in (request_waiter.h), and a
+// connections held off the HTTP threads until a whole request is in (request_waiter.h), and a
 // listen backlog above 5.
 #pragma once
 
@@ -15,6 +15,7 @@
 namespace blendtile::server {
 
 class RequestWaiter;
+struct HeldConnection;
 
 class HttpServer : public httplib::Server {
  public:
@@ -26,7 +27,7 @@ class HttpServer : public httplib::Server {
   // The header and body deadlines; the read, write and keep-alive timeouts are httplib's own.
   void set_request_deadlines(std::chrono::milliseconds header_timeout, int64_t min_body_rate);
   // Called (from another thread) for each connection cut off before its request reached an HTTP
-  // thread, with the seconds since its accept.
+  // thread, with the seconds since its request's header clock started.
   void set_cut_off_observer(std::function<void(double seconds)> observer);
 
   // For the handlers, on the thread serving the request. The pre-routing handler calls this once
@@ -45,8 +46,9 @@ class HttpServer : public httplib::Server {
   class Queue;
   // Called by the accept loop (through Queue, on its own thread): hands the socket to the waiter.
   bool process_and_close_socket(socket_t sock) override;
-  // On an HTTP thread: the connection's requests, as cpp-httplib's keep-alive loop serves them.
-  void serve(socket_t sock, Clock::time_point accepted);
+  // On an HTTP thread: the connection's next request, whose bytes the waiter gathered; then the
+  // connection goes back to the waiter (kept alive) or is closed.
+  void serve(HeldConnection held);
   RequestDeadlines current_deadlines() const;
 
   size_t threads_ = 8;

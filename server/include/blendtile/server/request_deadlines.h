@@ -27,15 +27,39 @@ struct RequestDeadlines {
 
 // What the bytes a connection has received so far say about its request.
 struct ArrivedRequest {
+  enum class Body {
+    kNone,     // no Content-Length and no Transfer-Encoding
+    kLength,   // content_length bytes
+    kChunked,  // Transfer-Encoding: chunked
+    kOther,    // for the HTTP layer to judge: a bad or repeated length, another coding
+  };
   bool headers_complete = false;
   size_t header_bytes = 0;  // through the blank line, when complete
-  // The whole request is these many bytes (headers and a Content-Length body); 0 when the rest
-  // is for the HTTP layer to read (no length given, chunked, or Expect: 100-continue).
-  size_t whole_bytes = 0;
+  Body body = Body::kNone;
+  size_t content_length = 0;
+  // The "Expect: 100-continue" line with its CRLF, if any: [expect_at, expect_at + expect_bytes).
+  size_t expect_at = 0;
+  size_t expect_bytes = 0;
 };
 ArrivedRequest scan_request(std::string_view received);
 
+// Walks a chunked body one complete chunk at a time, so that bytes arriving a few at a time are
+// read once each: `at` is where the next chunk-size line (or trailer line) starts.
+struct ChunkScan {
+  enum class State { kMore, kDone, kBad, kTooLarge };
+  State state = State::kMore;
+  size_t at = 0;          // into the body
+  size_t data_bytes = 0;  // the chunks' data so far
+  bool trailers = false;  // the last chunk came; trailer lines until a blank one
+};
+// Advances `scan` over `body` (the bytes after the headers); kTooLarge once the data would pass
+// `max_data`. The end of the body is body[scan.at] once kDone.
+void scan_chunks(std::string_view body, size_t max_data, ChunkScan& scan);
+
 // The response written to a connection cut off at its deadline: a 408 problem, Connection: close.
 std::string_view request_timeout_response();
+// The response to a connection refused because the bytes held for requests still arriving reached
+// their bound: a 503 problem with Retry-After, Connection: close.
+std::string_view too_busy_response();
 
 }  // namespace blendtile::server
