@@ -1,8 +1,11 @@
 #include "blendtile/server/http_server.h"
 
+#include <poll.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 
 #include "blendtile/server/connection_stream.h"
@@ -94,22 +97,60 @@ bool HttpServer::process_and_close_socket(socket_t sock) {
 }
 
 void HttpServer::serve(HeldConnection held) {
-  ConnectionStream connection(held.sock, queue_->deadlines(), std::move(held.bytes));
-  connection.start_headers(held.since);
-  t_connection = &connection;
-  ++held.served;
-  const bool last = held.served >= keep_alive_max_count_;
-  bool connection_closed = false;
-  const bool ok = process_request(connection, last, connection_closed, nullptr);
-  t_connection = nullptr;
-  // Kept alive: the next request is awaited off this thread.
-  if (ok && !connection_closed && !last && !connection.timed_out() && svr_sock_ != INVALID_SOCKET) {
+  for (;;) {
+    ConnectionStream connection(held.sock, queue_->deadlines(), std::move(held.bytes));
+    connection.start_headers(held.since);
+    t_connection = &connection;
+    ++held.served;
+    const bool last = held.served >= keep_alive_max_count_;
+    bool connection_closed = false;
+    const bool ok = process_request(connection, last, connection_closed, nullptr);
+    t_connection = nullptr;
+    if (!ok || connection_closed || last || connection.timed_out() || svr_sock_ == INVALID_SOCKET) {
+      break;
+    }
     held.bytes = connection.take_unread();
-    queue_->waiter().resume(std::move(held));
-    return;
+    // Kept alive: the next request is awaited off this thread, unless it is here whole already
+    // or within moments (a busy client's next request comes a round trip after the response,
+    // and a hop through the waiter costs two thread wake-ups).
+    if (!next_request_is_here(held)) {
+      queue_->waiter().resume(std::move(held));
+      return;
+    }
+    held.since = Clock::now();
   }
   ::shutdown(held.sock, SHUT_RDWR);
   ::close(held.sock);
+}
+
+bool HttpServer::next_request_is_here(HeldConnection& held) const {
+  constexpr auto kWait = std::chrono::milliseconds(2);
+  constexpr size_t kMostBytes = 16 << 10;
+  const Clock::time_point until = Clock::now() + kWait;
+  for (;;) {
+    const ArrivedRequest arrived = scan_request(held.bytes);
+    if (arrived.headers_complete) {
+      // Only what needs no more reading; the rest (a body still coming, chunked, an Expect) the
+      // waiter gathers.
+      return arrived.expect_bytes == 0 &&
+             (arrived.body == ArrivedRequest::Body::kNone ||
+              (arrived.body == ArrivedRequest::Body::kLength &&
+               held.bytes.size() - arrived.header_bytes >= arrived.content_length));
+    }
+    if (held.bytes.size() >= kMostBytes) return false;
+    char chunk[4096];
+    const ssize_t n = ::recv(held.sock, chunk, sizeof chunk, MSG_DONTWAIT);
+    if (n > 0) {
+      held.bytes.append(chunk, static_cast<size_t>(n));
+      continue;
+    }
+    if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) return false;
+    const auto left = std::chrono::ceil<std::chrono::microseconds>(until - Clock::now());
+    if (left.count() <= 0) return false;
+    pollfd p{held.sock, POLLIN, 0};
+    const timespec timeout{0, static_cast<long>(left.count() * 1000)};
+    if (::ppoll(&p, 1, &timeout, nullptr) <= 0) return false;
+  }
 }
 
 bool HttpServer::raise_listen_backlog(int backlog) {

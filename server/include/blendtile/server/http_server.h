@@ -46,9 +46,13 @@ class HttpServer : public httplib::Server {
   class Queue;
   // Called by the accept loop (through Queue, on its own thread): hands the socket to the waiter.
   bool process_and_close_socket(socket_t sock) override;
-  // On an HTTP thread: the connection's next request, whose bytes the waiter gathered; then the
-  // connection goes back to the waiter (kept alive) or is closed.
+  // On an HTTP thread: the connection's next request, whose bytes the waiter gathered (and the
+  // ones after it that come whole at once); then the connection goes back to the waiter (kept
+  // alive) or is closed.
   void serve(HeldConnection held);
+  // After a response: reads up to a few milliseconds for the next request; true when it is whole
+  // and needs no more reading, its bytes in `held`.
+  bool next_request_is_here(HeldConnection& held) const;
   RequestDeadlines current_deadlines() const;
 
   size_t threads_ = 8;
