@@ -1,7 +1,11 @@
 #include "blendtile/server/http_server.h"
 
+#include <poll.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
 
 #include "blendtile/server/connection_stream.h"
@@ -17,16 +21,19 @@ thread_local ConnectionStream* t_connection = nullptr;
 
 // httplib's task queue, which the accept loop gives every new socket. The job runs at once on the
 // accept thread (it only hands the socket to the waiter); the pool serves what the waiter hands
-// over. The waiter stops before the pool, so nothing is handed over to a stopped pool.
+// over, one request at a time. The waiter stops before the pool, so nothing is handed over to a
+// stopped pool.
 class HttpServer::Queue final : public httplib::TaskQueue {
  public:
-  Queue(HttpServer& server, size_t threads)
+  Queue(HttpServer& server, size_t threads, size_t max_body_bytes)
       : deadlines_(server.current_deadlines()),
         pool_(threads),
+        // Four of the largest bodies, or 64 MiB: a few uploads at once, and hundreds of headers.
         waiter_(
-            deadlines_,
-            [this, &server](int sock, Clock::time_point accepted) {
-              pool_.enqueue([&server, sock, accepted] { server.serve(sock, accepted); });
+            deadlines_, max_body_bytes, std::max<size_t>(64 << 20, 4 * max_body_bytes),
+            [this, &server](HeldConnection connection) {
+              pool_.enqueue(
+                  [&server, c = std::move(connection)]() mutable { server.serve(std::move(c)); });
             },
             server.cut_off_observer_) {}
 
@@ -46,7 +53,8 @@ class HttpServer::Queue final : public httplib::TaskQueue {
 
 HttpServer::HttpServer() {
   new_task_queue = [this] {
-    queue_ = new Queue(*this, threads_);
+    // The waiter gathers bodies up to the limit the routes set; httplib's default is unbounded.
+    queue_ = new Queue(*this, threads_, std::min<size_t>(payload_max_length_, size_t{1} << 30));
     return queue_;
   };
 }
@@ -88,19 +96,61 @@ bool HttpServer::process_and_close_socket(socket_t sock) {
   return true;
 }
 
-void HttpServer::serve(socket_t sock, Clock::time_point accepted) {
-  ConnectionStream connection(sock, queue_->deadlines());
-  connection.start_headers(accepted);
-  t_connection = &connection;
-  for (size_t left = keep_alive_max_count_; left > 0 && svr_sock_ != INVALID_SOCKET; --left) {
-    if (left != keep_alive_max_count_ && !connection.wait_for_request(svr_sock_)) break;
+void HttpServer::serve(HeldConnection held) {
+  for (;;) {
+    ConnectionStream connection(held.sock, queue_->deadlines(), std::move(held.bytes));
+    connection.start_headers(held.since);
+    t_connection = &connection;
+    ++held.served;
+    const bool last = held.served >= keep_alive_max_count_;
     bool connection_closed = false;
-    const bool ok = process_request(connection, left == 1, connection_closed, nullptr);
-    if (!ok || connection_closed || connection.timed_out()) break;
+    const bool ok = process_request(connection, last, connection_closed, nullptr);
+    t_connection = nullptr;
+    if (!ok || connection_closed || last || connection.timed_out() || svr_sock_ == INVALID_SOCKET) {
+      break;
+    }
+    held.bytes = connection.take_unread();
+    // Kept alive: the next request is awaited off this thread, unless it is here whole already
+    // or within moments (a busy client's next request comes a round trip after the response,
+    // and a hop through the waiter costs two thread wake-ups).
+    if (!next_request_is_here(held)) {
+      queue_->waiter().resume(std::move(held));
+      return;
+    }
+    held.since = Clock::now();
   }
-  t_connection = nullptr;
-  ::shutdown(sock, SHUT_RDWR);
-  ::close(sock);
+  ::shutdown(held.sock, SHUT_RDWR);
+  ::close(held.sock);
+}
+
+bool HttpServer::next_request_is_here(HeldConnection& held) const {
+  constexpr auto kWait = std::chrono::milliseconds(2);
+  constexpr size_t kMostBytes = 16 << 10;
+  const Clock::time_point until = Clock::now() + kWait;
+  for (;;) {
+    const ArrivedRequest arrived = scan_request(held.bytes);
+    if (arrived.headers_complete) {
+      // Only what needs no more reading; the rest (a body still coming, chunked, an Expect) the
+      // waiter gathers.
+      return arrived.expect_bytes == 0 &&
+             (arrived.body == ArrivedRequest::Body::kNone ||
+              (arrived.body == ArrivedRequest::Body::kLength &&
+               held.bytes.size() - arrived.header_bytes >= arrived.content_length));
+    }
+    if (held.bytes.size() >= kMostBytes) return false;
+    char chunk[4096];
+    const ssize_t n = ::recv(held.sock, chunk, sizeof chunk, MSG_DONTWAIT);
+    if (n > 0) {
+      held.bytes.append(chunk, static_cast<size_t>(n));
+      continue;
+    }
+    if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) return false;
+    const auto left = std::chrono::ceil<std::chrono::microseconds>(until - Clock::now());
+    if (left.count() <= 0) return false;
+    pollfd p{held.sock, POLLIN, 0};
+    const timespec timeout{0, static_cast<long>(left.count() * 1000)};
+    if (::ppoll(&p, 1, &timeout, nullptr) <= 0) return false;
+  }
 }
 
 bool HttpServer::raise_listen_backlog(int backlog) {
