@@ -4,6 +4,7 @@
 #include "blendtile/server/server.h"
 
 int main(int argc, char** argv) {
+  blendtile::server::exec_with_allocator_tunables(argv);
   blendtile::server::ServerConfig c;
   CLI::App app{"blendtile-server: repeatable blend tiles over HTTP"};
   app.add_option("--host", c.host, "Address to listen on")

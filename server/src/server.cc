@@ -16,9 +16,11 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <string_view>
 #include <thread>
 
@@ -187,6 +189,30 @@ class Log {
 void tune_allocator() {
   mallopt(M_MMAP_THRESHOLD, 256 * 1024);
   mallopt(M_ARENA_MAX, 4);
+}
+
+// glibc's per-thread caches (tcache: up to 7 freed chunks of each size to 1 KiB, some 240 KiB a
+// thread at most) hold chunks that malloc_trim never returns and other threads never reuse. A
+// thread frees what others allocated (a cache entry it evicts, a response another thread built),
+// so each of the 256 HTTP threads fills its cache over minutes with ever rarer sizes: under the
+// soak's mix they held 12 MiB (malloc_stats' in-use bytes against heaptrack's live heap) and
+// were the memory's slow creep over its second half. Only a tunable read at start-up turns them
+// off, so the process starts itself again with it; a GLIBC_TUNABLES that sets the count is kept.
+void exec_with_allocator_tunables(char** argv) {
+  constexpr std::string_view kTcacheCount = "glibc.malloc.tcache_count";
+  const char* given = std::getenv("GLIBC_TUNABLES");
+  const std::string before = given ? given : "";
+  if (before.find(kTcacheCount) != std::string::npos) return;
+  const std::string tunables =
+      before + (before.empty() ? "" : ":") + std::string(kTcacheCount) + "=0";
+  if (::setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0) return;
+  ::execv("/proc/self/exe", argv);
+  // Not started again (no /proc): run on with the caches, and say so in the environment.
+  if (given) {
+    ::setenv("GLIBC_TUNABLES", before.c_str(), 1);
+  } else {
+    ::unsetenv("GLIBC_TUNABLES");
+  }
 }
 
 int run_server(const ServerConfig& config) {

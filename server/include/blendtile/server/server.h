@@ -13,4 +13,9 @@ int run_server(const ServerConfig& config);
 // programs that run the service in process, like bench/server_bench.cc. Call before any threads.
 void tune_allocator();
 
+// Starts the process again (same pid, same argv) with glibc's per-thread malloc caches off,
+// unless GLIBC_TUNABLES sets their count already; returns only when it did not. First thing in
+// main, before any thread: the caches cannot be turned off in a running process.
+void exec_with_allocator_tunables(char** argv);
+
 }  // namespace blendtile::server
