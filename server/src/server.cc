@@ -195,9 +195,10 @@ void tune_allocator() {
 // thread at most) hold chunks that malloc_trim never returns and other threads never reuse. A
 // thread frees what others allocated (a cache entry it evicts, a response another thread built),
 // so each of the 256 HTTP threads fills its cache over minutes with ever rarer sizes: under the
-// soak's mix they held 12 MiB (malloc_stats' in-use bytes against heaptrack's live heap) and
-// were the memory's slow creep over its second half. Only a tunable read at start-up turns them
-// off, so the process starts itself again with it; a GLIBC_TUNABLES that sets the count is kept.
+// soak's mix they held some 11 MiB (malloc_stats' in-use bytes against heaptrack's live heap)
+// and were the memory's slow creep over its second half (docs/design.md §4.2). Only a tunable read
+// at start-up turns them off, so the process starts itself again with it; a GLIBC_TUNABLES that
+// sets the count is kept.
 void exec_with_allocator_tunables(char** argv) {
   constexpr std::string_view kTcacheCount = "glibc.malloc.tcache_count";
   const char* given = std::getenv("GLIBC_TUNABLES");
