@@ -186,7 +186,22 @@ Result<Image> decode_image(std::span<const unsigned char> bytes, const DecodeOpt
 Result<Bytes> read_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) return Status::NotFound("cannot open '" + path + "'");
-  Bytes bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  // Sized from the file's length and read at once, not grown a byte at a time (reallocated and
+  // copied 24 times for a 10 MB photograph).
+  Bytes bytes;
+  f.seekg(0, std::ios::end);
+  const std::streamoff size = f ? static_cast<std::streamoff>(f.tellg()) : -1;
+  f.clear();
+  f.seekg(0);
+  f.clear();
+  if (size > 0) {
+    bytes.resize(static_cast<size_t>(size));
+    f.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
+    bytes.resize(static_cast<size_t>(f.gcount()));
+    f.clear();
+  }
+  // What the length did not tell (a pipe, a file of /proc, one still growing), to the end.
+  bytes.insert(bytes.end(), std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
   if (f.bad()) return Status::IoError("cannot read '" + path + "'");
   return bytes;
 }
