@@ -8,6 +8,7 @@ add_library(blendtile_io
   src/map_encode.cc
   src/oiio_loader.cc
   src/png_bands.cc
+  src/plane_decode.cc
   src/png_codec.cc
   src/shade_encode.cc
 )

@@ -11,16 +11,32 @@ int channel_count(Channel channel) {
   return channel == Channel::kRgb ? 3 : channel == Channel::kRgba ? 4 : 1;
 }
 
+Status check_channel(int channels, Channel channel) {
+  const bool has_alpha = channels == 2 || channels == 4;
+  if ((channel == Channel::kA || channel == Channel::kRgba) && !has_alpha) {
+    return Status::InvalidArgument("channel", "the texture has no alpha channel");
+  }
+  return Status::Ok();
+}
+
+Status check_crop(int texture_width, int texture_height, int width, int height) {
+  if (texture_width < width || texture_height < height) {
+    return Status::InvalidArgument("fit", "the texture is " + std::to_string(texture_width) + "x" +
+                                              std::to_string(texture_height) +
+                                              ", smaller than the tile's " + std::to_string(width) +
+                                              "x" + std::to_string(height) +
+                                              "; use fit 'resize' or a smaller size");
+  }
+  return Status::Ok();
+}
+
 Result<Plane> extract_channel(const Image& image, Channel channel) {
   if (channel_count(channel) != 1) {
     return Status::InvalidArgument("channel", "a colour channel is several planes");
   }
   const int c = image.channels();
   const bool gray = c < 3;
-  const bool has_alpha = c == 2 || c == 4;
-  if (channel == Channel::kA && !has_alpha) {
-    return Status::InvalidArgument("channel", "the texture has no alpha channel");
-  }
+  BLENDTILE_RETURN_IF_ERROR(check_channel(c, channel));
   Plane out(image.width(), image.height());
   for (int y = 0; y < image.height(); ++y) {
     const float* in = image.row(y);
@@ -75,13 +91,7 @@ Plane crop(const Plane& plane, int x0, int y0, int width, int height) {
 Result<Plane> fit_to_size(const Plane& plane, int width, int height, Fit fit) {
   if (plane.width() == width && plane.height() == height) return plane;
   if (fit == Fit::kCrop) {
-    if (plane.width() < width || plane.height() < height) {
-      return Status::InvalidArgument(
-          "fit", "the texture is " + std::to_string(plane.width()) + "x" +
-                     std::to_string(plane.height()) + ", smaller than the tile's " +
-                     std::to_string(width) + "x" + std::to_string(height) +
-                     "; use fit 'resize' or a smaller size");
-    }
+    BLENDTILE_RETURN_IF_ERROR(check_crop(plane.width(), plane.height(), width, height));
     return crop(plane, (plane.width() - width) / 2, (plane.height() - height) / 2, width, height);
   }
   return resample(plane, width, height);

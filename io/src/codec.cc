@@ -183,6 +183,14 @@ Result<Image> decode_image(std::span<const unsigned char> bytes, const DecodeOpt
   return oiio->decode(bytes, ext, options);
 }
 
+Status decode_rows(std::span<const unsigned char> bytes, const DecodeOptions& options,
+                   const RowRequest& request) {
+  BLENDTILE_ASSIGN_OR_RETURN(std::string ext, checked_extension(bytes));
+  if (ext == "png" && !options.png_via_openimageio) return png_decode_rows(bytes, options, request);
+  BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, backend(display_name(ext)));
+  return oiio->decode_rows(bytes, ext, options, request);
+}
+
 Result<Bytes> read_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) return Status::NotFound("cannot open '" + path + "'");

@@ -12,6 +12,7 @@
 #include "blendtile/codec.h"
 #include "blendtile/plane.h"
 #include "blendtile/status.h"
+#include "codec_internal.h"
 
 namespace blendtile {
 
@@ -24,6 +25,9 @@ struct OiioBackend {
                                      const std::string& extension);
   Result<Image> (*decode)(std::span<const unsigned char> bytes, const std::string& extension,
                           const DecodeOptions& options);
+  // decode's floats row by row into `request` (codec_internal.h), read in bands of scan lines.
+  Status (*decode_rows)(std::span<const unsigned char> bytes, const std::string& extension,
+                        const DecodeOptions& options, const RowRequest& request);
   Result<Bytes> (*encode)(int width, int height, int channels, const RowSource& rows,
                           const EncodeOptions& options);
   Status (*encode_to_file)(const std::string& path, int width, int height, int channels,
@@ -33,7 +37,7 @@ struct OiioBackend {
 };
 
 // Bumped whenever OiioBackend or a type it passes changes.
-inline constexpr int kOiioBackendAbi = 2;
+inline constexpr int kOiioBackendAbi = 3;
 
 }  // namespace blendtile
 

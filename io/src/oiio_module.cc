@@ -121,6 +121,44 @@ Result<Image> decode_of(std::span<const unsigned char> bytes, const std::string&
   return image;
 }
 
+// Scan lines read at a time by decode_rows: a band of a 4096-pixel RGB image is 3 MB of floats.
+constexpr int kBandRows = 64;
+
+Status decode_rows_of(std::span<const unsigned char> bytes, const std::string& ext,
+                      const DecodeOptions& options, const RowRequest& request) {
+  BoundedMemReader proxy(bytes);
+  BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in, open_reader(ext, proxy));
+  const oiio::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) {
+    return Status::CorruptData("the image header declares no usable 2-D size");
+  }
+  BLENDTILE_RETURN_IF_ERROR(check_decode_size(spec.width, spec.height, options));
+  const int channels = std::min(spec.nchannels, 4);
+  BLENDTILE_ASSIGN_OR_RETURN(RowWindow window, request.start(spec.width, spec.height, channels));
+  const size_t row_floats = static_cast<size_t>(spec.width) * channels;
+  std::vector<float> band(row_floats * std::min(kBandRows, window.y1 - window.y0));
+  const size_t first = static_cast<size_t>(window.x0) * channels;
+  const size_t used = static_cast<size_t>(window.x1 - window.x0) * channels;
+  for (int y0 = window.y0; y0 < window.y1; y0 += kBandRows) {
+    const int y1 = std::min(y0 + kBandRows, window.y1);
+    const bool ok = in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, 0, channels,
+                                       oiio::TypeDesc::FLOAT, band.data());
+    const std::string error = in->geterror();
+    if (!ok || !error.empty()) {
+      return Status::CorruptData("the " + std::string(in->format_name()) +
+                                 " image is damaged or truncated: " + first_line(error));
+    }
+    for (int y = y0; y < y1; ++y) {
+      float* row = band.data() + (y - y0) * row_floats + first;
+      for (size_t i = 0; i < used; ++i) {
+        if (!std::isfinite(row[i])) row[i] = 0.0f;
+      }
+      request.row(y, row);
+    }
+  }
+  return Status::Ok();
+}
+
 // Writes all rows through `out`, already created (with its proxy, if any), to `name`.
 Status write_rows(oiio::ImageOutput& out, const std::string& name, int width, int height,
                   int channels, const RowSource& rows, const EncodeOptions& o) {
@@ -203,6 +241,10 @@ const OiioBackend kBackend{
     },
     [](std::span<const unsigned char> b, const std::string& ext, const DecodeOptions& o) {
       return without_exceptions([&] { return decode_of(b, ext, o); }, kDecoderFailed);
+    },
+    [](std::span<const unsigned char> b, const std::string& ext, const DecodeOptions& o,
+       const RowRequest& request) {
+      return without_exceptions([&] { return decode_rows_of(b, ext, o, request); }, kDecoderFailed);
     },
     [](int width, int height, int channels, const RowSource& rows, const EncodeOptions& o) {
       return without_exceptions([&] { return encode(width, height, channels, rows, o); },

@@ -113,6 +113,18 @@ bool read_rows(Reader& r, png_bytepp rows) {
   return true;
 }
 
+// Reads rows 0 … y1 − 1 one at a time into `row`, handing each to `consume`. Not for interlaced
+// images, whose rows come in several passes.
+bool read_rows_each(Reader& r, int y1, png_bytep row, void (*consume)(void*, int, png_bytep),
+                    void* context) {
+  if (setjmp(png_jmpbuf(r.png))) return false;
+  for (int y = 0; y < y1; ++y) {
+    png_read_row(r.png, row, nullptr);
+    consume(context, y, row);
+  }
+  return true;
+}
+
 Status read_failure(const Reader& r) {
   return Status::CorruptData(std::string("the png image could not be read: ") + r.state.error);
 }
@@ -183,6 +195,33 @@ void fill_row(void* context, int y, png_bytep out) {
   store_png_samples(c->floats->data(), static_cast<size_t>(c->samples), c->bits, out);
 }
 
+// Scales samples[0, n) of `bits` 8 or 16 (host order) to [0, 1] as png_decode does.
+void load_png_samples(const png_byte* samples, size_t n, int bits, float* out) {
+  // Multiplying by the reciprocal, as OpenImageIO's conversion does, gives its floats exactly.
+  if (bits == 8) {
+    for (size_t i = 0; i < n; ++i) out[i] = samples[i] * (1.0f / 255.0f);
+  } else {
+    const auto* s16 = reinterpret_cast<const uint16_t*>(samples);
+    for (size_t i = 0; i < n; ++i) out[i] = s16[i] * (1.0f / 65535.0f);
+  }
+}
+
+struct RowContext {
+  const RowRequest* request;
+  RowWindow window;
+  int channels;
+  int bits;
+  std::vector<float>* floats;
+};
+
+void convert_row(void* context, int y, png_bytep row) {
+  auto* c = static_cast<RowContext*>(context);
+  if (y < c->window.y0) return;
+  const size_t first = static_cast<size_t>(c->window.x0) * c->channels;
+  load_png_samples(row + first * (c->bits / 8), c->floats->size(), c->bits, c->floats->data());
+  c->request->row(y, c->floats->data());
+}
+
 }  // namespace
 
 void store_png_samples(const float* samples, size_t n, int bits, uint8_t* out) {
@@ -245,16 +284,45 @@ Result<Image> png_decode(std::span<const unsigned char> bytes, const DecodeOptio
   }
   const int channels = std::min(h.channels, 4);
   Image image(h.width, h.height, channels);
-  float* out = image.data();
-  const size_t n = static_cast<size_t>(h.width) * h.height * channels;
-  // Multiplying by the reciprocal, as OpenImageIO's conversion does, gives its floats exactly.
-  if (h.bits == 8) {
-    for (size_t i = 0; i < n; ++i) out[i] = samples[i] * (1.0f / 255.0f);
-  } else {
-    const auto* s16 = reinterpret_cast<const uint16_t*>(samples.data());
-    for (size_t i = 0; i < n; ++i) out[i] = s16[i] * (1.0f / 65535.0f);
-  }
+  load_png_samples(samples.data(), static_cast<size_t>(h.width) * h.height * channels, h.bits,
+                   image.data());
   return image;
+}
+
+Status png_decode_rows(std::span<const unsigned char> bytes, const DecodeOptions& options,
+                       const RowRequest& request) {
+  Reader r(bytes);
+  if (r.info == nullptr) return Status::Internal("libpng could not start");
+  if (!read_info(r)) return read_failure(r);
+  BLENDTILE_ASSIGN_OR_RETURN(ImageHeader h, header_of(r));
+  BLENDTILE_RETURN_IF_ERROR(check_decode_size(h.width, h.height, options));
+  BLENDTILE_ASSIGN_OR_RETURN(RowWindow window, request.start(h.width, h.height, h.channels));
+  if (!start_rows(r)) return read_failure(r);
+  const size_t row_bytes = png_get_rowbytes(r.png, r.info);
+  if (png_get_channels(r.png, r.info) != h.channels ||
+      row_bytes != static_cast<size_t>(h.width) * h.channels * (h.bits / 8)) {
+    return Status::Internal("libpng's rows are not the header's");
+  }
+  std::vector<float> floats(static_cast<size_t>(window.x1 - window.x0) * h.channels);
+  RowContext context{&request, window, h.channels, h.bits, &floats};
+  // Rows past the window are never needed: the decode stops there. An interlaced image's rows
+  // come in passes over the whole image, so it is read whole first.
+  bool ok = true;
+  if (png_get_interlace_type(r.png, r.info) == PNG_INTERLACE_NONE) {
+    std::vector<png_byte> row(row_bytes);
+    ok = read_rows_each(r, window.y1, row.data(), convert_row, &context);
+  } else {
+    std::vector<png_byte> samples(row_bytes * h.height);
+    std::vector<png_bytep> rows(h.height);
+    for (int y = 0; y < h.height; ++y) rows[y] = samples.data() + y * row_bytes;
+    ok = read_rows(r, rows.data());
+    for (int y = 0; ok && y < window.y1; ++y) convert_row(&context, y, rows[y]);
+  }
+  if (!ok) {
+    return Status::CorruptData(std::string("the png image is damaged or truncated: ") +
+                               r.state.error);
+  }
+  return Status::Ok();
 }
 
 Status png_encode(int width, int height, int channels, const RowSource& rows,

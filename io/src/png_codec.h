@@ -13,6 +13,7 @@
 
 #include "blendtile/codec.h"
 #include "blendtile/status.h"
+#include "codec_internal.h"
 
 namespace blendtile {
 
@@ -53,6 +54,10 @@ void store_png_samples(const float* samples, size_t n, int bits, uint8_t* out);
 
 Result<ImageHeader> png_read_header(std::span<const unsigned char> bytes);
 Result<Image> png_decode(std::span<const unsigned char> bytes, const DecodeOptions& options);
+// The same floats, row by row into `request` (codec_internal.h); rows below its window are not
+// read at all.
+Status png_decode_rows(std::span<const unsigned char> bytes, const DecodeOptions& options,
+                       const RowRequest& request);
 
 // Encodes rows (codec.h's RowSource) as a PNG of options.bits 8 or 16 at zlib level
 // options.compression, with libpng's adaptive filters; levels 1–6 match runs only (Z_RLE).

@@ -21,6 +21,11 @@ enum class Fit {
   kResize,  // resampled (stretched) to exactly the tile's size: resample.h's Catmull-Rom
 };
 
+// Ok, or extract_planes' failure for `channel` of an image of `channels` channels.
+Status check_channel(int channels, Channel channel);
+// Ok, or fit_to_size's crop failure for a texture_width × texture_height texture.
+Status check_crop(int texture_width, int texture_height, int width, int height);
+
 // Luma is Rec. 709 (0.2126 R + 0.7152 G + 0.0722 B), or the gray channel of a 1- or 2-channel
 // image; r/g/b of a gray image are its gray channel. Fails when `a` is asked of an image without
 // alpha (channels 1 or 3). `channel` must not be colour (see extract_planes).
