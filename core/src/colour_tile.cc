@@ -43,8 +43,7 @@ Plane luma_of(const Plane& r, const Plane& g, const Plane& b) {
 
 }  // namespace
 
-Result<TileSet> make_colour_tiles(const TileRecipe& r, const Image& texture) {
-  BLENDTILE_ASSIGN_OR_RETURN(std::vector<Plane> planes, extract_planes(texture, r.channel));
+Result<TileSet> make_colour_tiles(const TileRecipe& r, const std::vector<Plane>& planes) {
   TileSet set;
   for (const Plane& full : planes) {
     BLENDTILE_ASSIGN_OR_RETURN(ChannelTiles made, channel_tiles(r, &full));

@@ -118,20 +118,33 @@ Result<ChannelTiles> channel_tiles(const TileRecipe& r, const Plane* full) {
 
 }  // namespace detail
 
+bool crops_centre_only(const TileRecipe& r) {
+  return r.source == SourceKind::kTexture && r.fit == Fit::kCrop && r.variants == 1;
+}
+
 Result<TileSet> make_tiles(const TileRecipe& r, const Image* texture) {
   BLENDTILE_RETURN_IF_ERROR(validate(r));
-  const bool perlin = r.source == SourceKind::kPerlin;
-  if (!perlin && (texture == nullptr || texture->empty())) {
+  if (r.source == SourceKind::kPerlin) return make_tiles(r, std::vector<Plane>());
+  if (texture == nullptr || texture->empty()) {
     return Status::InvalidArgument("texture", "a texture source needs a texture");
   }
-  if (!perlin && channel_count(r.channel) > 1) return detail::make_colour_tiles(r, *texture);
-  TileSet set;
-  Plane full;
-  if (!perlin) {
-    BLENDTILE_ASSIGN_OR_RETURN(full, extract_channel(*texture, r.channel));
+  BLENDTILE_ASSIGN_OR_RETURN(std::vector<Plane> planes, extract_planes(*texture, r.channel));
+  return make_tiles(r, std::move(planes));
+}
+
+Result<TileSet> make_tiles(const TileRecipe& r, std::vector<Plane> texture_planes) {
+  BLENDTILE_RETURN_IF_ERROR(validate(r));
+  const bool perlin = r.source == SourceKind::kPerlin;
+  if (!perlin && (texture_planes.size() != static_cast<size_t>(channel_count(r.channel)) ||
+                  texture_planes[0].empty())) {
+    return Status::InvalidArgument("texture", "a texture source needs a texture");
   }
+  if (!perlin && channel_count(r.channel) > 1) {
+    return detail::make_colour_tiles(r, texture_planes);
+  }
+  TileSet set;
   BLENDTILE_ASSIGN_OR_RETURN(detail::ChannelTiles made,
-                             detail::channel_tiles(r, perlin ? nullptr : &full));
+                             detail::channel_tiles(r, perlin ? nullptr : &texture_planes[0]));
   set.source = std::move(made.source);
   set.variants = std::move(made.variants);
   if (perlin) set.source = range_normalized(std::move(set.source));

@@ -15,7 +15,8 @@ struct ChannelTiles {
 };
 Result<ChannelTiles> channel_tiles(const TileRecipe& recipe, const Plane* full);
 
-// make_tiles of a colour recipe (channel rgb or rgba) and a texture; the recipe passed validate().
-Result<TileSet> make_colour_tiles(const TileRecipe& recipe, const Image& texture);
+// make_tiles of a colour recipe (channel rgb or rgba) and the texture's planes of its channels
+// (extract_planes'); the recipe passed validate().
+Result<TileSet> make_colour_tiles(const TileRecipe& recipe, const std::vector<Plane>& planes);
 
 }  // namespace blendtile::detail

@@ -80,4 +80,13 @@ struct TileSet {
 // Runs the pipeline. `texture` must be given for SourceKind::kTexture and is ignored otherwise.
 Result<TileSet> make_tiles(const TileRecipe& recipe, const Image* texture);
 
+// The same from the texture's planes of recipe.channel, extract_planes(texture, channel) (empty
+// for Perlin noise). Where crops_centre_only(recipe), fit_to_size's centre crop of them gives the
+// same tiles as they do, so they may be decoded cropped (plane_decode.h).
+Result<TileSet> make_tiles(const TileRecipe& recipe, std::vector<Plane> texture_planes);
+
+// True when the recipe uses only the centre crop of its texture's size: it crops, and has no
+// variants that would crop elsewhere.
+bool crops_centre_only(const TileRecipe& recipe);
+
 }  // namespace blendtile
