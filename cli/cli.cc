@@ -19,6 +19,7 @@
 #include "blendtile/map_encode.h"
 #include "blendtile/metrics.h"
 #include "blendtile/parallel.h"
+#include "blendtile/plane_decode.h"
 #include "blendtile/seamless_layer.h"
 #include "blendtile/shade.h"
 #include "blendtile/shade_encode.h"
@@ -117,11 +118,12 @@ Result<std::pair<int, int>> parse_size(const std::string& s) {
   }
 }
 
-// What a tile command works from: the recipe, its id and the decoded texture.
+// What a tile command works from: the recipe, its id and the texture's planes it needs
+// (make_tiles' texture_planes; empty for Perlin noise).
 struct Source {
   api::Recipe recipe;
   std::string id;
-  Image texture;
+  std::vector<Plane> texture_planes;
 };
 
 Result<Source> load_source(const TileFlags& f) {
@@ -135,8 +137,10 @@ Result<Source> load_source(const TileFlags& f) {
   }
   if (f.perlin) o["source"] = "perlin";
   Source src;
+  Bytes bytes;
+  ImageHeader header;
   if (!f.texture.empty()) {
-    BLENDTILE_ASSIGN_OR_RETURN(Bytes bytes, read_file(f.texture));
+    BLENDTILE_ASSIGN_OR_RETURN(bytes, read_file(f.texture));
     const std::string sha = api::sha256_hex(bytes);
     if (o.contains("texture") && o["texture"] != sha) {
       return Status::InvalidArgument("texture",
@@ -144,9 +148,9 @@ Result<Source> load_source(const TileFlags& f) {
     }
     o["source"] = "texture";
     o["texture"] = sha;
-    DecodeOptions decode;
-    decode.max_pixels = kMaxTexturePixels;
-    BLENDTILE_ASSIGN_OR_RETURN(src.texture, decode_image(bytes, decode));
+    // The header gives the size the recipe resolves against; the pixels are decoded after,
+    // into only what the resolved recipe needs.
+    BLENDTILE_ASSIGN_OR_RETURN(header, read_header(bytes));
   } else if (o.value("source", "") == "texture") {
     return Status::InvalidArgument("texture", "a texture recipe needs --texture FILE");
   }
@@ -173,8 +177,16 @@ Result<Source> load_source(const TileFlags& f) {
   }
 
   BLENDTILE_ASSIGN_OR_RETURN(src.recipe, api::recipe_from_json(o));
-  BLENDTILE_RETURN_IF_ERROR(api::resolve(src.recipe, src.texture.width(), src.texture.height()));
+  BLENDTILE_RETURN_IF_ERROR(api::resolve(src.recipe, header.width, header.height));
   src.id = api::recipe_id(src.recipe);
+  if (!f.texture.empty()) {
+    const TileRecipe& t = src.recipe.tile;
+    DecodeOptions decode;
+    decode.max_pixels = kMaxTexturePixels;
+    std::optional<CentreCrop> crop;
+    if (crops_centre_only(t)) crop = CentreCrop{t.width, t.height};
+    BLENDTILE_ASSIGN_OR_RETURN(src.texture_planes, decode_planes(bytes, t.channel, crop, decode));
+  }
   return src;
 }
 
@@ -203,7 +215,8 @@ Status run_tile(const TileFlags& f, const OutputFlags& o, int variant,
         "variant",
         "must be from 0 to variants − 1 (" + std::to_string(src.recipe.tile.variants - 1) + ")");
   }
-  BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+  BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
+                             make_tiles(src.recipe.tile, std::move(src.texture_planes)));
   // Colour tiles encode as the server does (colour_encode.h), so the bytes are the same.
   const bool colour = set.channels() > 1;
   BLENDTILE_RETURN_IF_ERROR(colour
@@ -287,7 +300,8 @@ Status run_map(const TileFlags& f, const OutputFlags& o, const MapFlags& m) {
   BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
   BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
   BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
-  BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+  BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
+                             make_tiles(src.recipe.tile, std::move(src.texture_planes)));
   BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
   if (set.channels() > 1) {
     if (opts.arrangement == Arrangement::kStochastic) {
@@ -363,7 +377,8 @@ Status run_layer_blend(const TileFlags& f, const OutputFlags& o, const MapFlags&
     BLENDTILE_ASSIGN_OR_RETURN(Image image, load_image(path, "layers"));
     images.push_back(std::move(image));
   }
-  BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+  BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
+                             make_tiles(src.recipe.tile, std::move(src.texture_planes)));
   BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
   std::vector<BlendLayer> blend_layers;
   for (const Image& image : images) blend_layers.push_back({&image, {}});
@@ -400,7 +415,8 @@ Status run_blend(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
       *layer = std::move(*repeatable);
     }
   }
-  BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+  BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
+                             make_tiles(src.recipe.tile, std::move(src.texture_planes)));
   BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
   BlendRows rows(set.variants, opts, a, b, blend);
   return encode_rows_to_file(
@@ -451,7 +467,8 @@ Status run_splat(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
       TileFlags each = f;
       each.recipe_file = recipe;
       BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(each));
-      BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+      BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
+                                 make_tiles(src.recipe.tile, std::move(src.texture_planes)));
       BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
       sets.push_back(std::move(set));
     }
@@ -463,7 +480,8 @@ Status run_splat(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
     BLENDTILE_ASSIGN_OR_RETURN(LayerOptions layers,
                                layer_options(sf.layers, sf.thresholds, sf.softness));
     BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
-    BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+    BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
+                               make_tiles(src.recipe.tile, std::move(src.texture_planes)));
     BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
     sets.push_back(std::move(set));
     weights.emplace(MapTiles{sets[0].variants, nullptr}, opts, layers);
@@ -554,7 +572,8 @@ Status run_shade(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
   BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
   BLENDTILE_RETURN_IF_ERROR(validate(e, kShadeChannels));
   BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
-  BLENDTILE_ASSIGN_OR_RETURN(TileSet set, make_tiles(src.recipe.tile, &src.texture));
+  BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
+                             make_tiles(src.recipe.tile, std::move(src.texture_planes)));
   BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
   BLENDTILE_RETURN_IF_ERROR(encode_shade_to_file(o.out, set.variants, opts, shade, e));
   if (o.json) {
@@ -569,8 +588,14 @@ Status run_shade(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
 }
 
 Status run_score(const std::string& path) {
-  BLENDTILE_ASSIGN_OR_RETURN(Image image, load_image(path, "file"));
-  BLENDTILE_ASSIGN_OR_RETURN(Plane luma, extract_channel(image, Channel::kLuma));
+  Result<Bytes> bytes = read_file(path);
+  if (!bytes.ok()) return Status::InvalidArgument("file", bytes.status().message());
+  DecodeOptions decode;
+  decode.max_pixels = kMaxTexturePixels;
+  Result<std::vector<Plane>> planes = decode_planes(*bytes, Channel::kLuma, std::nullopt, decode);
+  if (!planes.ok())
+    return Status::InvalidArgument("file", "'" + path + "': " + planes.status().message());
+  const Plane& luma = (*planes)[0];
   if (luma.width() < 2 || luma.height() < 2) {
     return Status::InvalidArgument("file", "a seam score needs at least 2x2 pixels");
   }

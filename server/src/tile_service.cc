@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "blendtile/map_encode.h"
+#include "blendtile/plane_decode.h"
 
 namespace blendtile::server {
 namespace {
@@ -211,6 +212,27 @@ Result<std::shared_ptr<const Image>> TileService::decoded_texture(const std::str
   return decoded_admitted(id);
 }
 
+// The texture planes make_tiles needs for `recipe` (none for Perlin noise): from the decoded
+// image where the cache holds it, else decoded from the stored bytes straight into the planes,
+// cropped where the recipe crops, without the whole image in floats; the caller holds a ticket.
+Result<std::vector<Plane>> TileService::texture_planes_admitted(const api::Recipe& recipe) {
+  const TileRecipe& t = recipe.tile;
+  if (t.source != SourceKind::kTexture) return std::vector<Plane>();
+  if (auto v = processed_.get("texture/" + recipe.texture))
+    return extract_planes(std::get<Image>(*v), t.channel);
+  Result<Bytes> bytes = store_.get(kTextures, recipe.texture);
+  if (!bytes.ok()) {
+    if (bytes.status().code() == StatusCode::kNotFound)
+      return Status::NotFound("texture '" + recipe.texture + "' was not uploaded");
+    return bytes.status();
+  }
+  DecodeOptions decode;
+  decode.max_pixels = options_.max_source_pixels;
+  std::optional<CentreCrop> crop;
+  if (crops_centre_only(t)) crop = CentreCrop{t.width, t.height};
+  return decode_planes(*bytes, t.channel, crop, decode);
+}
+
 // The planes of a tile, from the cache or made now; the caller holds a generation ticket. The
 // recipe comes from the store unless the caller has it already.
 Result<std::shared_ptr<const CachedTiles>> TileService::tiles_admitted(const std::string& tile_id,
@@ -226,11 +248,8 @@ Result<std::shared_ptr<const CachedTiles>> TileService::tiles_admitted(const std
           BLENDTILE_ASSIGN_OR_RETURN(recipe, api::recipe_from_json(info.recipe));
           BLENDTILE_RETURN_IF_ERROR(api::resolve(recipe, info.width, info.height));
         }
-        std::shared_ptr<const Image> texture;
-        if (recipe.tile.source == SourceKind::kTexture) {
-          BLENDTILE_ASSIGN_OR_RETURN(texture, decoded_admitted(recipe.texture));
-        }
-        BLENDTILE_ASSIGN_OR_RETURN(TileSet tiles, make_tiles(recipe.tile, texture.get()));
+        BLENDTILE_ASSIGN_OR_RETURN(std::vector<Plane> planes, texture_planes_admitted(recipe));
+        BLENDTILE_ASSIGN_OR_RETURN(TileSet tiles, make_tiles(recipe.tile, std::move(planes)));
         // Maps are 8-bit unless asked otherwise: their samples are made once, here.
         MapSamples samples = store_map_samples(tiles.variants, 8);
         return std::make_shared<const Processed>(CachedTiles{std::move(tiles), std::move(samples)});

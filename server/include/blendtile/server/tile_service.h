@@ -70,6 +70,7 @@ class TileService : public api::Backend {
   Result<std::shared_ptr<const CachedTiles>> tiles_admitted(const std::string& tile_id,
                                                             const api::Recipe* recipe);
   Result<std::shared_ptr<const Image>> decoded_admitted(const std::string& id);
+  Result<std::vector<Plane>> texture_planes_admitted(const api::Recipe& recipe);
   std::shared_ptr<const GaussianTiles> gaussian_admitted(const std::string& tile_id,
                                                          const TileSet& tiles);
   Status busy() const;
