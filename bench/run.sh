@@ -17,3 +17,4 @@ echo "blendtile benchmarks on $(nproc) cores, $(date -u +%Y-%m-%d)"
 "$root/bench/core_ratios.sh" 5
 "$root/bench/tile_vs_convsep.sh" 10
 "$root/bench/shade_ratios.sh" 5
+"$root/bench/large_upload_vs_vips.sh" 3

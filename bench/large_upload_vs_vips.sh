@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Benchmark 11: a 16-megapixel photograph, 4096² RGB (made here from coffee.png, as a PNG at zlib
+# level 6 with every filter, about 9.7 MB, and a JPEG at quality 90), against vips on the same
+# files: decoding alone (`blendtile score` beside `vips colourspace … b-w`), the whole 4096² tile
+# beside vips' grey + cast to float + 32-tap `convsep` + PNG, and a 1024² crop of it. Whole
+# processes, hyperfine medians; peak RSS from /usr/bin/time, also per source pixel.
+#   bench/large_upload_vs_vips.sh [RUNS] [TESTDATA_DIR]
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+source "$root/bench/bench_lib.sh"
+bench_ready
+runs=${1:-5}
+testdata=${2:-$root/build/testdata}
+bin=${CLI_BIN:-$root/build/cli/blendtile}
+"$root/scripts/fetch-test-images.sh" "$testdata" >/dev/null
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+vips thumbnail "$testdata/coffee.png" big.v 4096 --height 4096 --size force
+vips copy big.v "big.png[compression=6,filter=all]"
+vips copy big.v "big.jpg[Q=90]"
+rm big.v
+python3 -c "
+import math
+taps = [round(1000 * math.exp(-((i - 15.5) / 6) ** 2)) for i in range(32)]
+print(32, 1, sum(taps), 0)
+print(' '.join(map(str, taps)))" >mask.mat
+
+# vips' pipeline, one command per step through its own .v files, as a user would chain them.
+vips_tile() {
+  echo "vips colourspace $1 grey.v b-w && vips cast grey.v float.v float &&" \
+    "vips convsep float.v 'conv.png[compression=6]' mask.mat"
+}
+names=(score vips_grey tile_png vips_tile_png tile_jpg vips_tile_jpg crop_1024)
+commands=(
+  "$bin score big.png"
+  "vips colourspace big.png grey.png b-w"
+  "$bin tile --texture big.png --compression 6 -o tile.png"
+  "$(vips_tile big.png)"
+  "$bin tile --texture big.jpg --compression 6 -o tile.png"
+  "$(vips_tile big.jpg)"
+  "$bin tile --texture big.png --size 1024 --compression 6 -o crop.png"
+)
+args=()
+for i in "${!names[@]}"; do args+=(-n "${names[$i]}" "${commands[$i]}"); done
+hyperfine --style basic --warmup 1 --runs "$runs" --export-json times.json "${args[@]}" >/dev/null
+
+# Peak resident memory of one run of each (kB, as GNU time prints it).
+: >peaks.txt
+for i in "${!names[@]}"; do
+  /usr/bin/time -f "${names[$i]} %M" -a -o peaks.txt sh -c "${commands[$i]}" >/dev/null
+done
+
+python3 - "$(stat -c %s big.png)" "$(stat -c %s big.jpg)" <<'PY'
+import json, sys
+png_bytes, jpg_bytes = int(sys.argv[1]), int(sys.argv[2])
+t = {x["command"]: x["median"] for x in json.load(open("times.json"))["results"]}
+peak = {}
+for line in open("peaks.txt"):
+    name, kb = line.split()
+    peak[name] = int(kb) * 1024
+pixels = 4096 * 4096
+mb = lambda b: f"{b / 1e6:.0f} MB"
+def row(label, ours, theirs, target):
+    print(f"   {label}: blendtile {t[ours]:.2f} s, {mb(peak[ours])} "
+          f"({peak[ours] / pixels:.1f} B/pixel); vips {t[theirs]:.2f} s, {mb(peak[theirs])}")
+    print(f"      time ratio {t[ours] / t[theirs]:.2f}, peak ratio {peak[ours] / peak[theirs]:.2f}"
+          f"   ({target})")
+print(f"11. a 4096x4096 RGB photograph (PNG {png_bytes / 1e6:.1f} MB, JPEG {jpg_bytes / 1e6:.1f} MB), "
+      f"whole process, medians")
+row("decode to luma (score big.png) vs vips colourspace b-w", "score", "vips_grey",
+    "target time <= 1.0, peak <= 2")
+row("tile 4096x4096 from big.png vs vips grey+float+convsep 32 taps+PNG", "tile_png",
+    "vips_tile_png", "target time <= 0.5, <= 16 B/pixel")
+row("tile 4096x4096 from big.jpg vs the same from big.jpg", "tile_jpg", "vips_tile_jpg",
+    "target time <= 0.5, <= 16 B/pixel")
+c = "crop_1024"
+print(f"   tile --size 1024 (a centre crop) of big.png: {t[c]:.3f} s, {mb(peak[c])} "
+      f"({peak[c] / pixels:.1f} B/source pixel)   (target <= 0.3 s)")
+PY
