@@ -16,7 +16,8 @@ struct ChannelTiles {
 // A texture plane of the tile's size is moved into the source (so `full` may be left empty).
 Result<ChannelTiles> channel_tiles(const TileRecipe& recipe, Plane* full);
 
-// make_tiles of a colour recipe (channel rgb or rgba) and a texture; the recipe passed validate().
-Result<TileSet> make_colour_tiles(const TileRecipe& recipe, const Image& texture);
+// make_tiles of a colour recipe (channel rgb or rgba) and the texture's planes of its channels
+// (extract_planes'); the recipe passed validate().
+Result<TileSet> make_colour_tiles(const TileRecipe& recipe, std::vector<Plane> planes);
 
 }  // namespace blendtile::detail
