@@ -120,6 +120,14 @@ TEST(Golden, OutputsMatchTheirContractVersion) {
         api::sha256_hex(get(base + "/blend?" + blend + "&" + stochastic + "format=png"));
     got[name + " map?arrangement=stochastic"] =
         api::sha256_hex(get(base + "/map?" + map + "&arrangement=stochastic"));
+    // Wider than two tiles: the maps' and shades' PNG fast path (cells_png.h) gives these bytes.
+    const std::string wide = "width=400&height=130&x=-37&y=11&seed=5";
+    got[name + " map?wide"] = api::sha256_hex(get(base + "/map?" + wide));
+    got[name + " map?wide&bits=16"] = api::sha256_hex(get(base + "/map?" + wide + "&bits=16"));
+    for (const char* fn : {"ramp", "marble", "wood", "clouds", "normal"}) {
+      got[name + " shade?fn=" + fn + "&wide"] =
+          api::sha256_hex(get(base + "/shade?fn=" + fn + "&" + wide));
+    }
     got[name + " image"] = api::sha256_hex(get(base + "/image"));
     got[name + " source?format=png&bits=16"] =
         api::sha256_hex(get(base + "/source?format=png&bits=16"));
