@@ -37,14 +37,21 @@ size_t bytes_of(const GaussianTiles& g) {
   return n * sizeof(float) + sizeof(GaussianTiles) + g.count() * sizeof(Plane);
 }
 
-size_t processed_size(const std::variant<CachedTiles, Image, GaussianTiles>& v) {
+size_t processed_size(const std::variant<CachedTiles, Image, GaussianTiles, Plane>& v) {
   if (const auto* t = std::get_if<CachedTiles>(&v)) return bytes_of(t->tiles, t->map_samples);
   if (const auto* g = std::get_if<GaussianTiles>(&v)) return bytes_of(*g);
+  if (const auto* p = std::get_if<Plane>(&v)) return p->size() * sizeof(float) + sizeof(Plane);
   const Image& i = std::get<Image>(v);
   return static_cast<size_t>(i.width()) * i.height() * i.channels() * sizeof(float) + sizeof(Image);
 }
 
 Bytes to_bytes(const std::string& s) { return Bytes(s.begin(), s.end()); }
+
+// The processed cache's key of an uploaded texture's luma plane.
+std::string luma_key(const std::string& texture_id) {
+  std::string key = "texture-luma/";  // appended, not `+`: GCC 12's -Wrestrict misfires on that
+  return key.append(texture_id);
+}
 
 // Heap bytes of a string's characters: none while they fit in the string itself (libstdc++ keeps
 // up to 15), else the capacity, its NUL and malloc's header.
@@ -166,7 +173,9 @@ Result<api::Stored<api::TextureInfo>> TileService::put_texture(
                                          std::to_string(header.height) + "; the limit is " +
                                          std::to_string(options_.max_source_pixels) + " pixels");
   }
-  // A full decode proves the bytes are a whole image before anything is acknowledged.
+  // A full decode proves the bytes are a whole image before anything is acknowledged. It decodes
+  // the luma alone, which most tiles are made of, and keeps it for the tile that usually follows:
+  // a quarter of the whole image in floats (an RGBA one), and no second decode for that tile.
   std::optional<GenerationGate::Ticket> ticket = gate_.enter(decode_bytes(header));
   if (!ticket) {
     ++rejected_;
@@ -174,9 +183,10 @@ Result<api::Stored<api::TextureInfo>> TileService::put_texture(
   }
   DecodeOptions decode;
   decode.max_pixels = options_.max_source_pixels;
-  BLENDTILE_ASSIGN_OR_RETURN(Image image, decode_image(bytes, decode));
+  BLENDTILE_ASSIGN_OR_RETURN(std::vector<Plane> luma,
+                             decode_planes(bytes, Channel::kLuma, std::nullopt, decode));
   ticket.reset();
-  processed_.put("texture/" + id, std::make_shared<const Processed>(std::move(image)));
+  processed_.put(luma_key(id), std::make_shared<const Processed>(std::move(luma[0])));
 
   api::TextureInfo info{id, header, bytes.size()};
   const json meta = {{"width", header.width},       {"height", header.height},
@@ -253,6 +263,14 @@ Result<std::vector<Plane>> TileService::texture_planes_admitted(const api::Recip
   if (t.source != SourceKind::kTexture) return std::vector<Plane>();
   if (auto v = processed_.get("texture/" + recipe.texture))
     return extract_planes(std::get<Image>(*v), t.channel);
+  if (t.channel == Channel::kLuma) {
+    if (auto v = processed_.get(luma_key(recipe.texture))) {
+      const Plane& luma = std::get<Plane>(*v);
+      if (!crops_centre_only(t)) return std::vector<Plane>{luma};
+      BLENDTILE_ASSIGN_OR_RETURN(Plane window, fit_to_size(luma, t.width, t.height, Fit::kCrop));
+      return std::vector<Plane>{std::move(window)};
+    }
+  }
   Result<Bytes> bytes = store_.get(kTextures, recipe.texture);
   if (!bytes.ok()) {
     if (bytes.status().code() == StatusCode::kNotFound)

@@ -81,7 +81,7 @@ class TileService : public api::Backend {
   CacheStats response_stats() const { return responses_.stats(); }
 
  private:
-  using Processed = std::variant<CachedTiles, Image, GaussianTiles>;
+  using Processed = std::variant<CachedTiles, Image, GaussianTiles, Plane>;
 
   Result<std::shared_ptr<const CachedTiles>> tiles_admitted(const std::string& tile_id,
                                                             const api::Recipe* recipe);
