@@ -2,12 +2,12 @@
 # The peak resident memory of `blendtile tile` on a 16-megapixel RGB photograph (4096², a tile of
 # its own size): at most BYTES_PER_PIXEL bytes per source pixel, the whole process.
 #   tile_peak_rss_test.sh CLI_BIN [BYTES_PER_PIXEL]
-# The default bound is the pipeline's 2.75 planes (11 B/pixel, docs/design.md §2.12) plus the
-# decoded float image the CLI holds beside them (12 B/pixel for RGB) and 2 B/pixel of code,
-# libraries and encoder rows.
+# The default bound, 16, is the target: the pipeline's 2.75 planes (11 B/pixel, docs/design.md
+# §2.12) plus code, libraries, decoder and encoder rows; the texture is decoded straight into its
+# luma plane (plane_decode.h), which becomes the pipeline's source.
 set -euo pipefail
 cli=$1
-bound=${2:-25}
+bound=${2:-16}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 # A colour photograph stand-in: marble through the map of a Perlin tile, 4096² RGB.
