@@ -97,15 +97,26 @@ Result<ImageHeader> read_header_of(std::span<const unsigned char> bytes, const s
   return h;
 }
 
-Result<Image> decode_of(std::span<const unsigned char> bytes, const std::string& ext,
-                        const DecodeOptions& options) {
-  BoundedMemReader proxy(bytes);
+// The reader of `proxy`'s bytes, its header checked against the decode limits; `proxy` must
+// outlive it.
+Result<std::unique_ptr<oiio::ImageInput>> open_checked(const std::string& ext,
+                                                       BoundedMemReader& proxy,
+                                                       const DecodeOptions& options) {
   BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in, open_reader(ext, proxy));
   const oiio::ImageSpec& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) {
     return Status::CorruptData("the image header declares no usable 2-D size");
   }
   BLENDTILE_RETURN_IF_ERROR(check_decode_size(spec.width, spec.height, options));
+  return in;
+}
+
+Result<Image> decode_of(std::span<const unsigned char> bytes, const std::string& ext,
+                        const DecodeOptions& options) {
+  BoundedMemReader proxy(bytes);
+  BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in,
+                             open_checked(ext, proxy, options));
+  const oiio::ImageSpec& spec = in->spec();
   const int channels = std::min(spec.nchannels, 4);
   Image image(spec.width, spec.height, channels);
   const bool ok = in->read_image(0, 0, 0, channels, oiio::TypeDesc::FLOAT, image.data());
@@ -127,12 +138,9 @@ constexpr int kBandRows = 64;
 Status decode_rows_of(std::span<const unsigned char> bytes, const std::string& ext,
                       const DecodeOptions& options, const RowRequest& request) {
   BoundedMemReader proxy(bytes);
-  BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in, open_reader(ext, proxy));
+  BLENDTILE_ASSIGN_OR_RETURN(std::unique_ptr<oiio::ImageInput> in,
+                             open_checked(ext, proxy, options));
   const oiio::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1) {
-    return Status::CorruptData("the image header declares no usable 2-D size");
-  }
-  BLENDTILE_RETURN_IF_ERROR(check_decode_size(spec.width, spec.height, options));
   const int channels = std::min(spec.nchannels, 4);
   BLENDTILE_ASSIGN_OR_RETURN(RowWindow window, request.start(spec.width, spec.height, channels));
   const size_t row_floats = static_cast<size_t>(spec.width) * channels;
