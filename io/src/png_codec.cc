@@ -273,7 +273,7 @@ Result<Image> png_decode(std::span<const unsigned char> bytes, const DecodeOptio
   const size_t row_bytes = png_get_rowbytes(r.png, r.info);
   if (png_get_channels(r.png, r.info) != h.channels ||
       row_bytes != static_cast<size_t>(h.width) * h.channels * (h.bits / 8)) {
-    return Status::Internal("libpng's rows are not the header's");
+    return Status::CorruptData("the png image's rows are not what its header declares");
   }
   std::vector<png_byte> samples(row_bytes * h.height);
   std::vector<png_bytep> rows(h.height);
@@ -301,7 +301,7 @@ Status png_decode_rows(std::span<const unsigned char> bytes, const DecodeOptions
   const size_t row_bytes = png_get_rowbytes(r.png, r.info);
   if (png_get_channels(r.png, r.info) != h.channels ||
       row_bytes != static_cast<size_t>(h.width) * h.channels * (h.bits / 8)) {
-    return Status::Internal("libpng's rows are not the header's");
+    return Status::CorruptData("the png image's rows are not what its header declares");
   }
   std::vector<float> floats(static_cast<size_t>(window.x1 - window.x0) * h.channels);
   RowContext context{&request, window, h.channels, h.bits, &floats};

@@ -49,11 +49,14 @@ void ConnectionStream::start_body() {
 
 std::string ConnectionStream::take_unread() {
   phase_ = Phase::kIdle;
-  held_.erase(0, held_at_);
+  // A new string of what is left: the held one may have had a whole upload's capacity, which
+  // would stay with the connection while it is kept alive, uncounted.
+  std::string unread(held_, held_at_);
+  unread.append(buffer_.data() + buffer_at_, buffer_end_ - buffer_at_);
+  held_ = std::string();
   held_at_ = 0;
-  held_.append(buffer_.data() + buffer_at_, buffer_end_ - buffer_at_);
   buffer_at_ = buffer_end_ = 0;
-  return std::move(held_);
+  return unread;
 }
 
 Clock::time_point ConnectionStream::phase_deadline() const {
@@ -108,6 +111,10 @@ ssize_t ConnectionStream::read(char* ptr, size_t size) {
     const size_t n = std::min(size, held_.size() - held_at_);
     std::memcpy(ptr, held_.data() + held_at_, n);
     held_at_ += n;
+    if (held_at_ == held_.size()) {  // all read: a gathered body is not kept twice meanwhile
+      held_ = std::string();
+      held_at_ = 0;
+    }
     return static_cast<ssize_t>(n);
   }
   if (buffer_at_ < buffer_end_) {

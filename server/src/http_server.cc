@@ -133,7 +133,7 @@ bool HttpServer::next_request_is_here(HeldConnection& held) const {
       // Only what needs no more reading; the rest (a body still coming, chunked, an Expect) the
       // waiter gathers.
       return arrived.expect_bytes == 0 &&
-             (arrived.body == ArrivedRequest::Body::kNone ||
+             ((arrived.body == ArrivedRequest::Body::kNone && !arrived.expects_body) ||
               (arrived.body == ArrivedRequest::Body::kLength &&
                held.bytes.size() - arrived.header_bytes >= arrived.content_length));
     }

@@ -46,6 +46,8 @@ ArrivedRequest scan_request(std::string_view received) {
   if (end == std::string_view::npos) return arrived;
   arrived.headers_complete = true;
   arrived.header_bytes = end + 4;
+  const std::string_view method = received.substr(0, received.find(' '));
+  arrived.expects_body = method == "POST" || method == "PUT" || method == "PATCH";
   size_t at = std::min(end + 2, received.find("\r\n") + 2);  // past the request line
   bool has_length = false;
   bool has_coding = false;
@@ -148,6 +150,41 @@ std::string_view too_busy_response() {
            std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
   }();
   return response;
+}
+
+std::optional<std::string> refusal_of(const ArrivedRequest& arrived, const ChunkScan& chunks,
+                                      size_t max_body_bytes) {
+  using Body = ArrivedRequest::Body;
+  int status = 0;
+  std::string detail;
+  if (arrived.body == Body::kOther) {
+    status = 400;
+    detail =
+        "the body's framing is not understood: send one Content-Length, or "
+        "Transfer-Encoding: chunked alone";
+  } else if ((arrived.body == Body::kLength && arrived.content_length > max_body_bytes) ||
+             chunks.state == ChunkScan::State::kTooLarge) {
+    status = 413;
+    detail = "the body is larger than the server takes (" + std::to_string(max_body_bytes) +
+             " bytes, --max-body-mb)";
+  } else if (chunks.state == ChunkScan::State::kBad) {
+    status = 400;
+    detail = "the chunked body is malformed";
+  } else if (arrived.body == Body::kNone && arrived.expects_body) {
+    status = 411;
+    detail =
+        "a body needs a Content-Length (or Transfer-Encoding: chunked); send "
+        "Content-Length: 0 for none";
+  } else {
+    return std::nullopt;
+  }
+  const std::string body = api::problem_json(api::make_problem(status, detail));
+  const char* reason = status == 413   ? "Content Too Large"
+                       : status == 411 ? "Length Required"
+                                       : "Bad Request";
+  return "HTTP/1.1 " + std::to_string(status) + " " + reason +
+         "\r\nContent-Type: application/problem+json\r\nContent-Length: " +
+         std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
 }
 
 }  // namespace blendtile::server

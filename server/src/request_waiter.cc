@@ -18,6 +18,10 @@ constexpr size_t kHeaderBytes = 64 << 10;
 constexpr size_t kReadBytes = 64 << 10;
 constexpr auto kTick = std::chrono::milliseconds(100);
 constexpr std::string_view kContinue = "HTTP/1.1 100 Continue\r\n\r\n";
+// How long a refused connection is read and dropped after its answer: the whole time, and
+// without a byte (as nginx's lingering_time and lingering_timeout, shorter).
+constexpr auto kLingerTime = std::chrono::seconds(5);
+constexpr auto kLingerQuiet = std::chrono::seconds(1);
 
 // Writes `response` and ends the stream. What the client sent is dropped first: closing with
 // unread bytes would reset the connection, and the response with it.
@@ -133,8 +137,10 @@ RequestWaiter::Verdict RequestWaiter::examine(Watched& watched, Clock::time_poin
   static thread_local std::vector<char> chunk(kReadBytes);
   HeldConnection& connection = watched.connection;
   for (;;) {
+    if (watched.lingering) return drop_input(watched, now);
     const Verdict verdict = judge(watched, now);
     if (verdict != Verdict::kWait) return verdict;
+    if (watched.lingering) return drop_input(watched, now);
     const ssize_t n = ::recv(connection.sock, chunk.data(), chunk.size(), MSG_DONTWAIT);
     if (n < 0) {
       if (errno == EINTR) continue;
@@ -183,27 +189,60 @@ RequestWaiter::Verdict RequestWaiter::judge(Watched& watched, Clock::time_point 
                                           kContinue.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
     }
   }
+  Verdict verdict = Verdict::kReady;
   switch (arrived.body) {
     case Body::kNone:
     case Body::kOther:
-      return Verdict::kReady;
+      break;
     case Body::kLength:
-      // Past the limit, the HTTP layer answers 413 at once.
-      return arrived.content_length > max_body_bytes_ ||
-                     bytes.size() - arrived.header_bytes >= arrived.content_length
-                 ? Verdict::kReady
-                 : Verdict::kWait;
+      if (arrived.content_length <= max_body_bytes_ &&
+          bytes.size() - arrived.header_bytes < arrived.content_length) {
+        verdict = Verdict::kWait;
+      }
+      break;
     case Body::kChunked:
       scan_chunks(std::string_view(bytes).substr(arrived.header_bytes), max_body_bytes_,
                   watched.chunks);
-      return watched.chunks.state == ChunkScan::State::kMore ? Verdict::kWait : Verdict::kReady;
+      if (watched.chunks.state == ChunkScan::State::kMore) verdict = Verdict::kWait;
+      break;
   }
-  return Verdict::kReady;
+  if (verdict == Verdict::kReady) {
+    // Answered here, not by the HTTP layer, which would read such a body to its declared end or
+    // to the end of the stream on one of its threads, however slowly it came.
+    if (std::optional<std::string> refusal = refusal_of(arrived, watched.chunks, max_body_bytes_)) {
+      answer_and_end(watched.connection.sock, *refusal);
+      release(watched);
+      watched.connection.bytes = std::string();
+      watched.lingering = true;
+      watched.answered = now;
+      watched.last_byte = now;
+      return Verdict::kWait;
+    }
+  }
+  return verdict;
+}
+
+RequestWaiter::Verdict RequestWaiter::drop_input(Watched& watched, Clock::time_point now) {
+  static thread_local std::vector<char> sink(kReadBytes);
+  for (;;) {
+    const ssize_t n = ::recv(watched.connection.sock, sink.data(), sink.size(), MSG_DONTWAIT);
+    if (n > 0) {
+      watched.last_byte = now;
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    return n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK) ? Verdict::kWait : Verdict::kClose;
+  }
 }
 
 RequestWaiter::Verdict RequestWaiter::check_deadline(const Watched& watched,
                                                      Clock::time_point now) {
   const HeldConnection& connection = watched.connection;
+  if (watched.lingering) {
+    const bool done =
+        now >= watched.answered + kLingerTime || now >= watched.last_byte + kLingerQuiet;
+    return done ? Verdict::kClose : Verdict::kWait;
+  }
   if (connection.bytes.empty()) {  // between requests, or none yet
     if (now < watched.idle_since + deadlines_.keep_alive) return Verdict::kWait;
     ::shutdown(connection.sock, SHUT_RDWR);

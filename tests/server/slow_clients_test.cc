@@ -172,6 +172,53 @@ TEST(SlowClients, ChunkedBodyTricklersAreCutOffAtTheMinimumRate) {
 }
 
 // Reads from `fd` until the server closes it; what came, and after how long.
+// Bodies the HTTP layer would read on one of its threads to their declared end or to the end of
+// the stream, however slowly they come: no length on a POST, a length over --max-body-mb, a
+// coding other than chunked. More of them than HTTP threads, each trickling a byte a second, are
+// answered with their 4xx at their headers, and everyone else all along.
+TEST(SlowClients, UnframedAndOverLongBodiesAreRefusedAtTheirHeaders) {
+  test::TempDir data;
+  test::ServerProcess server({"--data-dir", data.path(), "--http-threads", "4", "--header-timeout",
+                              "10", "--max-body-mb", "1"});
+  const std::pair<std::string, std::string> cases[] = {
+      {std::string(kPostHead) + "\r\n", "HTTP/1.1 411 "},
+      {std::string(kPostHead) + "Content-Length: 100000000\r\n\r\n", "HTTP/1.1 413 "},
+      {std::string(kPostHead) + "Expect: 100-continue\r\nContent-Length: 100000000\r\n\r\n",
+       "HTTP/1.1 413 "},
+      {std::string(kPostHead) + "Transfer-Encoding: gzip, chunked\r\n\r\n", "HTTP/1.1 400 "},
+  };
+  for (const auto& [opening, status] : cases) {
+    std::atomic<bool> dripping{true};
+    std::vector<double> answers;
+    std::thread others([&] {
+      do {  // at least once, however soon the drippers are answered
+        httplib::Client c = server.client();
+        const Clock::time_point start = Clock::now();
+        auto got = c.Get("/healthz");
+        answers.push_back(got && got->status == 200 ? seconds_since(start) : 1e9);
+        std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      } while (dripping);
+    });
+    const std::vector<Dripper> drippers = drip(server.port(), 16, opening, "x", 6);
+    dripping = false;
+    others.join();
+    for (const Dripper& d : drippers) {
+      EXPECT_GE(d.closed_after, 0) << status << "a dripper was never answered";
+      EXPECT_LT(d.closed_after, 1.5 * test::kTimeScale) << status;
+      EXPECT_EQ(d.received.rfind(status, 0), 0u) << d.received;
+      EXPECT_NE(d.received.find("application/problem+json"), std::string::npos) << d.received;
+      ::close(d.fd);
+    }
+    ASSERT_FALSE(answers.empty());
+    for (double a : answers) EXPECT_LT(a, 2.0) << status << "a request beside the drippers";
+  }
+  // A POST of an empty body says so, and goes through.
+  auto empty = server.client().Post("/v1/tiles", "", "application/json");
+  ASSERT_TRUE(empty);
+  EXPECT_EQ(empty->status / 100, 4) << empty->body;
+  EXPECT_NE(empty->status, 411);
+}
+
 std::pair<std::string, double> read_to_end(int fd) {
   const Clock::time_point start = Clock::now();
   timeval wait{20, 0};

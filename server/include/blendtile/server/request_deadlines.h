@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <string_view>
 
 namespace blendtile::server {
@@ -34,6 +36,9 @@ struct ArrivedRequest {
     kOther,    // for the HTTP layer to judge: a bad or repeated length, another coding
   };
   bool headers_complete = false;
+  // POST, PUT or PATCH: a request the HTTP layer reads a body of, to the end of the stream when
+  // it has no length.
+  bool expects_body = false;
   size_t header_bytes = 0;  // through the blank line, when complete
   Body body = Body::kNone;
   size_t content_length = 0;
@@ -61,5 +66,11 @@ std::string_view request_timeout_response();
 // The response to a connection refused because the bytes held for requests still arriving reached
 // their bound: a 503 problem with Retry-After, Connection: close.
 std::string_view too_busy_response();
+
+// The complete response (problem+json, Connection: close) the waiter gives a request whose body
+// it will not gather: an over-long or unframed body would otherwise hold an HTTP thread while it
+// trickles in; nullopt for one the HTTP layer may read. `max_body_bytes` is --max-body-mb's.
+std::optional<std::string> refusal_of(const ArrivedRequest& arrived, const ChunkScan& chunks,
+                                      size_t max_body_bytes);
 
 }  // namespace blendtile::server

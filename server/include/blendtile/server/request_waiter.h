@@ -65,6 +65,10 @@ class RequestWaiter {
     bool header_clock = false;       // connection.since is set
     ArrivedRequest arrived;          // once the headers are complete
     ChunkScan chunks;
+    // Answered and refused (refusal_of): what still comes is read and dropped until the peer
+    // stops, so that closing does not reset the connection before the answer is read.
+    bool lingering = false;
+    Clock::time_point answered;
   };
   enum class Verdict { kWait, kReady, kClose };
 
@@ -79,6 +83,8 @@ class RequestWaiter {
   Verdict check_deadline(const Watched& watched, Clock::time_point now);
   // Off the books: the connection leaves the waiter.
   void release(Watched& watched);
+  // Reads and drops what a lingering connection sends; kClose at the end of its stream.
+  Verdict drop_input(Watched& watched, Clock::time_point now);
 
   const RequestDeadlines& deadlines_;
   const size_t max_body_bytes_;
