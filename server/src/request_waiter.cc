@@ -224,10 +224,14 @@ RequestWaiter::Verdict RequestWaiter::judge(Watched& watched, Clock::time_point 
 
 RequestWaiter::Verdict RequestWaiter::drop_input(Watched& watched, Clock::time_point now) {
   static thread_local std::vector<char> sink(kReadBytes);
-  for (;;) {
+  // At most this much a wake-up, so that a fast sender cannot keep this thread from the others;
+  // what it sends next wakes it again, and a stop closes it at the quiet bound.
+  constexpr int kReadsAWakeUp = 16;
+  for (int reads = 0;;) {
     const ssize_t n = ::recv(watched.connection.sock, sink.data(), sink.size(), MSG_DONTWAIT);
     if (n > 0) {
       watched.last_byte = now;
+      if (++reads == kReadsAWakeUp) return Verdict::kWait;
       continue;
     }
     if (n < 0 && errno == EINTR) continue;
