@@ -13,6 +13,7 @@ add_library(blendtile_core
   src/normalize.cc
   src/parallel.cc
   src/periodic_component.cc
+  src/sample_allocator.cc
   src/perlin.cc
   src/resample.cc
   src/shade.cc

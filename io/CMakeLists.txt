@@ -23,7 +23,10 @@ target_link_libraries(blendtile_io PUBLIC blendtile_core ${CMAKE_DL_LIBS}
 # core's and this library's headers but links neither.
 include(GNUInstallDirs)
 set(BLENDTILE_MODULE_DIR ${CMAKE_INSTALL_LIBDIR}/blendtile)
-add_library(blendtile_oiio MODULE src/oiio_module.cc)
+# The module makes Images, so it carries its own copy of their allocator (the programs that load
+# it export no symbols); both copies free each other's blocks alike.
+add_library(blendtile_oiio MODULE src/oiio_module.cc
+  ${PROJECT_SOURCE_DIR}/core/src/sample_allocator.cc)
 target_include_directories(blendtile_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${PROJECT_SOURCE_DIR}/core/include)
 target_link_libraries(blendtile_oiio PRIVATE PkgConfig::OpenImageIO)

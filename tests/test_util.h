@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -195,7 +196,8 @@ class TempDir {
 };
 
 // sup |F_a − F_b| of the two samples' distribution functions (Kolmogorov–Smirnov).
-inline double ks_distance(std::vector<float> a, std::vector<float> b) {
+inline double ks_distance(std::span<const float> sample_a, std::span<const float> sample_b) {
+  std::vector<float> a(sample_a.begin(), sample_a.end()), b(sample_b.begin(), sample_b.end());
   std::sort(a.begin(), a.end());
   std::sort(b.begin(), b.end());
   size_t i = 0, j = 0;

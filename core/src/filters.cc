@@ -54,11 +54,11 @@ void up_pass(const float* in, int n, size_t stride, int span, float* out) {
 
 Plane downsample(const Plane& plane) {
   const int w = plane.width(), h = plane.height();
-  Plane rows(w / 2, h);
+  Plane rows = Plane::uninitialized(w / 2, h);  // every pass writes each output
   parallel_for(h, grain_for(w), [&](int begin, int end) {
     for (int y = begin; y < end; ++y) down_pass(plane.row(y), w, 1, 1, rows.row(y));
   });
-  Plane out(w / 2, h / 2);
+  Plane out = Plane::uninitialized(w / 2, h / 2);
   // Column pass in vertical strips, so that ranges are independent and thread-count-free.
   const int strip = 256;
   const int strips = (w / 2 + strip - 1) / strip;
@@ -74,11 +74,11 @@ Plane downsample(const Plane& plane) {
 
 Plane upsample(const Plane& plane) {
   const int w = plane.width(), h = plane.height();
-  Plane rows(2 * w, h);
+  Plane rows = Plane::uninitialized(2 * w, h);
   parallel_for(h, grain_for(2 * w), [&](int begin, int end) {
     for (int y = begin; y < end; ++y) up_pass(plane.row(y), w, 1, 1, rows.row(y));
   });
-  Plane out(2 * w, 2 * h);
+  Plane out = Plane::uninitialized(2 * w, 2 * h);
   const int strip = 256;
   const int strips = (2 * w + strip - 1) / strip;
   parallel_for(strips, 1, [&](int begin, int end) {

@@ -116,7 +116,7 @@ void MapRows::row(int row, float* out) const {
 
 Plane render_map(std::span<const Plane> variants, const MapOptions& o) {
   const MapRows rows(variants, o);
-  Plane map(o.width, o.height);
+  Plane map = Plane::uninitialized(o.width, o.height);  // each row written whole
   parallel_for(o.height, 64, [&](int begin, int end) {
     for (int y = begin; y < end; ++y) rows.row(y, map.row(y));
   });

@@ -26,7 +26,7 @@ void normalize_range(std::vector<Plane>& planes) {
 // Each distinct value maps to the reference's quantile at the value's mid-rank among all samples,
 // so equal inputs (the shared border band) give equal outputs.
 void normalize_histogram(std::vector<Plane>& planes, const Plane& reference) {
-  std::vector<float> ref = reference.samples();
+  std::vector<float> ref(reference.samples().begin(), reference.samples().end());
   std::sort(ref.begin(), ref.end());
   std::vector<float> all;
   for (const Plane& p : planes) all.insert(all.end(), p.samples().begin(), p.samples().end());

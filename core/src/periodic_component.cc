@@ -150,7 +150,7 @@ void smooth_component_into(const Plane& r, Plane& s) {
 }  // namespace
 
 Plane smooth_component(const Plane& r) {
-  Plane s(r.width(), r.height());
+  Plane s = Plane::uninitialized(r.width(), r.height());  // the column pass writes every slot
   smooth_component_into(r, s);
   return s;
 }

@@ -83,7 +83,7 @@ Result<std::vector<Plane>> extract_planes(const Image& image, Channel channel) {
 }
 
 Plane crop(const Plane& plane, int x0, int y0, int width, int height) {
-  Plane out(width, height);
+  Plane out = Plane::uninitialized(width, height);
   for (int y = 0; y < height; ++y) std::copy_n(plane.row(y0 + y) + x0, width, out.row(y));
   return out;
 }

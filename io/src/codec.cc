@@ -306,7 +306,7 @@ Result<Image> decode_raw(std::span<const unsigned char> bytes, int width, int he
                                std::to_string(height) + "x" + std::to_string(channels) +
                                " samples");
   }
-  Image image(width, height, channels);
+  Image image = Image::uninitialized(width, height, channels);
   std::memcpy(image.data(), bytes.data(), expected);
   return image;
 }

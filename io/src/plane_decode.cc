@@ -68,7 +68,9 @@ Result<std::vector<Plane>> decode_planes(std::span<const unsigned char> bytes, C
     channels = c;
     sources = plane_sources(channel, c);
     for (size_t i = 0; i < sources.size(); ++i) {
-      planes.emplace_back(window.x1 - window.x0, window.y1 - window.y0);
+      // Every row of the window is written before the planes are returned; a failed decode
+      // returns none of them.
+      planes.push_back(Plane::uninitialized(window.x1 - window.x0, window.y1 - window.y0));
     }
     return window;
   };

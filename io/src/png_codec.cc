@@ -283,7 +283,7 @@ Result<Image> png_decode(std::span<const unsigned char> bytes, const DecodeOptio
                                r.state.error);
   }
   const int channels = std::min(h.channels, 4);
-  Image image(h.width, h.height, channels);
+  Image image = Image::uninitialized(h.width, h.height, channels);  // loaded whole below
   load_png_samples(samples.data(), static_cast<size_t>(h.width) * h.height * channels, h.bits,
                    image.data());
   return image;

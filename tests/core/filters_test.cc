@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <span>
+
 #include "blendtile/variants.h"
 #include "reference.h"
 #include "test_util.h"
@@ -15,7 +17,7 @@ using test::random_plane;
 using test::wrap;
 
 // The definitions of docs/design.md §2.1, written as plainly as possible.
-std::vector<float> plain_down(const std::vector<float>& x) {
+std::vector<float> plain_down(std::span<const float> x) {
   const int n = static_cast<int>(x.size());
   std::vector<float> d(n / 2, 0.0f);
   for (int i = 0; i < n / 2; ++i) {
@@ -24,7 +26,7 @@ std::vector<float> plain_down(const std::vector<float>& x) {
   return d;
 }
 
-std::vector<float> plain_up(const std::vector<float>& d) {
+std::vector<float> plain_up(std::span<const float> d) {
   const int h = static_cast<int>(d.size());
   std::vector<float> u(2 * h, 0.0f);
   for (int i = 0; i < 2 * h; ++i) {

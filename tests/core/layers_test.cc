@@ -198,7 +198,7 @@ TEST(Layers, QuantizedWeightsSumExactlyAndRoundByLargestRemainder) {
 TEST(Layers, SplatRowsSelectPartsAndLayers) {
   const int n = 6, width = 50;
   const Plane p = test::random_plane(n, width, 3);
-  std::vector<float> w(p.samples());
+  std::vector<float> w(p.samples().begin(), p.samples().end());
   for (int x = 0; x < width; ++x) {
     float* px = w.data() + x * n;
     const double sum = std::accumulate(px, px + n, 0.0);

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -29,13 +30,13 @@ namespace {
 constexpr int kTile = 128;
 constexpr int kMap = 1024;
 
-double mean_of(const std::vector<float>& v) {
+double mean_of(std::span<const float> v) {
   double s = 0;
   for (float x : v) s += x;
   return s / v.size();
 }
 
-double deviation_of(const std::vector<float>& v) {
+double deviation_of(std::span<const float> v) {
   const double m = mean_of(v);
   double s = 0;
   for (float x : v) s += (x - m) * (x - m);

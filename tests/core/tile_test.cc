@@ -123,7 +123,7 @@ TEST(Tile, HistogramNormalizationMatchesTheSourceDistribution) {
   TileRecipe r = texture_recipe(128);
   r.normalize = Normalize::kHistogram;
   const TileSet set = *make_tiles(r, &image);
-  std::vector<float> a = set.variants[0].samples(), b = set.source.samples();
+  Samples<float> a = set.variants[0].samples(), b = set.source.samples();
   std::sort(a.begin(), a.end());
   std::sort(b.begin(), b.end());
   double mean_diff = 0;
@@ -131,7 +131,7 @@ TEST(Tile, HistogramNormalizationMatchesTheSourceDistribution) {
   mean_diff /= a.size();
   EXPECT_LT(mean_diff, 2.0 / 255.0);
   // The share of pixels over a threshold is kept: that is what histogram matching is for.
-  auto above = [](const std::vector<float>& v) {
+  auto above = [](const Samples<float>& v) {
     return std::count_if(v.begin(), v.end(), [](float x) { return x > 0.5f; }) / double(v.size());
   };
   EXPECT_NEAR(above(a), above(b), 0.01);

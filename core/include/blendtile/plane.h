@@ -1,13 +1,14 @@
 // Plane: a W×H grid of float32 samples, row-major, and Image: W×H pixels of C interleaved float32
 // channels. All tile math runs on Planes; textures and blends are Images. Values, not handles:
 // copying copies the samples. Not synchronized: share const references between threads only.
+// Samples live in SampleAllocator's blocks (sample_allocator.h: huge pages for whole images).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
-#include <vector>
 
 #include "blendtile/periodic.h"
+#include "blendtile/sample_allocator.h"
 
 namespace blendtile {
 
@@ -16,6 +17,15 @@ class Plane {
   Plane() = default;
   Plane(int width, int height, float fill = 0.0f)
       : width_(width), height_(height), data_(static_cast<size_t>(width) * height, fill) {}
+  // A plane whose samples are not written yet: for a caller that writes every one of them
+  // before any is read (no zero-fill of a buffer that is overwritten whole).
+  static Plane uninitialized(int width, int height) {
+    Plane p;
+    p.width_ = width;
+    p.height_ = height;
+    p.data_ = Samples<float>(static_cast<size_t>(width) * height);
+    return p;
+  }
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -33,15 +43,15 @@ class Plane {
 
   float* data() { return data_.data(); }
   const float* data() const { return data_.data(); }
-  std::vector<float>& samples() { return data_; }
-  const std::vector<float>& samples() const { return data_; }
+  Samples<float>& samples() { return data_; }
+  const Samples<float>& samples() const { return data_; }
 
   bool operator==(const Plane& other) const = default;
 
  private:
   int width_ = 0;
   int height_ = 0;
-  std::vector<float> data_;
+  Samples<float> data_;
 };
 
 class Image {
@@ -52,6 +62,15 @@ class Image {
         height_(height),
         channels_(channels),
         data_(static_cast<size_t>(width) * height * channels, fill) {}
+  // As Plane::uninitialized: every sample is the caller's to write before any is read.
+  static Image uninitialized(int width, int height, int channels) {
+    Image image;
+    image.width_ = width;
+    image.height_ = height;
+    image.channels_ = channels;
+    image.data_ = Samples<float>(static_cast<size_t>(width) * height * channels);
+    return image;
+  }
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -75,7 +94,7 @@ class Image {
   int width_ = 0;
   int height_ = 0;
   int channels_ = 0;
-  std::vector<float> data_;
+  Samples<float> data_;
 };
 
 }  // namespace blendtile
