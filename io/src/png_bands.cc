@@ -193,6 +193,17 @@ void put_zlib_header(int level, std::vector<unsigned char>& out) {
 
 Status png_encode_bands(int width, int height, int channels, const ConcurrentRowSource& rows,
                         const EncodeOptions& e, const ByteSink& sink) {
+  const size_t samples = static_cast<size_t>(width) * channels;
+  return png_encode_bands(
+      width, height, channels,
+      [&](int begin, int end, float* out) {
+        for (int y = begin; y < end; ++y) rows(y, out + (y - begin) * samples);
+      },
+      e, sink);
+}
+
+Status png_encode_bands(int width, int height, int channels, const ConcurrentBandSource& bands,
+                        const EncodeOptions& e, const ByteSink& sink) {
   BLENDTILE_RETURN_IF_ERROR(validate(e, channels));
   if (e.format != Format::kPng || e.compression < 1 || e.compression > kMaxLevel) {
     return Status::InvalidArgument("compression", "the band writer takes PNG at levels 1 to 9");
@@ -223,11 +234,15 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentRow
   std::vector<Chunk> chunks;
   for (int y0 = 0; y0 < height; y0 += group_rows) {
     const int n = std::min(group_rows, height - y0);
-    parallel_for(n, 8, [&](int begin, int end) {
-      std::vector<float> floats(samples);
-      for (int i = begin; i < end; ++i) {
-        rows(y0 + i, floats.data());
-        store_png_samples(floats.data(), samples, e.bits, raw.data() + (i + 1) * row_bytes);
+    parallel_for(n, kBandSourceRows, [&](int begin, int end) {
+      std::vector<float> floats(samples * kBandSourceRows);
+      for (int i = begin; i < end; i += kBandSourceRows) {
+        const int k = std::min(kBandSourceRows, end - i);
+        bands(y0 + i, y0 + i + k, floats.data());
+        for (int j = 0; j < k; ++j) {
+          store_png_samples(floats.data() + j * samples, samples, e.bits,
+                            raw.data() + (i + j + 1) * row_bytes);
+        }
       }
     });
     const int chunk_count = (n + chunk_lines - 1) / chunk_lines;

@@ -30,12 +30,19 @@
 
 namespace blendtile {
 
-// Fills `row` with width × channels floats of row y; called for every row once, in any order and
-// on many threads at once.
+// Fills `rows` with rows [begin, end) of width × channels floats each, one after another; called
+// for every row once, in ranges of at most kBandSourceRows rows, in any order and on many threads
+// at once. A source whose rows share work (a normal map's neighbour rows) does it once a range.
+using ConcurrentBandSource = std::function<void(int begin, int end, float* rows)>;
+inline constexpr int kBandSourceRows = 16;
+
+// The same, one row y at a time into `row`.
 using ConcurrentRowSource = std::function<void(int y, float* row)>;
 
 // A PNG of `channels` (1–4) at options.bits 8 or 16, zlib level options.compression 1–9, every
 // row Paeth-filtered.
+Status png_encode_bands(int width, int height, int channels, const ConcurrentBandSource& bands,
+                        const EncodeOptions& options, const ByteSink& sink);
 Status png_encode_bands(int width, int height, int channels, const ConcurrentRowSource& rows,
                         const EncodeOptions& options, const ByteSink& sink);
 

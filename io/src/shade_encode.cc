@@ -52,7 +52,7 @@ Status encode_bands(const ShadeRows& rows, const EncodeOptions& e, const ByteSin
   const MapOptions& map = rows.map();
   return png_encode_bands(
       map.width, map.height, kShadeChannels,
-      [&rows](int y, float* row) { rows.rows(y, y + 1, row); }, e, sink);
+      [&rows](int begin, int end, float* out) { rows.rows(begin, end, out); }, e, sink);
 }
 
 // A cells map shaded from its shaded variants (ShadeRows::cell_tiles) is a cells map of those:

@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include "blendtile/map.h"
@@ -181,6 +183,38 @@ TEST(PngBands, DecodesToThePlainPathsPixelsForAnyThreadCount) {
     EXPECT_TRUE(one == two) << c.width << "x" << c.height << ": bytes differ with the threads";
     EXPECT_TRUE(same_pixels(decoded(one), decoded(*plain)))
         << c.width << "x" << c.height << "x" << c.channels << " at " << c.bits << " bits";
+  }
+}
+
+// A source of ranges of rows gives the same bytes as one of rows, sees every row once, and no
+// range is longer than kBandSourceRows.
+TEST(PngBands, RangesOfRowsGiveTheRowSourcesBytes) {
+  for (const auto& [w, h, channels] : {std::tuple{5, 1, 1}, std::tuple{33, 700, 3},
+                                       std::tuple{4099, 67, 3}, std::tuple{70000, 17, 4}}) {
+    EncodeOptions e;
+    e.compression = 6;
+    const Bytes by_rows = bands_png(w, h, channels, e);
+    for (const int threads : {1, 2}) {
+      set_thread_count(threads);
+      std::vector<std::atomic<int>> seen(h);
+      std::atomic<int> longest = 0;
+      Bytes by_ranges;
+      const Status s = png_encode_bands(
+          w, h, channels,
+          [&](int begin, int end, float* rows) {
+            longest = std::max(longest.load(), end - begin);
+            for (int y = begin; y < end; ++y) {
+              ++seen[y];
+              test_row(w, channels, y, rows + static_cast<size_t>(y - begin) * w * channels);
+            }
+          },
+          e, append_to(by_ranges));
+      set_thread_count(0);
+      ASSERT_TRUE(s.ok()) << s.ToString();
+      EXPECT_TRUE(by_ranges == by_rows) << w << "x" << h << " on " << threads << " threads";
+      EXPECT_LE(longest.load(), kBandSourceRows);
+      for (int y = 0; y < h; ++y) ASSERT_EQ(seen[y].load(), 1) << "row " << y;
+    }
   }
 }
 
