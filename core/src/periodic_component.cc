@@ -94,9 +94,11 @@ void smooth_component_into(const Plane& r, Plane& s) {
   // Column pass, kBlock columns per step so that each row is written a cache line at a time.
   constexpr int kBlock = 8;
   const int blocks = (columns + kBlock - 1) / kBlock;
-  // One kissfft per task: its generic (prime-radix) butterfly writes to a scratch buffer inside.
+  // One kissfft per task, copied from one made here: its generic (prime-radix) butterfly writes
+  // to a scratch buffer inside, and making one evaluates every twiddle (a copy does not).
+  const kissfft<float> made_h(h, true), made_w(w, true);
   parallel_for(blocks, 1, [&](int begin, int end) {
-    const kissfft<float> inverse_h(h, true);
+    const kissfft<float> inverse_h = made_h;
     std::vector<cpxf> column(h);
     std::vector<cpxf> g(static_cast<size_t>(kBlock) * h);
     for (int b = begin; b < end; ++b) {
@@ -120,7 +122,7 @@ void smooth_component_into(const Plane& r, Plane& s) {
   const float scale = static_cast<float>(1.0 / (static_cast<double>(w) * h));
   const int pairs = (h + 1) / 2;
   parallel_for(pairs, 8, [&](int begin, int end) {
-    const kissfft<float> inverse_w(w, true);
+    const kissfft<float> inverse_w = made_w;
     std::vector<cpxf> in(w), out(w);
     for (int p = begin; p < end; ++p) {
       const int y1 = 2 * p, y2 = std::min(2 * p + 1, h - 1);
