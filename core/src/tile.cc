@@ -5,6 +5,7 @@
 
 #include "blendtile/hash.h"
 #include "blendtile/metrics.h"
+#include "blendtile/parallel.h"
 #include "blendtile/periodic_component.h"
 #include "blendtile/tile_memory.h"
 #include "blendtile/variants.h"
@@ -214,9 +215,14 @@ Result<TileSet> make_tiles(const TileRecipe& r, std::vector<Plane> texture_plane
   if (perlin) set.source = range_normalized(std::move(set.source));
   normalize_shared(set.variants, r.normalize, set.source);
 
-  set.metrics.seam_score_source = seam_score(set.source);
-  set.metrics.seam_score = seam_score(set.variants[0]);
-  set.metrics.source_correlation = pearson_correlation(set.variants[0], set.source);
+  // Three serial passes over whole planes, independent of each other: one task each.
+  parallel_for(3, 1, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      if (i == 0) set.metrics.seam_score_source = seam_score(set.source);
+      if (i == 1) set.metrics.seam_score = seam_score(set.variants[0]);
+      if (i == 2) set.metrics.source_correlation = pearson_correlation(set.variants[0], set.source);
+    }
+  });
   return set;
 }
 
