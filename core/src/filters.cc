@@ -1,6 +1,8 @@
 #include "blendtile/filters.h"
 
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include "blendtile/parallel.h"
 #include "blendtile/periodic.h"
@@ -39,6 +41,33 @@ void down_pass(const float* in, int n, size_t stride, int span, float* out) {
   }
 }
 
+void down_row(const float* in, int n, float* out, std::vector<float>& scratch) {
+  // Tap t of output i reads sample 2i + kAnalysisFirst + t: for t = 2m, even sample
+  // i + m + kAnalysisFirst / 2, for t = 2m + 1 the odd one; `pad` of them wrapped on each side.
+  constexpr int kTaps = static_cast<int>(kAnalysisTaps.size());
+  constexpr int pad = -kAnalysisFirst / 2;
+  static_assert(kAnalysisFirst % 2 == 0 && kTaps == 2 * (2 * pad));
+  const int half = n / 2, length = half + 2 * pad;
+  scratch.resize(2 * static_cast<size_t>(length));
+  float* even = scratch.data();
+  float* odd = even + length;
+  for (int j = 0; j < length; ++j) {
+    const int e = periodic_index(2 * (j - pad), n);
+    even[j] = in[e];
+    odd[j] = in[periodic_index(e + 1, n)];
+  }
+  constexpr int kBlock = 64;
+  for (int i0 = 0; i0 < half; i0 += kBlock) {
+    const int count = std::min(kBlock, half - i0);
+    float* o = out + i0;
+    for (int i = 0; i < count; ++i) o[i] = 0.0f;
+    for (int t = 0; t < kTaps; ++t) {
+      const float* from = (t % 2 == 0 ? even : odd) + i0 + t / 2;
+      accumulate(kAnalysisTaps[t], from, count, o);
+    }
+  }
+}
+
 void up_pass(const float* in, int n, size_t stride, int span, float* out) {
   for (int i = 0; i < 2 * n; ++i) {
     float* o = out + static_cast<size_t>(i) * stride;
@@ -56,7 +85,8 @@ Plane downsample(const Plane& plane) {
   const int w = plane.width(), h = plane.height();
   Plane rows = Plane::uninitialized(w / 2, h);  // every pass writes each output
   parallel_for(h, grain_for(w), [&](int begin, int end) {
-    for (int y = begin; y < end; ++y) down_pass(plane.row(y), w, 1, 1, rows.row(y));
+    std::vector<float> scratch;
+    for (int y = begin; y < end; ++y) down_row(plane.row(y), w, rows.row(y), scratch);
   });
   Plane out = Plane::uninitialized(w / 2, h / 2);
   // Column pass in vertical strips, so that ranges are independent and thread-count-free.

@@ -57,6 +57,15 @@ TEST_P(LineLength, DownPassMatchesPlainLoop) {
   EXPECT_EQ(fast, plain_down(line.samples()));
 }
 
+TEST_P(LineLength, DownRowIsTheDownPassBitForBit) {
+  const int n = GetParam();
+  const Plane line = random_plane(n, 1, 5 + n, -1, 1);
+  std::vector<float> pass(n / 2), row(n / 2, -7.0f), scratch(3, 9.0f);  // scratch of any state
+  down_pass(line.data(), n, 1, 1, pass.data());
+  down_row(line.data(), n, row.data(), scratch);
+  EXPECT_EQ(row, pass);
+}
+
 TEST_P(LineLength, UpPassMatchesPlainLoop) {
   const int n = GetParam();
   const Plane line = random_plane(n, 1, 11 + n, -1, 1);
@@ -66,7 +75,8 @@ TEST_P(LineLength, UpPassMatchesPlainLoop) {
 }
 
 // Short lines wrap many times around the 32 taps; long ones use the unwrapped fast path.
-INSTANTIATE_TEST_SUITE_P(Lengths, LineLength, ::testing::Values(2, 4, 6, 30, 32, 34, 64, 258));
+INSTANTIATE_TEST_SUITE_P(Lengths, LineLength,
+                         ::testing::Values(2, 4, 6, 30, 32, 34, 64, 130, 258, 4096));
 
 TEST(Filters, DownsampleMatchesNonSeparableDefinition) {
   const Plane x = random_plane(40, 36, 3);

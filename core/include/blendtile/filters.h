@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstddef>
+#include <vector>
 
 #include "blendtile/plane.h"
 #include "blendtile/status.h"
@@ -31,6 +32,10 @@ inline constexpr std::array<float, 4> kRefinementTaps = {0.25f, 0.75f, 0.75f, 0.
 // A row pass is span 1, stride 1; a column pass over a plane is span W, stride W. `out` uses the
 // same stride and span.
 void down_pass(const float* in, int n, size_t stride, int span, float* out);
+// down_pass's row pass (span 1, stride 1), the same floats in the same order of sums, for whole
+// rows at a time: `scratch` holds the row's even and odd samples, the period wrapped around, so
+// that consecutive outputs read consecutive samples and the sums vectorize.
+void down_row(const float* in, int n, float* out, std::vector<float>& scratch);
 void up_pass(const float* in, int n, size_t stride, int span, float* out);
 
 // 2-D, separable: rows, then columns. downsample needs even W and H; the result is W/2 × H/2.
