@@ -15,11 +15,12 @@ size_t huge_block_size(size_t bytes) { return (bytes + kHugePage - 1) / kHugePag
 
 void* allocate_samples(size_t bytes) {
   if (bytes < kHugeBlockBytes) return ::operator new(bytes);
-  const size_t size = huge_block_size(bytes);
-  void* block = std::aligned_alloc(kHugePage, size);
+  void* block = std::aligned_alloc(kHugePage, huge_block_size(bytes));
   if (block == nullptr) throw std::bad_alloc();
-  // Advice only: without transparent huge pages the block is an ordinary one.
-  madvise(block, size, MADV_HUGEPAGE);
+  // Advice only: without transparent huge pages the block is an ordinary one. Only the huge
+  // pages the samples fill whole are advised, so the block's resident memory never exceeds
+  // its samples by more than a small page (the memory ceiling counts samples, docs §4.2).
+  madvise(block, bytes / kHugePage * kHugePage, MADV_HUGEPAGE);
   return block;
 }
 

@@ -52,6 +52,18 @@ TEST(SampleAllocator, WholeImageBlocksAreHugePageAlignedAndAdvised) {
   for (float v : plane.samples()) ASSERT_EQ(v, 0.5f);
 }
 
+// Only the huge pages the samples fill whole are advised: the last part of a 5 MiB block stays in
+// small pages, so its resident memory is its samples', not a whole last huge page.
+TEST(SampleAllocator, APartlyFilledLastHugePageIsNotAdvised) {
+  if (!transparent_huge_pages_offered()) GTEST_SKIP() << "no transparent huge pages here";
+  Samples<float> block(size_t{5} << 18, 1.0f);  // 5 MiB
+  const char* start = reinterpret_cast<const char*>(block.data());
+  EXPECT_NE(vm_flags_at(start).find(" hg"), std::string::npos);
+  EXPECT_NE(vm_flags_at(start + (size_t{4} << 20) - 1).find(" hg"), std::string::npos);
+  EXPECT_EQ(vm_flags_at(start + (size_t{9} << 19)).find(" hg"), std::string::npos)
+      << vm_flags_at(start + (size_t{9} << 19));
+}
+
 TEST(SampleAllocator, SmallBlocksAreOrdinary) {
   Samples<float> small(100, 2.0f);
   for (float v : small) EXPECT_EQ(v, 2.0f);
