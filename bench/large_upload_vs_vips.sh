@@ -3,7 +3,11 @@
 # level 6 with every filter, about 9.7 MB, and a JPEG at quality 90), against vips on the same
 # files: decoding alone (`blendtile score` beside `vips colourspace … b-w`), the whole 4096² tile
 # beside vips' grey + cast to float + 32-tap `convsep` + PNG, and a 1024² crop of it. Whole
-# processes, hyperfine medians; peak RSS from /usr/bin/time, also per source pixel.
+# processes, hyperfine medians; peak RSS from /usr/bin/time, also per source pixel. And the
+# server: the multipart upload of each file (`curl -F image=@…` to /v1/tiles, its 4096² tile)
+# and the request of that tile's image, end to end, each run on a fresh server with
+# `--cache-mb 256`, so that its VmHWM is that upload's; medians of the time and of VmHWM over the
+# idle server's VmRSS.
 #   bench/large_upload_vs_vips.sh [RUNS] [TESTDATA_DIR]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -12,9 +16,12 @@ bench_ready
 runs=${1:-5}
 testdata=${2:-$root/build/testdata}
 bin=${CLI_BIN:-$root/build/cli/blendtile}
+server_bin=${SERVER_BIN:-$root/build/server/blendtile-server}
+source "$root/tests/server_lib.sh"
 "$root/scripts/fetch-test-images.sh" "$testdata" >/dev/null
 work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+server_pid=""
+trap 'stop_pids ${server_pid:+"$server_pid"}; rm -rf "$work"' EXIT
 cd "$work"
 vips thumbnail "$testdata/coffee.png" big.v 4096 --height 4096 --size force
 vips copy big.v "big.png[compression=6,filter=all]"
@@ -51,6 +58,31 @@ for i in "${!names[@]}"; do
   /usr/bin/time -f "${names[$i]} %M" -a -o peaks.txt sh -c "${commands[$i]}" >/dev/null
 done
 
+# kB of a /proc/PID/status field.
+status_kib() { awk -v f="$1:" '$1 == f { print $2 }' "/proc/$server_pid/status"; }
+# One run: a fresh server, its idle VmRSS, the upload of FILE → tile → its image, VmHWM after.
+# Appends "NAME seconds idle_kib hwm_kib" to server.txt.
+upload_to_tile() {
+  rm -rf data
+  start_server server.log "$server_bin" --data-dir "$work/data" --cache-mb 256
+  sleep 0.5  # settled: the idle figure is the server's own, not its start-up's
+  local idle start id end hwm
+  idle=$(status_kib VmRSS)
+  start=$(date +%s.%N)
+  id=$(curl -sSf -F "image=@$2" "$server_url/v1/tiles" | jq -r .id)
+  curl -sSf -o server_tile.png "$server_url/v1/tiles/$id/image"
+  end=$(date +%s.%N)
+  hwm=$(status_kib VmHWM)
+  stop_pids "$server_pid"
+  server_pid=""
+  echo "$1 $(awk -v s="$start" -v e="$end" 'BEGIN { print e - s }') $idle $hwm" >>server.txt
+}
+: >server.txt
+for _ in $(seq "$runs"); do
+  upload_to_tile server_jpg big.jpg
+  upload_to_tile server_png big.png
+done
+
 python3 - "$(stat -c %s big.png)" "$(stat -c %s big.jpg)" <<'PY'
 import json, sys
 png_bytes, jpg_bytes = int(sys.argv[1]), int(sys.argv[2])
@@ -77,4 +109,17 @@ row("tile 4096x4096 from big.jpg vs the same from big.jpg", "tile_jpg", "vips_ti
 c = "crop_1024"
 print(f"   tile --size 1024 (a centre crop) of big.png: {t[c]:.3f} s, {mb(peak[c])} "
       f"({peak[c] / pixels:.1f} B/source pixel)   (target <= 0.3 s)")
+import statistics
+runs = {}
+for line in open("server.txt"):
+    name, seconds, idle, hwm = line.split()
+    runs.setdefault(name, []).append((float(seconds), int(idle), int(hwm)))
+for name, label in (("server_jpg", "big.jpg"), ("server_png", "big.png")):
+    r = runs[name]
+    secs = statistics.median(x[0] for x in r)
+    over = statistics.median((x[2] - x[1]) / 1024 for x in r)
+    idle = statistics.median(x[1] / 1024 for x in r)
+    print(f"   server, multipart upload of {label} -> its 4096x4096 tile's image, --cache-mb 256, "
+          f"fresh server each of {len(r)} runs: {secs:.2f} s, VmHWM {over:.0f} MiB over idle "
+          f"({idle:.0f} MiB)   (target <= 2 s, <= 300 MiB)")
 PY
