@@ -100,15 +100,18 @@ add_test(NAME browser_playground
           ${CMAKE_BINARY_DIR}/artifacts/playground.png)
 set_tests_properties(browser_playground PROPERTIES FIXTURES_REQUIRED testdata TIMEOUT 300)
 
-# Peak resident memory of a 16-megapixel tile, in the CLI and in the server under concurrent
-# uploads. Plain builds only: a sanitizer's shadow memory and quarantine are not the program's.
+# Peak resident memory of a 16-megapixel tile, in the CLI and in the server (one upload, and
+# concurrent uploads). Plain builds only: a sanitizer's shadow memory and quarantine are not the program's.
 if(BLENDTILE_SANITIZE STREQUAL "")
   add_test(NAME memory_tile_peak_rss
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/memory/tile_peak_rss_test.sh $<TARGET_FILE:blendtile>)
   add_test(NAME memory_server_ceiling
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/memory/server_memory_ceiling_test.sh
             $<TARGET_FILE:blendtile> $<TARGET_FILE:blendtile-server>)
-  set_tests_properties(memory_tile_peak_rss memory_server_ceiling
+  add_test(NAME memory_server_upload_peak
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/memory/server_upload_peak_test.sh
+            $<TARGET_FILE:blendtile> $<TARGET_FILE:blendtile-server>)
+  set_tests_properties(memory_tile_peak_rss memory_server_ceiling memory_server_upload_peak
     PROPERTIES LABELS memory TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
 

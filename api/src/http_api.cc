@@ -479,19 +479,21 @@ class Routes {
   }
 
   void get_source(const Request& req, Response& res) {
-    serve(req, res, "source", kOutputParams,
-          [&](const Query& q, const TileInfo& tile, std::string& key) -> Result<Backend::Renderer> {
-            BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
-            BLENDTILE_RETURN_IF_ERROR(validate(out.encode, channels_of(tile)));
-            BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, tile.width, tile.height));
-            key += out.key;
-            return Backend::Renderer([out](const RenderInputs& in) {
-              if (in.tiles.channels() > 1) {
-                return encode_image_rows(tile_source_rows(in.tiles), out.encode);
-              }
-              return encode_plane(in.tiles.source, out.encode);
-            });
+    serve(
+        req, res, "source", kOutputParams,
+        [&](const Query& q, const TileInfo& tile, std::string& key) -> Result<Backend::Renderer> {
+          BLENDTILE_ASSIGN_OR_RETURN(Output out, output_of(q));
+          BLENDTILE_RETURN_IF_ERROR(validate(out.encode, channels_of(tile)));
+          BLENDTILE_RETURN_IF_ERROR(check_encodable(out.encode, tile.width, tile.height));
+          key += out.key;
+          return Backend::Renderer([out](const RenderInputs& in) {
+            if (in.tiles.channels() > 1) {
+              return encode_image_rows(tile_source_rows(in.tiles), out.encode);
+            }
+            return encode_plane(in.tiles.source, out.encode);
           });
+        },
+        /*reads_sources=*/true);
   }
 
   void get_map(const Request& req, Response& res) {
@@ -639,7 +641,8 @@ class Routes {
   // The shared shape of the image routes: id and parameters checked, a complete cache key built,
   // 304 on a matching ETag, otherwise the backend's cached or fresh rendering.
   void serve(const Request& req, Response& res, const std::string& kind,
-             const std::set<std::string, std::less<>>& allowed, const Prepare& prepare) {
+             const std::set<std::string, std::less<>>& allowed, const Prepare& prepare,
+             bool reads_sources = false) {
     const std::string id = req.matches[1];
     if (Status s = check_tile_id(id); !s.ok()) return send_status(res, s);
     Result<Query> q = Query::from(params_of(req), allowed);
@@ -652,7 +655,8 @@ class Routes {
     Result<Format> format = format_from_name(q->text("format", "png"));
     std::string etag = etag_of(key);
     if (answered_not_modified(req, res, etag)) return;
-    Result<Rendered> r = backend_.render(key, id, *renderer);
+    Result<Rendered> r = reads_sources ? backend_.render_source(key, id, *renderer)
+                                       : backend_.render(key, id, *renderer);
     if (!r.ok()) {
       res.headers.erase("ETag");
       res.headers.erase("Cache-Control");

@@ -47,6 +47,21 @@ size_t processed_size(const std::variant<CachedTiles, Image, GaussianTiles, Plan
 
 Bytes to_bytes(const std::string& s) { return Bytes(s.begin(), s.end()); }
 
+// A vector of the one plane, moved in: a braced list would copy it (its elements are const).
+std::vector<Plane> one_plane(Plane plane) {
+  std::vector<Plane> planes;
+  planes.push_back(std::move(plane));
+  return planes;
+}
+
+// The plane of a texture's luma taken out of the processed cache: moved where the caller is its
+// only owner (put_texture makes it non-const for this), else copied.
+template <class Processed>
+Plane luma_of_taken(std::shared_ptr<const Processed> v) {
+  if (v.use_count() == 1) return std::move(const_cast<Plane&>(std::get<Plane>(*v)));
+  return std::get<Plane>(*v);
+}
+
 // The processed cache's key of an uploaded texture's luma plane.
 std::string luma_key(const std::string& texture_id) {
   std::string key = "texture-luma/";  // appended, not `+`: GCC 12's -Wrestrict misfires on that
@@ -186,7 +201,8 @@ Result<api::Stored<api::TextureInfo>> TileService::put_texture(
   BLENDTILE_ASSIGN_OR_RETURN(std::vector<Plane> luma,
                              decode_planes(bytes, Channel::kLuma, std::nullopt, decode));
   ticket.reset();
-  processed_.put(luma_key(id), std::make_shared<const Processed>(std::move(luma[0])));
+  // Made non-const, so that the tile of the texture's own size may take it over (luma_of_taken).
+  processed_.put(luma_key(id), std::make_shared<Processed>(std::move(luma[0])));
 
   api::TextureInfo info{id, header, bytes.size()};
   const json meta = {{"width", header.width},       {"height", header.height},
@@ -264,11 +280,21 @@ Result<std::vector<Plane>> TileService::texture_planes_admitted(const api::Recip
   if (auto v = processed_.get("texture/" + recipe.texture))
     return extract_planes(std::get<Image>(*v), t.channel);
   if (t.channel == Channel::kLuma) {
-    if (auto v = processed_.get(luma_key(recipe.texture))) {
+    const std::string key = luma_key(recipe.texture);
+    bool whole = false;
+    if (auto v = processed_.get(key)) {
       const Plane& luma = std::get<Plane>(*v);
-      if (!crops_centre_only(t)) return std::vector<Plane>{luma};
-      BLENDTILE_ASSIGN_OR_RETURN(Plane window, fit_to_size(luma, t.width, t.height, Fit::kCrop));
-      return std::vector<Plane>{std::move(window)};
+      whole = luma.width() == t.width && luma.height() == t.height;
+      if (!whole && crops_centre_only(t)) {
+        BLENDTILE_ASSIGN_OR_RETURN(Plane window, fit_to_size(luma, t.width, t.height, Fit::kCrop));
+        return one_plane(std::move(window));
+      }
+      if (!whole) return one_plane(luma);
+    }
+    // The luma is the tile's source as it is: taken from the cache, so that the generation does
+    // not hold it twice (the cache's and its own), and moved where no other request holds it.
+    if (whole) {
+      if (auto v = processed_.take(key)) return one_plane(luma_of_taken(std::move(v)));
     }
   }
   Result<Bytes> bytes = store_.get(kTextures, recipe.texture);
@@ -286,26 +312,49 @@ Result<std::vector<Plane>> TileService::texture_planes_admitted(const api::Recip
 
 // The planes of a tile, from the cache or made now; the caller holds a generation ticket. The
 // recipe comes from the store unless the caller has it already.
+Result<CachedTiles> TileService::make_cached_tiles(const std::string& tile_id,
+                                                   const api::Recipe* given) {
+  api::Recipe recipe;
+  if (given) {
+    recipe = *given;
+  } else {
+    BLENDTILE_ASSIGN_OR_RETURN(api::TileInfo info, tile_info(tile_id));
+    BLENDTILE_ASSIGN_OR_RETURN(recipe, api::recipe_from_json(info.recipe));
+    BLENDTILE_RETURN_IF_ERROR(api::resolve(recipe, info.width, info.height));
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(std::vector<Plane> planes, texture_planes_admitted(recipe));
+  BLENDTILE_ASSIGN_OR_RETURN(TileSet tiles, make_tiles(recipe.tile, std::move(planes)));
+  // Maps are 8-bit unless asked otherwise: their samples are made once, here.
+  MapSamples samples = store_map_samples(tiles.variants, 8);
+  return CachedTiles{std::move(tiles), std::move(samples)};
+}
+
+// A set too large for the processed cache is kept without its sources where the rest then fits
+// (a 4096² one at --cache-mb 256): its image and maps are served from it, and only a render of
+// its sources (render_source) makes the set again, as every render of it would otherwise.
 Result<std::shared_ptr<const CachedTiles>> TileService::tiles_admitted(const std::string& tile_id,
-                                                                       const api::Recipe* given) {
+                                                                       const api::Recipe* given,
+                                                                       bool needs_sources) {
+  const std::string key = "tiles/" + tile_id;
   BLENDTILE_ASSIGN_OR_RETURN(
-      auto v,
-      processed_.get_or_compute("tiles/" + tile_id, [&]() -> Result<LruCache<Processed>::Value> {
-        api::Recipe recipe;
-        if (given) {
-          recipe = *given;
-        } else {
-          BLENDTILE_ASSIGN_OR_RETURN(api::TileInfo info, tile_info(tile_id));
-          BLENDTILE_ASSIGN_OR_RETURN(recipe, api::recipe_from_json(info.recipe));
-          BLENDTILE_RETURN_IF_ERROR(api::resolve(recipe, info.width, info.height));
+      auto v, processed_.get_or_compute(key, [&]() -> Result<LruCache<Processed>::Value> {
+        BLENDTILE_ASSIGN_OR_RETURN(CachedTiles made, make_cached_tiles(tile_id, given));
+        const size_t room =
+            processed_.stats().capacity - std::min(processed_.stats().capacity, key.size());
+        if (!needs_sources && bytes_of(made.tiles, made.map_samples) > room) {
+          made.tiles.source = Plane();
+          made.tiles.colour_sources.clear();
         }
-        BLENDTILE_ASSIGN_OR_RETURN(std::vector<Plane> planes, texture_planes_admitted(recipe));
-        BLENDTILE_ASSIGN_OR_RETURN(TileSet tiles, make_tiles(recipe.tile, std::move(planes)));
-        // Maps are 8-bit unless asked otherwise: their samples are made once, here.
-        MapSamples samples = store_map_samples(tiles.variants, 8);
-        return std::make_shared<const Processed>(CachedTiles{std::move(tiles), std::move(samples)});
+        return std::make_shared<const Processed>(std::move(made));
       }));
-  return std::shared_ptr<const CachedTiles>(v, &std::get<CachedTiles>(*v));
+  std::shared_ptr<const CachedTiles> tiles(v, &std::get<CachedTiles>(*v));
+  if (needs_sources && tiles->tiles.source.empty()) {
+    v.reset();
+    tiles.reset();
+    BLENDTILE_ASSIGN_OR_RETURN(CachedTiles made, make_cached_tiles(tile_id, given));
+    return std::make_shared<const CachedTiles>(std::move(made));
+  }
+  return tiles;
 }
 
 // The tile's variants Gaussianized for stochastic maps, from the cache or made now (a sort of
@@ -393,9 +442,22 @@ Result<api::Rendered> TileService::render(const std::string& key, const std::str
                       [&](std::span<const api::RenderInputs> inputs) { return render(inputs[0]); });
 }
 
+Result<api::Rendered> TileService::render_source(const std::string& key, const std::string& tile_id,
+                                                 const Renderer& render) {
+  return render_sets(
+      key, {tile_id}, [&](std::span<const api::RenderInputs> inputs) { return render(inputs[0]); },
+      /*needs_sources=*/true);
+}
+
 Result<api::Rendered> TileService::render_tiles(const std::string& key,
                                                 const std::vector<std::string>& tile_ids,
                                                 const TilesRenderer& render) {
+  return render_sets(key, tile_ids, render, /*needs_sources=*/false);
+}
+
+Result<api::Rendered> TileService::render_sets(const std::string& key,
+                                               const std::vector<std::string>& tile_ids,
+                                               const TilesRenderer& render, bool needs_sources) {
   // A render keeps every tile set it names alive until it ends, outside the cache's bound: the
   // sets of several tiles must fit in the processed cache together (one tile alone always may).
   std::set<std::string_view> distinct(tile_ids.begin(), tile_ids.end());
@@ -432,7 +494,7 @@ Result<api::Rendered> TileService::render_tiles(const std::string& key,
             // another request's tile never waits for a slot this request holds.
             std::vector<std::shared_ptr<const CachedTiles>> tiles;
             for (const std::string& id : tile_ids) {
-              BLENDTILE_ASSIGN_OR_RETURN(auto t, tiles_admitted(id, nullptr));
+              BLENDTILE_ASSIGN_OR_RETURN(auto t, tiles_admitted(id, nullptr, needs_sources));
               tiles.push_back(std::move(t));
             }
             std::vector<api::RenderInputs> inputs;

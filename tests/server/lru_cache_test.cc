@@ -51,6 +51,28 @@ TEST(LruCache, ReplacingAKeyKeepsTheByteCountRight) {
   EXPECT_EQ(*c.get("a"), std::string(40, 'x'));
 }
 
+TEST(LruCache, TakeHandsOutTheValueAndForgetsIt) {
+  Cache c = make(100);
+  c.put("a", value(30));
+  c.put("b", value(20, 'y'));
+  const std::shared_ptr<const std::string> held = c.get("a");
+  const CacheStats before = c.stats();
+  std::shared_ptr<const std::string> taken = c.take("a");
+  EXPECT_EQ(taken.get(), held.get());  // the value itself, not a copy
+  EXPECT_EQ(c.take("a"), nullptr);
+  EXPECT_EQ(c.get("a"), nullptr);
+  EXPECT_EQ(c.take("absent"), nullptr);
+  const CacheStats after = c.stats();
+  EXPECT_EQ(after.entries, 1u);
+  EXPECT_EQ(after.bytes, 21u);  // b and its key alone
+  EXPECT_EQ(after.hits, before.hits);
+  EXPECT_EQ(after.evictions, 0u);
+  // Its bytes are free again: three more of a's size fit beside b without an eviction.
+  for (const char* k : {"c", "d", "e"}) c.put(k, value(25));
+  EXPECT_EQ(c.stats().evictions, 0u);
+  EXPECT_NE(c.get("b"), nullptr);
+}
+
 TEST(LruCache, HitsShareTheValueWithoutCopying) {
   Cache c = make(100);
   auto v = value(10);

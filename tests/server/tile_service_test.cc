@@ -287,6 +287,87 @@ TEST_F(TileServiceTest, ABrokenStoreIsAnIoError) {
   EXPECT_FALSE(service->ready().ok());
 }
 
+// A texture's tile of its own size, made from the luma its upload left in the cache: the luma
+// is taken out (the generation holds one copy, not the cache's and its own), and the tile is the
+// one a service that decodes the stored bytes again makes.
+TEST_F(TileServiceTest, AWholeTextureTileTakesTheUploadsLumaFromTheCache) {
+  const Bytes png = png_bytes();
+  const std::string texture = service->put_texture(png)->info.id;
+  EXPECT_EQ(service->processed_stats().entries, 1u);  // its luma
+  api::Recipe r = *api::parse_recipe(R"({"source":"texture","texture":")" + texture + R"("})");
+  ASSERT_TRUE(api::resolve(r, 512, 512).ok());
+  Result<api::Stored<api::TileInfo>> made = service->put_tile(r);
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  EXPECT_EQ(service->processed_stats().entries, 1u);  // the tile set alone
+  auto image = [](const api::RenderInputs& in) {
+    return encode_plane(in.tiles.variants[0], EncodeOptions{.format = Format::kRaw, .bits = 32});
+  };
+  const Bytes taken = *service->render("image/raw", made->info.id, image)->body;
+  start();  // empty caches: the tile is made from the stored bytes
+  const Bytes decoded = *service->render("image/raw", made->info.id, image)->body;
+  EXPECT_TRUE(taken == decoded);
+}
+
+// A tile set too large for the processed cache is kept without its source where the rest fits:
+// the image and maps that follow are served from it, not made again each, and its source,
+// asked for through render_source, is the one the whole set holds.
+TEST_F(TileServiceTest, ASetTooLargeToKeepWholeIsKeptWithoutItsSource) {
+  const Bytes png = png_bytes();  // 512 x 512: a plane is 1 MiB
+  const api::Recipe reference_recipe = [&] {
+    api::Recipe r =
+        *api::parse_recipe(R"({"source":"texture","texture":")" + api::sha256_hex(png) + R"("})");
+    EXPECT_TRUE(api::resolve(r, 512, 512).ok());
+    return r;
+  }();
+  auto raw = [](const Plane& p) {
+    return encode_plane(p, EncodeOptions{.format = Format::kRaw, .bits = 32});
+  };
+  // The whole set's bytes, from a service whose cache holds it.
+  ASSERT_TRUE(service->put_texture(png).ok());
+  const std::string id = service->put_tile(reference_recipe)->info.id;
+  Bytes whole_image, whole_source;
+  ASSERT_TRUE(service
+                  ->render("both", id,
+                           [&](const api::RenderInputs& in) {
+                             whole_image = *raw(in.tiles.variants[0]);
+                             whole_source = *raw(in.tiles.source);
+                             return raw(in.tiles.variants[0]);
+                           })
+                  .ok());
+
+  // Variant, source and 8-bit samples: 2.25 MiB; without the source 1.25 MiB.
+  options.processed_cache_bytes = size_t{2} << 20;
+  MemoryStore fresh_store;
+  service = std::make_unique<TileService>(fresh_store, options, nullptr);
+  ASSERT_TRUE(service->put_texture(png).ok());
+  ASSERT_TRUE(service->put_tile(reference_recipe).ok());
+  const CacheStats made = service->processed_stats();
+  bool source_kept = true;
+  Result<api::Rendered> image = service->render("image", id, [&](const api::RenderInputs& in) {
+    source_kept = !in.tiles.source.empty();
+    return raw(in.tiles.variants[0]);
+  });
+  ASSERT_TRUE(image.ok()) << image.status().ToString();
+  EXPECT_TRUE(*image->body == whole_image);
+  EXPECT_FALSE(source_kept);
+  EXPECT_EQ(service->processed_stats().misses, made.misses);  // served from the kept set
+  EXPECT_LE(service->processed_stats().bytes, options.processed_cache_bytes);
+
+  Result<api::Rendered> source = service->render_source(
+      "source", id, [&](const api::RenderInputs& in) { return raw(in.tiles.source); });
+  ASSERT_TRUE(source.ok()) << source.status().ToString();
+  EXPECT_TRUE(*source->body == whole_source);
+  // The kept set is still the one without the source, and the maps still use it.
+  EXPECT_TRUE(service
+                  ->render("map", id,
+                           [&](const api::RenderInputs& in) {
+                             source_kept = !in.tiles.source.empty();
+                             return raw(in.tiles.variants[0]);
+                           })
+                  .ok());
+  EXPECT_FALSE(source_kept);
+}
+
 TEST_F(TileServiceTest, CachesStayWithinTheirBounds) {
   options.response_cache_bytes = 100000;
   start();

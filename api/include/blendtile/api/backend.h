@@ -79,6 +79,12 @@ class Backend {
   using Renderer = std::function<Result<Bytes>(const RenderInputs& inputs)>;
   virtual Result<Rendered> render(const std::string& key, const std::string& tile_id,
                                   const Renderer& render) = 0;
+  // As render, for a renderer that reads the tile's sources (TileSet::source, colour_sources),
+  // which a backend may leave out of the tile sets it keeps (a set too large to keep whole).
+  virtual Result<Rendered> render_source(const std::string& key, const std::string& tile_id,
+                                         const Renderer& render) {
+    return this->render(key, tile_id, render);
+  }
   // The response stored under `key` if it is kept (a hit, as render's), else null: a backend
   // without a cache keeps nothing.
   virtual Body cached_response([[maybe_unused]] const std::string& key) { return nullptr; }

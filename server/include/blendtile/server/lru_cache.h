@@ -49,6 +49,19 @@ class LruCache {
     return find_locked(key);
   }
 
+  // The value under `key`, no longer kept, or null; counted as nothing (a caller has looked it
+  // up with get first). A caller left its only owner may take the value apart, not copy it.
+  Value take(const std::string& key) {
+    std::lock_guard lock(mutex_);
+    auto it = index_.find(key);
+    if (it == index_.end()) return nullptr;
+    Value v = std::move(it->second->value);
+    bytes_ -= it->second->bytes;
+    order_.erase(it->second);
+    index_.erase(it);
+    return v;
+  }
+
   // Keeps `value` under `key` (replacing any), evicting the least recently used past capacity.
   void put(const std::string& key, Value value) {
     std::lock_guard lock(mutex_);

@@ -69,6 +69,8 @@ class TileService : public api::Backend {
   Result<api::Rendered> render_tiles(const std::string& key,
                                      const std::vector<std::string>& tile_ids,
                                      const TilesRenderer& render) override;
+  Result<api::Rendered> render_source(const std::string& key, const std::string& tile_id,
+                                      const Renderer& render) override;
   api::Body cached_response(const std::string& key) override {
     return responses_.get_if_present(key);
   }
@@ -84,7 +86,12 @@ class TileService : public api::Backend {
   using Processed = std::variant<CachedTiles, Image, GaussianTiles, Plane>;
 
   Result<std::shared_ptr<const CachedTiles>> tiles_admitted(const std::string& tile_id,
-                                                            const api::Recipe* recipe);
+                                                            const api::Recipe* recipe,
+                                                            bool needs_sources = false);
+  Result<CachedTiles> make_cached_tiles(const std::string& tile_id, const api::Recipe* recipe);
+  Result<api::Rendered> render_sets(const std::string& key,
+                                    const std::vector<std::string>& tile_ids,
+                                    const TilesRenderer& render, bool needs_sources);
   Result<std::shared_ptr<const Image>> decoded_admitted(const std::string& id);
   Result<std::vector<Plane>> texture_planes_admitted(const api::Recipe& recipe);
   std::shared_ptr<const GaussianTiles> gaussian_admitted(const std::string& tile_id,
