@@ -310,7 +310,7 @@ Result<std::vector<Plane>> TileService::texture_planes_admitted(const api::Recip
   return decode_planes(*bytes, t.channel, crop, decode);
 }
 
-// The planes of a tile, from the cache or made now; the caller holds a generation ticket. The
+// The planes of a tile and its map samples, made now; the caller holds a generation ticket. The
 // recipe comes from the store unless the caller has it already.
 Result<CachedTiles> TileService::make_cached_tiles(const std::string& tile_id,
                                                    const api::Recipe* given) {
@@ -329,6 +329,7 @@ Result<CachedTiles> TileService::make_cached_tiles(const std::string& tile_id,
   return CachedTiles{std::move(tiles), std::move(samples)};
 }
 
+// The planes of a tile, from the cache or made now (the caller holds a generation ticket).
 // A set too large for the processed cache is kept without its sources where the rest then fits
 // (a 4096² one at --cache-mb 256): its image and maps are served from it, and only a render of
 // its sources (render_source) makes the set again, as every render of it would otherwise.
@@ -339,8 +340,8 @@ Result<std::shared_ptr<const CachedTiles>> TileService::tiles_admitted(const std
   BLENDTILE_ASSIGN_OR_RETURN(
       auto v, processed_.get_or_compute(key, [&]() -> Result<LruCache<Processed>::Value> {
         BLENDTILE_ASSIGN_OR_RETURN(CachedTiles made, make_cached_tiles(tile_id, given));
-        const size_t room =
-            processed_.stats().capacity - std::min(processed_.stats().capacity, key.size());
+        const size_t capacity = processed_.stats().capacity;
+        const size_t room = capacity - std::min(capacity, key.size());  // the entry keeps its key
         if (!needs_sources && bytes_of(made.tiles, made.map_samples) > room) {
           made.tiles.source = Plane();
           made.tiles.colour_sources.clear();
