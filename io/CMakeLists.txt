@@ -11,6 +11,7 @@ add_library(blendtile_io
   src/png_bands.cc
   src/plane_decode.cc
   src/png_codec.cc
+  src/png_rows.cc
   src/shade_encode.cc
 )
 add_library(blendtile::io ALIAS blendtile_io)

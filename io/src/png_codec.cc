@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "codec_internal.h"
+#include "png_rows.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -123,6 +124,16 @@ bool read_rows_each(Reader& r, int y1, png_bytep row, void (*consume)(void*, int
     consume(context, y, row);
   }
   return true;
+}
+
+// Whether png_rows.h reads the rows: samples stored as they are decoded, rows in order.
+bool plain_rows(const Reader& r) {
+  const int type = png_get_color_type(r.png, r.info);
+  const int bits = png_get_bit_depth(r.png, r.info);
+  return png_get_interlace_type(r.png, r.info) == PNG_INTERLACE_NONE && (bits == 8 || bits == 16) &&
+         (type == PNG_COLOR_TYPE_GRAY || type == PNG_COLOR_TYPE_GRAY_ALPHA ||
+          type == PNG_COLOR_TYPE_RGB || type == PNG_COLOR_TYPE_RGB_ALPHA) &&
+         png_get_valid(r.png, r.info, PNG_INFO_tRNS) == 0;
 }
 
 Status read_failure(const Reader& r) {
@@ -297,6 +308,11 @@ Status png_decode_rows(std::span<const unsigned char> bytes, const DecodeOptions
   BLENDTILE_ASSIGN_OR_RETURN(ImageHeader h, header_of(r));
   BLENDTILE_RETURN_IF_ERROR(check_decode_size(h.width, h.height, options));
   BLENDTILE_ASSIGN_OR_RETURN(RowWindow window, request.start(h.width, h.height, h.channels));
+  if (plain_rows(r)) {
+    // libpng has read every chunk before the first IDAT's data; png_rows.h reads on from there.
+    return png_read_plain_rows(bytes, r.state.pos, {h.width, h.height, h.channels, h.bits}, window,
+                               request);
+  }
   if (!start_rows(r)) return read_failure(r);
   const size_t row_bytes = png_get_rowbytes(r.png, r.info);
   if (png_get_channels(r.png, r.info) != h.channels ||
