@@ -109,9 +109,13 @@ struct Block {
 
 class Inflater {
  public:
-  Inflater(std::span<const unsigned char> bytes, size_t idat_at, const PngRowLayout& l)
+  // `whole`: the last row is wanted, so the stream's end is read and its Adler-32 compared.
+  Inflater(std::span<const unsigned char> bytes, size_t idat_at, const PngRowLayout& l, bool whole)
       : stream_(bytes, idat_at, idat_limit(l)) {
     started_ = inflateInit2(&z_, 0) == Z_OK;  // 0: the window the stream's header gives
+    // Above the last row the checksum is never compared (a stream ending there fails as short
+    // either way), so it is not summed.
+    if (started_ && !whole) inflateValidate(&z_, 0);
   }
   ~Inflater() {
     if (started_) inflateEnd(&z_);
@@ -265,16 +269,22 @@ struct Ring {
 template <int kPixelBytes>
 void unfilter_paeth_sse2(unsigned char* row, const unsigned char* previous, size_t row_bytes) {
   const __m128i zero = _mm_setzero_si128();
-  auto load = [&](const unsigned char* p) {
+  // Four bytes are read where four are there (a fourth lane the stores leave out), fewer only
+  // at the row's end: a narrower load through memory would wait on its stores every pixel.
+  auto load = [&](const unsigned char* p, size_t x) {
     uint32_t v = 0;
-    std::memcpy(&v, p, kPixelBytes);
+    if (x + 4 <= row_bytes) {
+      std::memcpy(&v, p + x, 4);
+    } else {
+      std::memcpy(&v, p + x, kPixelBytes);
+    }
     return _mm_unpacklo_epi8(_mm_cvtsi32_si128(static_cast<int>(v)), zero);
   };
   auto abs16 = [&](__m128i x) { return _mm_max_epi16(x, _mm_sub_epi16(zero, x)); };
   const __m128i low_byte = _mm_set1_epi16(0xff);
   __m128i a = zero, c = zero;
   for (size_t x = 0; x < row_bytes; x += kPixelBytes) {
-    const __m128i b = load(previous + x);
+    const __m128i b = load(previous, x);
     const __m128i b_minus_c = _mm_sub_epi16(b, c), a_minus_c = _mm_sub_epi16(a, c);
     const __m128i pa = abs16(b_minus_c), pb = abs16(a_minus_c);
     const __m128i pc = abs16(_mm_add_epi16(b_minus_c, a_minus_c));
@@ -282,7 +292,7 @@ void unfilter_paeth_sse2(unsigned char* row, const unsigned char* previous, size
     const __m128i use_a = _mm_cmpeq_epi16(pa, least), use_b = _mm_cmpeq_epi16(pb, least);
     __m128i predictor = _mm_or_si128(_mm_and_si128(use_b, b), _mm_andnot_si128(use_b, c));
     predictor = _mm_or_si128(_mm_and_si128(use_a, a), _mm_andnot_si128(use_a, predictor));
-    a = _mm_and_si128(_mm_add_epi16(predictor, load(row + x)), low_byte);
+    a = _mm_and_si128(_mm_add_epi16(predictor, load(row, x)), low_byte);
     c = b;
     const uint32_t out = static_cast<uint32_t>(_mm_cvtsi128_si32(_mm_packus_epi16(a, a)));
     std::memcpy(row + x, &out, kPixelBytes);
@@ -358,7 +368,7 @@ Status png_read_plain_rows(std::span<const unsigned char> bytes, size_t idat_at,
       bytes.size() - idat_at < uint64_t{be32(&bytes[idat_at - 8])} + 4) {
     return Status::Internal("the png reader lost its place before the image data");
   }
-  Inflater inflater(bytes, idat_at, layout);
+  Inflater inflater(bytes, idat_at, layout, window.y1 == layout.height);
   if (!inflater.started()) return Status::Internal("zlib could not start");
   const size_t stride = static_cast<size_t>(layout.width) * layout.channels * (layout.bits / 8) + 1;
   const int rows_per_block =
