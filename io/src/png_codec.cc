@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include "blendtile/parallel.h"
 #include "codec_internal.h"
 #include "png_rows.h"
 
@@ -310,8 +311,11 @@ Status png_decode_rows(std::span<const unsigned char> bytes, const DecodeOptions
   BLENDTILE_ASSIGN_OR_RETURN(RowWindow window, request.start(h.width, h.height, h.channels));
   if (plain_rows(r)) {
     // libpng has read every chunk before the first IDAT's data; png_rows.h reads on from there.
+    // A second thread inflates unless the thread budget is one (set_thread_count).
+    PngRowOptions rows;
+    rows.threaded = thread_count() != 1;
     return png_read_plain_rows(bytes, r.state.pos, {h.width, h.height, h.channels, h.bits}, window,
-                               request);
+                               request, rows);
   }
   if (!start_rows(r)) return read_failure(r);
   const size_t row_bytes = png_get_rowbytes(r.png, r.info);
