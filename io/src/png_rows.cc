@@ -264,8 +264,9 @@ struct Ring {
 };
 
 #if defined(__SSE2__)
-// Paeth for 3 or 4 bytes a pixel, a pixel at a time in 16-bit lanes: the choice is branch-free,
-// and ties go to a, then b, as in libpng.
+// Paeth for 3 or 4 bytes a pixel, a pixel at a time in 16-bit lanes, branch-free. libpng takes
+// a unless pb < pa or pc < pa, and then c if pc < pb, else b; the sums with the row's byte are
+// made before the choice, so the chain from one pixel to the next is as short as it can be.
 template <int kPixelBytes>
 void unfilter_paeth_sse2(unsigned char* row, const unsigned char* previous, size_t row_bytes) {
   const __m128i zero = _mm_setzero_si128();
@@ -281,18 +282,22 @@ void unfilter_paeth_sse2(unsigned char* row, const unsigned char* previous, size
     return _mm_unpacklo_epi8(_mm_cvtsi32_si128(static_cast<int>(v)), zero);
   };
   auto abs16 = [&](__m128i x) { return _mm_max_epi16(x, _mm_sub_epi16(zero, x)); };
+  auto select = [](__m128i mask, __m128i yes, __m128i no) {
+    return _mm_or_si128(_mm_and_si128(mask, yes), _mm_andnot_si128(mask, no));
+  };
   const __m128i low_byte = _mm_set1_epi16(0xff);
   __m128i a = zero, c = zero;
   for (size_t x = 0; x < row_bytes; x += kPixelBytes) {
-    const __m128i b = load(previous, x);
+    const __m128i b = load(previous, x), d = load(row, x);
     const __m128i b_minus_c = _mm_sub_epi16(b, c), a_minus_c = _mm_sub_epi16(a, c);
     const __m128i pa = abs16(b_minus_c), pb = abs16(a_minus_c);
     const __m128i pc = abs16(_mm_add_epi16(b_minus_c, a_minus_c));
-    const __m128i least = _mm_min_epi16(pc, _mm_min_epi16(pa, pb));
-    const __m128i use_a = _mm_cmpeq_epi16(pa, least), use_b = _mm_cmpeq_epi16(pb, least);
-    __m128i predictor = _mm_or_si128(_mm_and_si128(use_b, b), _mm_andnot_si128(use_b, c));
-    predictor = _mm_or_si128(_mm_and_si128(use_a, a), _mm_andnot_si128(use_a, predictor));
-    a = _mm_and_si128(_mm_add_epi16(predictor, load(row, x)), low_byte);
+    const __m128i with_a = _mm_and_si128(_mm_add_epi16(a, d), low_byte);
+    const __m128i with_b = _mm_and_si128(_mm_add_epi16(b, d), low_byte);
+    const __m128i with_c = _mm_and_si128(_mm_add_epi16(c, d), low_byte);
+    const __m128i not_a = _mm_or_si128(_mm_cmpgt_epi16(pa, pb), _mm_cmpgt_epi16(pa, pc));
+    const __m128i b_or_c = select(_mm_cmpgt_epi16(pb, pc), with_c, with_b);
+    a = select(not_a, b_or_c, with_a);
     c = b;
     const uint32_t out = static_cast<uint32_t>(_mm_cvtsi128_si32(_mm_packus_epi16(a, a)));
     std::memcpy(row + x, &out, kPixelBytes);
