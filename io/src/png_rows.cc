@@ -12,6 +12,8 @@
 #include <thread>
 #include <vector>
 
+#include "blendtile/parallel.h"
+
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -109,13 +111,11 @@ struct Block {
 
 class Inflater {
  public:
-  // `whole`: the last row is wanted, so the stream's end is read and its Adler-32 compared.
-  Inflater(std::span<const unsigned char> bytes, size_t idat_at, const PngRowLayout& l, bool whole)
+  Inflater(std::span<const unsigned char> bytes, size_t idat_at, const PngRowLayout& l)
       : stream_(bytes, idat_at, idat_limit(l)) {
     started_ = inflateInit2(&z_, 0) == Z_OK;  // 0: the window the stream's header gives
-    // Above the last row the checksum is never compared (a stream ending there fails as short
-    // either way), so it is not summed.
-    if (started_ && !whole) inflateValidate(&z_, 0);
+    // The checksum is always summed (zlib's default): a stream that ends exactly at a crop's
+    // last row reaches its Adler-32 there, and libpng refuses that row when it is wrong.
   }
   ~Inflater() {
     if (started_) inflateEnd(&z_);
@@ -373,7 +373,7 @@ Status png_read_plain_rows(std::span<const unsigned char> bytes, size_t idat_at,
       bytes.size() - idat_at < uint64_t{be32(&bytes[idat_at - 8])} + 4) {
     return Status::Internal("the png reader lost its place before the image data");
   }
-  Inflater inflater(bytes, idat_at, layout, window.y1 == layout.height);
+  Inflater inflater(bytes, idat_at, layout);
   if (!inflater.started()) return Status::Internal("zlib could not start");
   const size_t stride = static_cast<size_t>(layout.width) * layout.channels * (layout.bits / 8) + 1;
   const int rows_per_block =
@@ -396,6 +396,8 @@ Status png_read_plain_rows(std::span<const unsigned char> bytes, size_t idat_at,
     std::thread inflating;
     try {
       inflating = std::thread([&] {
+        // Counted against the thread budget, as every computing thread is (parallel.h).
+        const ComputeSlot slot;
         for (int i = 0; i < block_count; ++i) {
           {
             std::unique_lock lock(ring.mutex);
@@ -416,6 +418,21 @@ Status png_read_plain_rows(std::span<const unsigned char> bytes, size_t idat_at,
     } catch (const std::system_error&) {  // no thread to be had: the caller inflates too
       threaded = false;
     }
+    // However this scope is left (a row's consumer may throw), the inflating thread is told to
+    // stop and joined first.
+    struct Joined {
+      Ring& ring;
+      std::thread& thread;
+      ~Joined() {
+        if (!thread.joinable()) return;
+        {
+          std::lock_guard lock(ring.mutex);
+          ring.abandoned = true;
+        }
+        ring.changed.notify_all();
+        thread.join();
+      }
+    } joined{ring, inflating};
     for (int i = 0; threaded && ok && i < block_count; ++i) {
       {
         std::unique_lock lock(ring.mutex);
@@ -429,7 +446,6 @@ Status png_read_plain_rows(std::span<const unsigned char> bytes, size_t idat_at,
       }
       ring.changed.notify_all();
     }
-    if (inflating.joinable()) inflating.join();
   }
   for (int i = 0; !threaded && ok && i < block_count; ++i) {
     fill(i, blocks[0]);

@@ -201,9 +201,11 @@ Rows plain_rows(const Bytes& bytes, const PngRowLayout& l, const RowWindow& w,
 // a block on the caller's thread alone.
 const PngRowOptions kWays[] = {{}, {1, 2, true}, {1, 1, false}};
 
+// `valid`: a file libpng must read, so that a case both readers fail cannot pass as equal.
 void expect_as_libpng(const Bytes& bytes, const PngRowLayout& l, const RowWindow& w,
-                      const std::string& what) {
+                      const std::string& what, bool valid = false) {
   const Rows expected = libpng_rows(bytes, w);
+  if (valid) ASSERT_TRUE(expected.ok) << what << ": libpng cannot read the test's file";
   for (const PngRowOptions& o : kWays) {
     const Rows got = plain_rows(bytes, l, w, o);
     const std::string way =
@@ -235,7 +237,7 @@ TEST(PngRows, EveryFilterDepthAndChannelCountGivesLibpngsFloats) {
         for (int f : filters) {
           const Bytes png = write_png(l, f, seed++);
           const RowWindow whole{0, width, 0, l.height};
-          expect_as_libpng(png, l, whole, name_of(l) + " filters " + std::to_string(f));
+          expect_as_libpng(png, l, whole, name_of(l) + " filters " + std::to_string(f), true);
         }
       }
     }
@@ -249,10 +251,11 @@ TEST(PngRows, WindowsGiveLibpngsRowsAndColumns) {
                              RowWindow{36, 37, 28, 29}, RowWindow{0, 37, 10, 29}}) {
     expect_as_libpng(png, l, w,
                      "window " + std::to_string(w.x0) + "," + std::to_string(w.y0) + "–" +
-                         std::to_string(w.x1) + "," + std::to_string(w.y1));
+                         std::to_string(w.x1) + "," + std::to_string(w.y1),
+                     true);
   }
   const PngRowLayout wide{17, 9, 4, 16};
-  expect_as_libpng(write_png(wide, PNG_ALL_FILTERS, 6), wide, {3, 11, 2, 6}, "16-bit window");
+  expect_as_libpng(write_png(wide, PNG_ALL_FILTERS, 6), wide, {3, 11, 2, 6}, "16-bit window", true);
 }
 
 TEST(PngRows, IdatsOfAnySizeGiveTheSameRows) {
@@ -262,8 +265,9 @@ TEST(PngRows, IdatsOfAnySizeGiveTheSameRows) {
   ASSERT_GT(stream.size(), 300u);
   for (size_t chunk : {size_t{1}, size_t{2}, size_t{7}, size_t{8192}, stream.size()}) {
     const Bytes split = with_stream(png, stream, chunk);
-    expect_as_libpng(split, l, {0, l.width, 0, l.height}, "IDATs of " + std::to_string(chunk));
-    expect_as_libpng(split, l, {0, l.width, 4, 9}, "crop, IDATs of " + std::to_string(chunk));
+    expect_as_libpng(split, l, {0, l.width, 0, l.height}, "IDATs of " + std::to_string(chunk),
+                     true);
+    expect_as_libpng(split, l, {0, l.width, 4, 9}, "crop, IDATs of " + std::to_string(chunk), true);
   }
   // Empty IDATs between the others are skipped by both.
   Bytes with_empty(png.begin(), png.begin() + first_idat_data(png) - 8);
@@ -272,7 +276,7 @@ TEST(PngRows, IdatsOfAnySizeGiveTheSameRows) {
     put_chunk(with_empty, "IDAT", stream.data() + i, std::min<size_t>(100, stream.size() - i));
   }
   put_chunk(with_empty, "IEND", nullptr, 0);
-  expect_as_libpng(with_empty, l, {0, l.width, 0, l.height}, "empty IDATs");
+  expect_as_libpng(with_empty, l, {0, l.width, 0, l.height}, "empty IDATs", true);
 }
 
 // The rows filtered with NONE, deflated again with `edit` applied to the filtered bytes.
@@ -304,6 +308,23 @@ TEST(PngRows, DamagedStreamsAreAnsweredAsLibpngAnswersThem) {
   const Bytes shorter = refiltered(png, l, [&](Bytes& raw) { raw.resize(raw.size() - 50); });
   expect_as_libpng(shorter, l, whole, "a short stream");
   expect_as_libpng(shorter, l, top, "a short stream below the window");
+  {
+    // A stream of exactly the window's rows whose Adler-32 is wrong: it ends at the window's
+    // last row, where libpng meets the checksum and refuses the row.
+    Bytes raw(stride * l.height);
+    uLongf n = raw.size();
+    const Bytes full = idat_stream(png);
+    ASSERT_EQ(uncompress(raw.data(), &n, full.data(), full.size()), Z_OK);
+    raw.resize(stride * top.y1);
+    Bytes deflated(compressBound(raw.size()));
+    uLongf m = deflated.size();
+    ASSERT_EQ(compress2(deflated.data(), &m, raw.data(), raw.size(), 6), Z_OK);
+    deflated.resize(m);
+    deflated.back() ^= 1;
+    const Bytes bad_check = with_stream(png, deflated, 1000);
+    expect_as_libpng(bad_check, l, top, "a wrong Adler-32 at the window's last row");
+    EXPECT_FALSE(libpng_rows(bad_check, top).ok);  // the test can fail
+  }
 
   const Bytes stream = idat_stream(png);
   for (size_t cut :
