@@ -48,6 +48,7 @@ void down_row(const float* in, int n, float* out, std::vector<float>& scratch) {
   constexpr int pad = -kAnalysisFirst / 2;
   static_assert(kAnalysisFirst % 2 == 0 && kTaps == 2 * (2 * pad));
   const int half = n / 2, length = half + 2 * pad;
+  if (half == 0) return;
   scratch.resize(2 * static_cast<size_t>(length));
   float* even = scratch.data();
   float* odd = even + length;

@@ -1,6 +1,7 @@
 #include "blendtile/server/tile_service.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -58,7 +59,12 @@ std::vector<Plane> one_plane(Plane plane) {
 // only owner (put_texture makes it non-const for this), else copied.
 template <class Processed>
 Plane luma_of_taken(std::shared_ptr<const Processed> v) {
-  if (v.use_count() == 1) return std::move(const_cast<Plane&>(std::get<Plane>(*v)));
+  if (v.use_count() == 1) {
+    // The other owners' last reads happen before their release of it; the fence orders those
+    // before the move (use_count is a relaxed read).
+    std::atomic_thread_fence(std::memory_order_acquire);
+    return std::move(const_cast<Plane&>(std::get<Plane>(*v)));
+  }
   return std::get<Plane>(*v);
 }
 
