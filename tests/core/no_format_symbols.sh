@@ -12,16 +12,20 @@ pattern='^(png_|libdeflate_|deflate|inflate|crc32|adler32|compress|uncompress|zl
 
 symbols() { nm -P "$1" | awk 'NF >= 2 && $2 ~ /^[A-Za-z]$/ { print $1 }' | sort -u; }
 
-found=$(symbols "$core" | grep -E "$pattern" || true)
+# Listed once into variables: grep -q on a pipe exits at its first match, and under pipefail the
+# writer's SIGPIPE would fail the search on a large archive (the sanitized ones).
+core_symbols=$(symbols "$core")
+io_symbols=$(symbols "$io")
+found=$(grep -E "$pattern" <<<"$core_symbols" || true)
 if [[ -n "$found" ]]; then
   echo "$core has symbols of a file format library:"
   echo "$found" | head -40
   exit 1
 fi
-count=$(symbols "$core" | wc -l)
+count=$(wc -l <<<"$core_symbols")
 # The search itself: the I/O library calls libpng and libdeflate and loads OpenImageIO.
 for expected in png_create_write_struct libdeflate_adler32 dlopen; do
-  symbols "$io" | grep -qx "$expected" || {
+  grep -qx "$expected" <<<"$io_symbols" || {
     echo "the check found no '$expected' in $io, where it is: the search is broken"
     exit 1
   }
