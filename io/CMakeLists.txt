@@ -12,6 +12,7 @@ add_library(blendtile_io
   src/plane_decode.cc
   src/png_codec.cc
   src/png_rows.cc
+  src/png_writer.cc
   src/shade_encode.cc
 )
 add_library(blendtile::io ALIAS blendtile_io)

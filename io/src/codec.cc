@@ -10,6 +10,7 @@
 #include "container_check.h"
 #include "oiio_backend.h"
 #include "png_codec.h"
+#include "png_writer.h"
 
 namespace blendtile {
 namespace {
@@ -262,7 +263,8 @@ Result<Bytes> encode_rows(int width, int height, int channels, const RowSource& 
   if (o.format == Format::kRaw) return raw_bytes(width, height, channels, rows);
   if (native_png(o)) {
     Bytes buffer;
-    BLENDTILE_RETURN_IF_ERROR(png_encode(width, height, channels, rows, o, append_to(buffer)));
+    BLENDTILE_RETURN_IF_ERROR(
+        png_encode_pipelined(width, height, channels, rows, o, append_to(buffer)));
     return buffer;
   }
   BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio,
@@ -276,7 +278,7 @@ Status encode_rows_to_file(const std::string& path, int width, int height, int c
   if (o.format == Format::kRaw) return write_file(path, raw_bytes(width, height, channels, rows));
   if (native_png(o)) {
     return write_streamed(path, [&](const ByteSink& sink) {
-      return png_encode(width, height, channels, rows, o, sink);
+      return png_encode_pipelined(width, height, channels, rows, o, sink);
     });
   }
   BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio,
