@@ -215,8 +215,8 @@ Status run_tile(const TileFlags& f, const OutputFlags& o, int variant,
         "variant",
         "must be from 0 to variants − 1 (" + std::to_string(src.recipe.tile.variants - 1) + ")");
   }
-  BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
-                             make_tiles(src.recipe.tile, std::move(src.texture_planes)));
+  BLENDTILE_ASSIGN_OR_RETURN(
+      TileSet set, make_tiles(src.recipe.tile, std::move(src.texture_planes), {.metrics = o.json}));
   // Colour tiles encode as the server does (colour_encode.h), so the bytes are the same.
   const bool colour = set.channels() > 1;
   BLENDTILE_RETURN_IF_ERROR(colour
@@ -300,8 +300,8 @@ Status run_map(const TileFlags& f, const OutputFlags& o, const MapFlags& m) {
   BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
   BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
   BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
-  BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
-                             make_tiles(src.recipe.tile, std::move(src.texture_planes)));
+  BLENDTILE_ASSIGN_OR_RETURN(
+      TileSet set, make_tiles(src.recipe.tile, std::move(src.texture_planes), {.metrics = false}));
   BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
   if (set.channels() > 1) {
     if (opts.arrangement == Arrangement::kStochastic) {
@@ -377,8 +377,8 @@ Status run_layer_blend(const TileFlags& f, const OutputFlags& o, const MapFlags&
     BLENDTILE_ASSIGN_OR_RETURN(Image image, load_image(path, "layers"));
     images.push_back(std::move(image));
   }
-  BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
-                             make_tiles(src.recipe.tile, std::move(src.texture_planes)));
+  BLENDTILE_ASSIGN_OR_RETURN(
+      TileSet set, make_tiles(src.recipe.tile, std::move(src.texture_planes), {.metrics = false}));
   BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
   std::vector<BlendLayer> blend_layers;
   for (const Image& image : images) blend_layers.push_back({&image, {}});
@@ -415,8 +415,8 @@ Status run_blend(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
       *layer = std::move(*repeatable);
     }
   }
-  BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
-                             make_tiles(src.recipe.tile, std::move(src.texture_planes)));
+  BLENDTILE_ASSIGN_OR_RETURN(
+      TileSet set, make_tiles(src.recipe.tile, std::move(src.texture_planes), {.metrics = false}));
   BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
   BlendRows rows(set.variants, opts, a, b, blend);
   return encode_rows_to_file(
@@ -467,8 +467,9 @@ Status run_splat(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
       TileFlags each = f;
       each.recipe_file = recipe;
       BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(each));
-      BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
-                                 make_tiles(src.recipe.tile, std::move(src.texture_planes)));
+      BLENDTILE_ASSIGN_OR_RETURN(
+          TileSet set,
+          make_tiles(src.recipe.tile, std::move(src.texture_planes), {.metrics = false}));
       BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
       sets.push_back(std::move(set));
     }
@@ -480,8 +481,9 @@ Status run_splat(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
     BLENDTILE_ASSIGN_OR_RETURN(LayerOptions layers,
                                layer_options(sf.layers, sf.thresholds, sf.softness));
     BLENDTILE_ASSIGN_OR_RETURN(Source src, load_source(f));
-    BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
-                               make_tiles(src.recipe.tile, std::move(src.texture_planes)));
+    BLENDTILE_ASSIGN_OR_RETURN(
+        TileSet set,
+        make_tiles(src.recipe.tile, std::move(src.texture_planes), {.metrics = false}));
     BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
     sets.push_back(std::move(set));
     weights.emplace(MapTiles{sets[0].variants, nullptr}, opts, layers);
@@ -572,8 +574,8 @@ Status run_shade(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
   BLENDTILE_ASSIGN_OR_RETURN(EncodeOptions e, encode_options(o));
   BLENDTILE_RETURN_IF_ERROR(validate(e, kShadeChannels));
   BLENDTILE_ASSIGN_OR_RETURN(MapOptions opts, map_options(m));
-  BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
-                             make_tiles(src.recipe.tile, std::move(src.texture_planes)));
+  BLENDTILE_ASSIGN_OR_RETURN(
+      TileSet set, make_tiles(src.recipe.tile, std::move(src.texture_planes), {.metrics = false}));
   BLENDTILE_RETURN_IF_ERROR(check_map_tiles(set, opts));
   BLENDTILE_RETURN_IF_ERROR(encode_shade_to_file(o.out, set.variants, opts, shade, e));
   if (o.json) {

@@ -59,9 +59,15 @@ Result<TileSet> make_colour_tiles(const TileRecipe& r, std::vector<Plane> planes
     set.variants.push_back(luma_of(v[0][k], v[1][k], v[2][k]));
   set.source = luma_of(s[0], s[1], s[2]);
 
+  return set;
+}
+
+TileMetrics colour_tile_metrics(const TileSet& set) {
   // A flat channel (the alpha of an opaque image) has no correlation to speak of: it is left out
   // of the smallest, which is 0 only when every channel is flat.
-  TileMetrics& m = set.metrics;
+  const auto& v = set.colour_variants;
+  const auto& s = set.colour_sources;
+  TileMetrics m;
   bool any_correlation = false;
   for (size_t c = 0; c < v.size(); ++c) {
     m.seam_score_source = std::max(m.seam_score_source, seam_score(s[c]));
@@ -72,7 +78,7 @@ Result<TileSet> make_colour_tiles(const TileRecipe& r, std::vector<Plane> planes
     m.source_correlation = any_correlation ? std::min(m.source_correlation, r) : r;
     any_correlation = true;
   }
-  return set;
+  return m;
 }
 
 }  // namespace blendtile::detail

@@ -186,17 +186,19 @@ bool crops_centre_only(const TileRecipe& r) {
   return r.source == SourceKind::kTexture && r.fit == Fit::kCrop && r.variants == 1;
 }
 
-Result<TileSet> make_tiles(const TileRecipe& r, const Image* texture) {
+Result<TileSet> make_tiles(const TileRecipe& r, const Image* texture,
+                           const MakeTilesOptions& options) {
   BLENDTILE_RETURN_IF_ERROR(validate(r));
-  if (r.source == SourceKind::kPerlin) return make_tiles(r, std::vector<Plane>());
+  if (r.source == SourceKind::kPerlin) return make_tiles(r, std::vector<Plane>(), options);
   if (texture == nullptr || texture->empty()) {
     return Status::InvalidArgument("texture", "a texture source needs a texture");
   }
   BLENDTILE_ASSIGN_OR_RETURN(std::vector<Plane> planes, extract_planes(*texture, r.channel));
-  return make_tiles(r, std::move(planes));
+  return make_tiles(r, std::move(planes), options);
 }
 
-Result<TileSet> make_tiles(const TileRecipe& r, std::vector<Plane> texture_planes) {
+Result<TileSet> make_tiles(const TileRecipe& r, std::vector<Plane> texture_planes,
+                           const MakeTilesOptions& options) {
   BLENDTILE_RETURN_IF_ERROR(validate(r));
   const bool perlin = r.source == SourceKind::kPerlin;
   if (!perlin && (texture_planes.size() != static_cast<size_t>(channel_count(r.channel)) ||
@@ -204,7 +206,10 @@ Result<TileSet> make_tiles(const TileRecipe& r, std::vector<Plane> texture_plane
     return Status::InvalidArgument("texture", "a texture source needs a texture");
   }
   if (!perlin && channel_count(r.channel) > 1) {
-    return detail::make_colour_tiles(r, std::move(texture_planes));
+    BLENDTILE_ASSIGN_OR_RETURN(TileSet set,
+                               detail::make_colour_tiles(r, std::move(texture_planes)));
+    if (options.metrics) set.metrics = tile_metrics(set);
+    return set;
   }
   TileSet set;
   BLENDTILE_ASSIGN_OR_RETURN(detail::ChannelTiles made,
@@ -215,15 +220,22 @@ Result<TileSet> make_tiles(const TileRecipe& r, std::vector<Plane> texture_plane
   if (perlin) set.source = range_normalized(std::move(set.source));
   normalize_shared(set.variants, r.normalize, set.source);
 
+  if (options.metrics) set.metrics = tile_metrics(set);
+  return set;
+}
+
+TileMetrics tile_metrics(const TileSet& set) {
+  if (set.channels() > 1) return detail::colour_tile_metrics(set);
   // Three serial passes over whole planes, independent of each other: one task each.
+  TileMetrics m;
   parallel_for(3, 1, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
-      if (i == 0) set.metrics.seam_score_source = seam_score(set.source);
-      if (i == 1) set.metrics.seam_score = seam_score(set.variants[0]);
-      if (i == 2) set.metrics.source_correlation = pearson_correlation(set.variants[0], set.source);
+      if (i == 0) m.seam_score_source = seam_score(set.source);
+      if (i == 1) m.seam_score = seam_score(set.variants[0]);
+      if (i == 2) m.source_correlation = pearson_correlation(set.variants[0], set.source);
     }
   });
-  return set;
+  return m;
 }
 
 }  // namespace blendtile

@@ -19,5 +19,7 @@ Result<ChannelTiles> channel_tiles(const TileRecipe& recipe, Plane* full);
 // make_tiles of a colour recipe (channel rgb or rgba) and the texture's planes of its channels
 // (extract_planes'); the recipe passed validate().
 Result<TileSet> make_colour_tiles(const TileRecipe& recipe, std::vector<Plane> planes);
+// tile_metrics of a colour tile: each channel's, the worst of them.
+TileMetrics colour_tile_metrics(const TileSet& set);
 
 }  // namespace blendtile::detail

@@ -109,6 +109,33 @@ TEST(Tile, LevelsZeroWithoutPeriodizeIsTheSource) {
   EXPECT_EQ(set.source, crop(luma, (600 - 128) / 2, (400 - 128) / 2, 128, 128));
 }
 
+TEST(Tile, MetricsAreLeftOutOnlyWhenAskedAndMadeLaterAlike) {
+  const Image image = load_test_image("astronaut.png");
+  ASSERT_FALSE(image.empty());
+  for (Channel channel : {Channel::kLuma, Channel::kRgb}) {
+    TileRecipe r = texture_recipe(128);
+    r.channel = channel;
+    r.variants = 2;
+    const TileSet with = *make_tiles(r, &image);
+    const TileSet without = *make_tiles(r, &image, {.metrics = false});
+    EXPECT_GT(with.metrics.seam_score_source, 0.0);
+    EXPECT_GT(with.metrics.source_correlation, 0.0);
+    EXPECT_EQ(without.metrics.seam_score, 0.0);
+    EXPECT_EQ(without.metrics.seam_score_source, 0.0);
+    EXPECT_EQ(without.variants, with.variants);  // the tiles are the same either way
+    EXPECT_EQ(without.colour_variants, with.colour_variants);
+    const TileMetrics later = tile_metrics(without);
+    EXPECT_EQ(later.seam_score_source, with.metrics.seam_score_source);
+    EXPECT_EQ(later.seam_score, with.metrics.seam_score);
+    EXPECT_EQ(later.source_correlation, with.metrics.source_correlation);
+    // And they are what the metrics' own functions say of the planes (of luma: one channel).
+    if (channel == Channel::kLuma) {
+      EXPECT_EQ(later.seam_score, seam_score(with.variants[0]));
+      EXPECT_EQ(later.source_correlation, pearson_correlation(with.variants[0], with.source));
+    }
+  }
+}
+
 TEST(Tile, RangeNormalizationSpansZeroToOne) {
   const TileSet set = *make_tiles(TileRecipe(), nullptr);
   const auto [lo, hi] =

@@ -77,13 +77,24 @@ struct TileSet {
   }
 };
 
+// What make_tiles computes beside the tiles.
+struct MakeTilesOptions {
+  // TileSet::metrics, three passes over whole planes (tile_metrics); without, they are 0.
+  bool metrics = true;
+};
+
 // Runs the pipeline. `texture` must be given for SourceKind::kTexture and is ignored otherwise.
-Result<TileSet> make_tiles(const TileRecipe& recipe, const Image* texture);
+Result<TileSet> make_tiles(const TileRecipe& recipe, const Image* texture,
+                           const MakeTilesOptions& options = {});
 
 // The same from the texture's planes of recipe.channel, extract_planes(texture, channel) (empty
 // for Perlin noise). Where crops_centre_only(recipe), fit_to_size's centre crop of them gives the
 // same tiles as they do, so they may be decoded cropped (plane_decode.h).
-Result<TileSet> make_tiles(const TileRecipe& recipe, std::vector<Plane> texture_planes);
+Result<TileSet> make_tiles(const TileRecipe& recipe, std::vector<Plane> texture_planes,
+                           const MakeTilesOptions& options = {});
+
+// The set's metrics, as make_tiles computes them: of a colour tile, the worst channel's.
+TileMetrics tile_metrics(const TileSet& set);
 
 // True when the recipe uses only the centre crop of its texture's size: it crops, and has no
 // variants that would crop elsewhere.
