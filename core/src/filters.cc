@@ -82,14 +82,40 @@ void up_pass(const float* in, int n, size_t stride, int span, float* out) {
   }
 }
 
-Plane downsample(const Plane& plane) {
+namespace {
+
+// Planes a lowpass has done with, kept for the way back up: each upsample's two planes have the
+// sizes of a downsample's on the way down (its row plane and its input), so none is allocated
+// (and page-faulted) anew. A plane of another size is never handed out.
+class SparePlanes {
+ public:
+  // A width × height plane whose samples are not written yet.
+  Plane take(int width, int height) {
+    const size_t n = static_cast<size_t>(width) * height;
+    for (size_t i = 0; i < spares_.size(); ++i) {
+      if (spares_[i].size() != n) continue;
+      Plane p = Plane::reshaped(std::move(spares_[i]), width, height);
+      spares_.erase(spares_.begin() + static_cast<std::ptrdiff_t>(i));
+      return p;
+    }
+    return Plane::uninitialized(width, height);
+  }
+  void give(Plane p) {
+    if (!p.empty()) spares_.push_back(std::move(p));
+  }
+
+ private:
+  std::vector<Plane> spares_;
+};
+
+Plane downsample(const Plane& plane, SparePlanes& spare) {
   const int w = plane.width(), h = plane.height();
-  Plane rows = Plane::uninitialized(w / 2, h);  // every pass writes each output
+  Plane rows = spare.take(w / 2, h);  // every pass writes each output
   parallel_for(h, grain_for(w), [&](int begin, int end) {
     std::vector<float> scratch;
     for (int y = begin; y < end; ++y) down_row(plane.row(y), w, rows.row(y), scratch);
   });
-  Plane out = Plane::uninitialized(w / 2, h / 2);
+  Plane out = spare.take(w / 2, h / 2);
   // Column pass in vertical strips, so that ranges are independent and thread-count-free.
   const int strip = 256;
   const int strips = (w / 2 + strip - 1) / strip;
@@ -100,16 +126,17 @@ Plane downsample(const Plane& plane) {
       down_pass(rows.data() + x0, h, rows.width(), span, out.data() + x0);
     }
   });
+  spare.give(std::move(rows));
   return out;
 }
 
-Plane upsample(const Plane& plane) {
+Plane upsample(const Plane& plane, SparePlanes& spare) {
   const int w = plane.width(), h = plane.height();
-  Plane rows = Plane::uninitialized(2 * w, h);
+  Plane rows = spare.take(2 * w, h);
   parallel_for(h, grain_for(2 * w), [&](int begin, int end) {
     for (int y = begin; y < end; ++y) up_pass(plane.row(y), w, 1, 1, rows.row(y));
   });
-  Plane out = Plane::uninitialized(2 * w, 2 * h);
+  Plane out = spare.take(2 * w, 2 * h);
   const int strip = 256;
   const int strips = (2 * w + strip - 1) / strip;
   parallel_for(strips, 1, [&](int begin, int end) {
@@ -119,7 +146,20 @@ Plane upsample(const Plane& plane) {
       up_pass(rows.data() + x0, h, rows.width(), span, out.data() + x0);
     }
   });
+  spare.give(std::move(rows));
   return out;
+}
+
+}  // namespace
+
+Plane downsample(const Plane& plane) {
+  SparePlanes none;
+  return downsample(plane, none);
+}
+
+Plane upsample(const Plane& plane) {
+  SparePlanes none;
+  return upsample(plane, none);
 }
 
 namespace {
@@ -155,11 +195,21 @@ Result<Plane> lowpass(Plane plane, Basis basis, int levels) {
   }
   if (levels == 0) return plane;
   if (basis == Basis::kSinc) return sinc_lowpass(std::move(plane), levels);
-  // The input is freed once downsampled: at most the input, a half and a quarter plane at once.
-  Plane p = downsample(plane);
-  plane = Plane();
-  for (int l = 1; l < levels; ++l) p = downsample(p);
-  for (int l = 0; l < levels; ++l) p = upsample(p);
+  // Every plane made on the way down is kept for the way up (SparePlanes): the input, a half, a
+  // quarter, … plane, under two planes at once (docs/design.md §2.12).
+  SparePlanes spare;
+  Plane p = downsample(plane, spare);
+  spare.give(std::move(plane));
+  for (int l = 1; l < levels; ++l) {
+    Plane next = downsample(p, spare);
+    spare.give(std::move(p));
+    p = std::move(next);
+  }
+  for (int l = 0; l < levels; ++l) {
+    Plane next = upsample(p, spare);
+    spare.give(std::move(p));
+    p = std::move(next);
+  }
   return p;
 }
 

@@ -89,10 +89,11 @@ namespace {
 
 // Planes of the tile's size that filter_source holds beside its source (docs/design.md §2.12).
 double filter_planes(const TileRecipe& r) {
-  // The low-pass of a plane it was given: the input, then at most a half and a quarter plane
-  // more (down), or a quarter, a half and the output (up); the sinc basis holds a complex double
-  // spectrum (4 planes) and then the output.
-  const double low = r.levels == 0 ? 1.0 : r.basis == Basis::kSinc ? 5.0 : 1.75;
+  // The low-pass of a plane it was given keeps every plane of the way down for the way up: the
+  // input, a half and a quarter plane at one level, 1 + 1/2 + 1/4 + … < 2 planes at more; the
+  // sinc basis holds a complex double spectrum (4 planes) and then the output.
+  const double pyramid = r.levels == 1 ? 1.75 : 2.0;
+  const double low = r.levels == 0 ? 1.0 : r.basis == Basis::kSinc ? 5.0 : pyramid;
   // The bandpass keeps the periodic component (or a copy of the source) beside its low-pass.
   return r.mode == Mode::kBandpass ? 1.0 + low : low;
 }

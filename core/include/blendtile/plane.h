@@ -4,6 +4,7 @@
 // Samples live in SampleAllocator's blocks (sample_allocator.h: huge pages for whole images).
 #pragma once
 
+#include <cassert>
 #include <cstddef>
 #include <cstdint>
 
@@ -25,6 +26,17 @@ class Plane {
     p.height_ = height;
     p.data_ = Samples<float>(static_cast<size_t>(width) * height);
     return p;
+  }
+  // p's samples, in row order, as a width × height plane: a buffer passed on without a new one
+  // (and its page faults). width × height must be p.size().
+  static Plane reshaped(Plane&& p, int width, int height) {
+    assert(static_cast<size_t>(width) * height == p.size());
+    Plane out;
+    out.width_ = width;
+    out.height_ = height;
+    out.data_ = std::move(p.data_);
+    p.width_ = p.height_ = 0;
+    return out;
   }
 
   int width() const { return width_; }
