@@ -8,6 +8,7 @@ add_library(blendtile_io
   src/hinted_deflate.cc
   src/map_encode.cc
   src/oiio_loader.cc
+  src/page_populator.cc
   src/png_bands.cc
   src/plane_decode.cc
   src/png_codec.cc

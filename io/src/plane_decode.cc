@@ -1,8 +1,10 @@
 #include "blendtile/plane_decode.h"
 
 #include <algorithm>
+#include <memory>
 
 #include "codec_internal.h"
+#include "page_populator.h"
 
 namespace blendtile {
 namespace {
@@ -51,6 +53,8 @@ Result<std::vector<Plane>> decode_planes(std::span<const unsigned char> bytes, C
                                          std::optional<CentreCrop> crop,
                                          const DecodeOptions& options) {
   std::vector<Plane> planes;
+  std::vector<std::unique_ptr<PagePopulator>>
+      populators;  // joined after the decode, before planes die
   std::vector<int> sources;
   int channels = 0;
   RowWindow window;
@@ -72,6 +76,9 @@ Result<std::vector<Plane>> decode_planes(std::span<const unsigned char> bytes, C
       // returns none of them.
       planes.push_back(Plane::uninitialized(window.x1 - window.x0, window.y1 - window.y0));
     }
+    for (Plane& p : planes) {
+      populators.push_back(std::make_unique<PagePopulator>(p.data(), p.size() * sizeof(float)));
+    }
     return window;
   };
   request.row = [&](int y, const float* samples) {
@@ -80,6 +87,7 @@ Result<std::vector<Plane>> decode_planes(std::span<const unsigned char> bytes, C
     }
   };
   BLENDTILE_RETURN_IF_ERROR(decode_rows(bytes, options, request));
+  populators.clear();
   return planes;
 }
 

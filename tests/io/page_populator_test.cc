@@ -1,0 +1,80 @@
+// page_populator.h: it faults pages in without touching what the caller writes meanwhile, and a
+// buffer left alone becomes resident.
+#include "page_populator.h"
+
+#include <gtest/gtest.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <thread>
+#include <vector>
+
+namespace blendtile {
+namespace {
+
+constexpr size_t kBytes = size_t{32} << 20;
+
+struct Mapping {
+  void* p = mmap(nullptr, kBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  ~Mapping() { munmap(p, kBytes); }
+};
+
+size_t resident_pages(void* p, size_t bytes) {
+  const size_t page = static_cast<size_t>(sysconf(_SC_PAGESIZE));
+  std::vector<unsigned char> in((bytes + page - 1) / page);
+  if (mincore(p, bytes, in.data()) != 0) return 0;
+  size_t n = 0;
+  for (unsigned char c : in) n += c & 1;
+  return n;
+}
+
+TEST(PagePopulator, LeavesWhatTheCallerWritesMeanwhile) {
+  Mapping m;
+  ASSERT_NE(m.p, MAP_FAILED);
+  auto* words = static_cast<uint32_t*>(m.p);
+  const size_t n = kBytes / sizeof(uint32_t);
+  {
+    const PagePopulator populator(m.p, kBytes);
+    for (size_t i = 0; i < n; ++i) words[i] = static_cast<uint32_t>(i * 2654435761u);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    ASSERT_EQ(words[i], static_cast<uint32_t>(i * 2654435761u)) << i;
+  }
+}
+
+TEST(PagePopulator, MakesAnUntouchedBufferResident) {
+  Mapping probe;
+  ASSERT_NE(probe.p, MAP_FAILED);
+  if (madvise(probe.p, 4096, 23 /* MADV_POPULATE_WRITE */) != 0) {
+    GTEST_SKIP() << "the kernel has no MADV_POPULATE_WRITE";
+  }
+  Mapping m;
+  ASSERT_NE(m.p, MAP_FAILED);
+  const size_t pages = kBytes / static_cast<size_t>(sysconf(_SC_PAGESIZE));
+  EXPECT_LT(resident_pages(m.p, kBytes), pages / 2);
+  const PagePopulator populator(m.p, kBytes);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (resident_pages(m.p, kBytes) < pages && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_EQ(resident_pages(m.p, kBytes), pages);
+  // And the pages read as zero, as fresh pages do.
+  const auto* bytes = static_cast<const unsigned char*>(m.p);
+  for (size_t i = 0; i < kBytes; i += 4096) ASSERT_EQ(bytes[i], 0) << i;
+}
+
+TEST(PagePopulator, LeavesSmallBuffersAlone) {
+  Mapping m;
+  ASSERT_NE(m.p, MAP_FAILED);
+  {
+    const PagePopulator populator(m.p, PagePopulator::kMinBytes - 4096);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(resident_pages(m.p, kBytes), 0u);
+}
+
+}  // namespace
+}  // namespace blendtile
