@@ -137,10 +137,12 @@ Result<Source> load_source(const TileFlags& f) {
   }
   if (f.perlin) o["source"] = "perlin";
   Source src;
-  Bytes bytes;
+  FileBytes file;
+  std::span<const unsigned char> bytes;
   ImageHeader header;
   if (!f.texture.empty()) {
-    BLENDTILE_ASSIGN_OR_RETURN(bytes, read_file(f.texture));
+    BLENDTILE_ASSIGN_OR_RETURN(file, map_file(f.texture));
+    bytes = file.bytes();
     const std::string sha = api::sha256_hex(bytes);
     if (o.contains("texture") && o["texture"] != sha) {
       return Status::InvalidArgument("texture",
@@ -336,11 +338,11 @@ struct BlendFlags {
 };
 
 Result<Image> load_image(const std::string& path, const std::string& field) {
-  Result<Bytes> bytes = read_file(path);
-  if (!bytes.ok()) return Status::InvalidArgument(Field(field), bytes.status().message());
+  Result<FileBytes> file = map_file(path);
+  if (!file.ok()) return Status::InvalidArgument(Field(field), file.status().message());
   DecodeOptions decode;
   decode.max_pixels = kMaxTexturePixels;
-  Result<Image> image = decode_image(*bytes, decode);
+  Result<Image> image = decode_image(file->bytes(), decode);
   if (!image.ok())
     return Status::InvalidArgument(Field(field), "'" + path + "': " + image.status().message());
   return image;
@@ -590,11 +592,12 @@ Status run_shade(const TileFlags& f, const OutputFlags& o, const MapFlags& m,
 }
 
 Status run_score(const std::string& path) {
-  Result<Bytes> bytes = read_file(path);
-  if (!bytes.ok()) return Status::InvalidArgument("file", bytes.status().message());
+  Result<FileBytes> file = map_file(path);
+  if (!file.ok()) return Status::InvalidArgument("file", file.status().message());
   DecodeOptions decode;
   decode.max_pixels = kMaxTexturePixels;
-  Result<std::vector<Plane>> planes = decode_planes(*bytes, Channel::kLuma, std::nullopt, decode);
+  Result<std::vector<Plane>> planes =
+      decode_planes(file->bytes(), Channel::kLuma, std::nullopt, decode);
   if (!planes.ok())
     return Status::InvalidArgument("file", "'" + path + "': " + planes.status().message());
   const Plane& luma = (*planes)[0];

@@ -1,11 +1,17 @@
 #include "blendtile/codec.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <bit>
 #include <cstring>
 #include <fstream>
 #include <mutex>
+#include <utility>
 
 #include "container_check.h"
 #include "oiio_backend.h"
@@ -190,6 +196,49 @@ Status decode_rows(std::span<const unsigned char> bytes, const DecodeOptions& op
   if (ext == "png" && !options.png_via_openimageio) return png_decode_rows(bytes, options, request);
   BLENDTILE_ASSIGN_OR_RETURN(const OiioBackend* oiio, backend(display_name(ext)));
   return oiio->decode_rows(bytes, ext, options, request);
+}
+
+FileBytes::~FileBytes() {
+  if (mapped_ != nullptr) munmap(const_cast<unsigned char*>(mapped_), size_);
+}
+
+FileBytes::FileBytes(FileBytes&& other) noexcept
+    : mapped_(std::exchange(other.mapped_, nullptr)),
+      size_(std::exchange(other.size_, 0)),
+      read_(std::move(other.read_)) {}
+
+FileBytes& FileBytes::operator=(FileBytes&& other) noexcept {
+  if (this != &other) {
+    if (mapped_ != nullptr) munmap(const_cast<unsigned char*>(mapped_), size_);
+    mapped_ = std::exchange(other.mapped_, nullptr);
+    size_ = std::exchange(other.size_, 0);
+    read_ = std::move(other.read_);
+  }
+  return *this;
+}
+
+Result<FileBytes> map_file(const std::string& path) {
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    struct stat st {};
+    void* p = MAP_FAILED;
+    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+      p = mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
+    }
+    close(fd);  // the mapping keeps the file
+    if (p != MAP_FAILED) {
+      // Read front to back, once: the kernel reads ahead further and frees behind.
+      madvise(p, static_cast<size_t>(st.st_size), MADV_SEQUENTIAL);
+      FileBytes f;
+      f.mapped_ = static_cast<const unsigned char*>(p);
+      f.size_ = static_cast<size_t>(st.st_size);
+      return f;
+    }
+  }
+  BLENDTILE_ASSIGN_OR_RETURN(Bytes bytes, read_file(path));
+  FileBytes f;
+  f.read_ = std::move(bytes);
+  return f;
 }
 
 Result<Bytes> read_file(const std::string& path) {

@@ -268,6 +268,33 @@ TEST(Codec, FileRoundTrip) {
   EXPECT_EQ(read_file(dir.file("missing.png")).status().code(), StatusCode::kNotFound);
 }
 
+TEST(Codec, MappedFilesHoldWhatReadFileReads) {
+  test::TempDir dir;
+  Bytes data(3 * 4096 + 17);
+  for (size_t i = 0; i < data.size(); ++i) data[i] = static_cast<unsigned char>(i * 7 + 3);
+  ASSERT_TRUE(write_file(dir.file("a.bin"), data).ok());
+  ASSERT_TRUE(write_file(dir.file("empty.bin"), Bytes{}).ok());
+  Result<FileBytes> mapped = map_file(dir.file("a.bin"));
+  ASSERT_TRUE(mapped.ok());
+  const std::span<const unsigned char> got = mapped->bytes();
+  EXPECT_TRUE(std::equal(got.begin(), got.end(), data.begin(), data.end()));
+  // Moved, the bytes go along; the moved-from holds none.
+  FileBytes moved = std::move(*mapped);
+  EXPECT_EQ(moved.bytes().size(), data.size());
+  EXPECT_EQ(moved.bytes()[100], data[100]);
+  EXPECT_TRUE(mapped->bytes().empty());
+  Result<FileBytes> empty = map_file(dir.file("empty.bin"));
+  ASSERT_TRUE(empty.ok());
+  moved = std::move(*empty);  // the mapping before is released
+  EXPECT_TRUE(moved.bytes().empty());
+  EXPECT_EQ(map_file(dir.file("missing.bin")).status().code(), StatusCode::kNotFound);
+  // Not a regular file: read as read_file reads it.
+  Result<FileBytes> proc = map_file("/proc/self/status");
+  ASSERT_TRUE(proc.ok());
+  const std::string text(proc->bytes().begin(), proc->bytes().end());
+  EXPECT_NE(text.find("VmRSS"), std::string::npos);
+}
+
 TEST(Codec, RejectsGarbageAndTruncatedImages) {
   const Bytes garbage = {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'};
   EXPECT_EQ(decode_image(garbage).status().code(), StatusCode::kUnsupported);

@@ -61,6 +61,34 @@ Result<Image> decode_image(std::span<const unsigned char> bytes, const DecodeOpt
 
 // Reads a whole file into memory (kNotFound, kIoError on failure).
 Result<Bytes> read_file(const std::string& path);
+
+// A whole file's bytes, mapped read-only where it is a regular file (no copy into a buffer the
+// kernel first clears: a 10 MB photograph is paged in from the page cache as it is read), else
+// read as read_file does (a pipe, a file of /proc). The file must not shrink while mapped (as for
+// any mapping, reading past its new end would fault). Move-only.
+class FileBytes {
+ public:
+  FileBytes() = default;
+  ~FileBytes();
+  FileBytes(FileBytes&& other) noexcept;
+  FileBytes& operator=(FileBytes&& other) noexcept;
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+
+  std::span<const unsigned char> bytes() const {
+    return mapped_ != nullptr ? std::span<const unsigned char>(mapped_, size_)
+                              : std::span<const unsigned char>(read_);
+  }
+
+ private:
+  friend Result<FileBytes> map_file(const std::string& path);
+  const unsigned char* mapped_ = nullptr;
+  size_t size_ = 0;
+  Bytes read_;
+};
+
+// The file at `path` (kNotFound, kIoError on failure, as read_file).
+Result<FileBytes> map_file(const std::string& path);
 // Writes a whole file (kIoError on failure). Not atomic; the service's store adds that.
 Status write_file(const std::string& path, std::span<const unsigned char> bytes);
 
