@@ -238,8 +238,9 @@ struct Ring {
   int filled = 0;    // blocks the caller has filtered
   int deflated = 0;  // blocks the deflating thread is done with
   bool abandoned = false;
-  bool failed = false;  // the deflater's error, in its error()
-  Bytes pending;        // chunks made, not yet given to the sink
+  bool failed = false;  // the deflater's error, in its error(), or error
+  std::string error;
+  Bytes pending;  // chunks made, not yet given to the sink
 };
 
 }  // namespace
@@ -252,10 +253,9 @@ unsigned libpng_default_filters(int width, int height) {
 }
 
 void libpng_filter_row(const uint8_t* row, const uint8_t* above, size_t n, int bpp,
-                       unsigned filters, uint8_t* out) {
+                       unsigned filters, uint8_t* trial, uint8_t* out) {
   // libpng stops summing a candidate once it is worse than the best so far, and takes a later
   // filter only when it is strictly better: the first of the least full sums, as here.
-  std::vector<uint8_t> trial(n);  // small: a row
   out[0] = 0;
   std::memcpy(out + 1, row, n);
   if (filters == kNone) return;
@@ -263,12 +263,12 @@ void libpng_filter_row(const uint8_t* row, const uint8_t* above, size_t n, int b
   if ((filters & kNone) != 0) best = cost_of(row, n);
   for (int type = 1; type <= 4; ++type) {
     if ((filters & (kSub << (type - 1))) == 0) continue;
-    apply_filter(type, row, above, n, static_cast<size_t>(bpp), trial.data());
-    const size_t sum = cost_of(trial.data(), n);
+    apply_filter(type, row, above, n, static_cast<size_t>(bpp), trial);
+    const size_t sum = cost_of(trial, n);
     if (sum < best || filters == (kSub << (type - 1))) {
       best = sum;
       out[0] = static_cast<uint8_t>(type);
-      std::memcpy(out + 1, trial.data(), n);
+      std::memcpy(out + 1, trial, n);
     }
   }
 }
@@ -307,19 +307,20 @@ Status png_encode_pipelined(int width, int height, int channels, const RowSource
       static_cast<int>(std::clamp<size_t>(writer.block_bytes / stride, 1, height));
   const int block_count = (height + rows_per_block - 1) / rows_per_block;
   const int ring_size = std::clamp(writer.blocks, 1, block_count);
-  bool threaded = writer.threaded && block_count > 1;
+  bool threaded = writer.threaded && thread_count() != 1 && block_count > 1 &&
+                  stride * height >= writer.min_threaded_bytes;
   std::vector<Block> blocks(threaded ? ring_size : 1);
   for (Block& b : blocks) b.data.resize(static_cast<size_t>(rows_per_block) * stride);
 
   std::vector<float> floats(samples);
-  std::vector<uint8_t> current(row_bytes), above(row_bytes, 0);
+  std::vector<uint8_t> current(row_bytes), above(row_bytes, 0), trial(row_bytes);
   int next_row = 0;
   auto filter_block = [&](Block& block) {
     block.rows = std::min(rows_per_block, height - next_row);
     for (int r = 0; r < block.rows; ++r, ++next_row) {
       rows(next_row, floats.data());
       store_png_samples(floats.data(), samples, o.bits, current.data());
-      libpng_filter_row(current.data(), above.data(), row_bytes, bpp, filters,
+      libpng_filter_row(current.data(), above.data(), row_bytes, bpp, filters, trial.data(),
                         block.data.data() + static_cast<size_t>(r) * stride);
       std::swap(current, above);
     }
@@ -347,28 +348,42 @@ Status png_encode_pipelined(int width, int height, int channels, const RowSource
     return sink_status.ok();
   };
 
+  // The deflating thread's work: each block as the caller hands it over.
+  auto deflate_blocks = [&] {
+    const ComputeSlot slot;  // counted against the thread budget (parallel.h)
+    Bytes chunks;
+    for (int i = 0; i < block_count; ++i) {
+      {
+        std::unique_lock lock(ring.mutex);
+        ring.changed.wait(lock, [&] { return ring.filled > i || ring.abandoned; });
+        if (ring.abandoned) return;
+      }
+      const bool ok = deflate_block(blocks[i % ring_size], i + 1 == block_count, chunks);
+      {
+        std::lock_guard lock(ring.mutex);
+        ring.deflated = i + 1;
+        ring.failed = !ok;
+        ring.pending.insert(ring.pending.end(), chunks.begin(), chunks.end());
+      }
+      chunks.clear();
+      ring.changed.notify_all();
+      if (!ok) return;
+    }
+  };
+
   if (threaded) {
     std::thread deflating;
     try {
       deflating = std::thread([&] {
-        const ComputeSlot slot;  // counted against the thread budget (parallel.h)
-        Bytes chunks;
-        for (int i = 0; i < block_count; ++i) {
-          {
-            std::unique_lock lock(ring.mutex);
-            ring.changed.wait(lock, [&] { return ring.filled > i || ring.abandoned; });
-            if (ring.abandoned) return;
-          }
-          const bool ok = deflate_block(blocks[i % ring_size], i + 1 == block_count, chunks);
+        try {
+          deflate_blocks();
+        } catch (...) {  // out of memory for a chunk: the write fails, the process goes on
           {
             std::lock_guard lock(ring.mutex);
-            ring.deflated = i + 1;
-            ring.failed = !ok;
-            ring.pending.insert(ring.pending.end(), chunks.begin(), chunks.end());
+            ring.failed = true;
+            ring.error = "out of memory";
           }
-          chunks.clear();
           ring.changed.notify_all();
-          if (!ok) return;
         }
       });
     } catch (const std::system_error&) {  // no thread to be had: the caller deflates too
@@ -428,7 +443,10 @@ Status png_encode_pipelined(int width, int height, int channels, const RowSource
   }
   drain();
   if (!sink_status.ok()) return sink_status;
-  if (ring.failed) return Status::IoError("cannot write the png image: " + deflater.error());
+  if (ring.failed) {
+    const std::string& why = ring.error.empty() ? deflater.error() : ring.error;
+    return Status::IoError("cannot write the png image: " + why);
+  }
   Bytes tail;
   append_chunk(tail, "IEND", nullptr, 0);
   return sink(tail);

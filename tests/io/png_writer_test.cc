@@ -98,9 +98,16 @@ TEST(PngWriter, WritesLibpngsBytesForEveryLayoutAndLevel) {
           ASSERT_GT(want.size(), 8u);
           // Serial, and threaded with blocks of one row and of a few, one or several in flight.
           ASSERT_EQ(pipelined(c, rows, {.threaded = false}), want) << name_of(c);
-          ASSERT_EQ(pipelined(c, rows, {.threaded = true, .block_bytes = 1, .blocks = 1}), want)
+          ASSERT_EQ(
+              pipelined(c, rows,
+                        {.threaded = true, .min_threaded_bytes = 0, .block_bytes = 1, .blocks = 1}),
+              want)
               << name_of(c);
-          ASSERT_EQ(pipelined(c, rows, {.threaded = true, .block_bytes = 700, .blocks = 3}), want)
+          ASSERT_EQ(
+              pipelined(
+                  c, rows,
+                  {.threaded = true, .min_threaded_bytes = 0, .block_bytes = 700, .blocks = 3}),
+              want)
               << name_of(c);
           ++checked;
         }
@@ -115,11 +122,12 @@ TEST(PngWriter, EachFilterIsTheSpecificationsFormula) {
   std::mt19937 rng(5);
   for (int bpp : {1, 2, 3, 4, 6, 8}) {
     const size_t n = static_cast<size_t>(bpp) * 37;
-    std::vector<uint8_t> row(n), above(n), out(n + 1);
+    std::vector<uint8_t> row(n), above(n), scratch(n), out(n + 1);
     for (auto& v : row) v = static_cast<uint8_t>(rng());
     for (auto& v : above) v = static_cast<uint8_t>(rng());
     for (int type = 1; type <= 4; ++type) {
-      libpng_filter_row(row.data(), above.data(), n, bpp, 0x10u << (type - 1), out.data());
+      libpng_filter_row(row.data(), above.data(), n, bpp, 0x10u << (type - 1), scratch.data(),
+                        out.data());
       ASSERT_EQ(out[0], type);
       for (size_t i = 0; i < n; ++i) {
         const int a = i >= static_cast<size_t>(bpp) ? row[i - bpp] : 0;
@@ -143,7 +151,7 @@ TEST(PngWriter, EachFilterIsTheSpecificationsFormula) {
 TEST(PngWriter, WritesLibpngsBytesForALargeImageWithTheDefaults) {
   // Many IDAT chunks, zlib blocks across the threads' hand-overs, the full window.
   for (int level : {0, 6, 9}) {
-    const Case c{2048, 300, 1, 8, level};
+    const Case c{2048, 600, 1, 8, level};  // over min_threaded_bytes: threaded by default
     const RowSource rows = rows_of(c, 7);
     EXPECT_EQ(pipelined(c, rows, {}), plain(c, rows)) << name_of(c);
   }
@@ -162,7 +170,8 @@ TEST(PngWriter, CallsTheRowSourceOnTheCallingThreadInOrder) {
     on_caller = on_caller && std::this_thread::get_id() == caller;
     inner(y, row);
   };
-  EXPECT_EQ(pipelined(c, rows, {.block_bytes = 200, .blocks = 2}), plain(c, inner));
+  EXPECT_EQ(pipelined(c, rows, {.min_threaded_bytes = 0, .block_bytes = 200, .blocks = 2}),
+            plain(c, inner));
   EXPECT_TRUE(in_order);
   EXPECT_TRUE(on_caller);
   EXPECT_EQ(expected, c.height);
@@ -176,8 +185,9 @@ TEST(PngWriter, AFailingSinkEndsTheWriteWithItsStatus) {
     const ByteSink failing = [&](std::span<const unsigned char>) {
       return ++calls == 3 ? Status::IoError("disk full") : Status::Ok();
     };
-    const Status s = png_encode_pipelined(c.width, c.height, c.channels, rows_of(c, 2), o, failing,
-                                          {.threaded = threaded, .block_bytes = 2000});
+    const Status s =
+        png_encode_pipelined(c.width, c.height, c.channels, rows_of(c, 2), o, failing,
+                             {.threaded = threaded, .min_threaded_bytes = 0, .block_bytes = 2000});
     EXPECT_EQ(s.code(), StatusCode::kIoError) << threaded;
     EXPECT_NE(s.ToString().find("disk full"), std::string::npos) << s.ToString();
     EXPECT_EQ(calls, 3) << "nothing is written after the sink fails";
@@ -193,7 +203,7 @@ TEST(PngWriter, ARowSourceThatThrowsLeavesNoThreadBehind) {
   };
   Bytes out;
   EXPECT_THROW(png_encode_pipelined(c.width, c.height, c.channels, throwing, EncodeOptions{},
-                                    append_to(out), {.block_bytes = 1000}),
+                                    append_to(out), {.min_threaded_bytes = 0, .block_bytes = 1000}),
                std::runtime_error);
 }
 
