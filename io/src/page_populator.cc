@@ -13,21 +13,50 @@
 #endif
 
 namespace blendtile {
+namespace {
 
-PagePopulator::PagePopulator(void* begin, size_t bytes) {
-  if (bytes < kMinBytes) return;
-  // Whole pages only, in steps of a huge page (what a fault of a large block gets at once).
-  constexpr uintptr_t kPage = 4096, kStep = uintptr_t{2} << 20;
-  const uintptr_t first = (reinterpret_cast<uintptr_t>(begin) + kPage - 1) & ~(kPage - 1);
-  const uintptr_t last = (reinterpret_cast<uintptr_t>(begin) + bytes) & ~(kPage - 1);
-  if (last <= first) return;
+// A buffer's whole pages: [first, last).
+struct PageRange {
+  uintptr_t first, last;
+};
+
+}  // namespace
+
+PagePopulator::PagePopulator(const std::vector<std::span<float>>& buffers) {
+  if (thread_count() == 1) return;
+  constexpr uintptr_t kPage = 4096;
+  std::vector<PageRange> ranges;
+  size_t bytes = 0;
+  for (const std::span<float>& b : buffers) {
+    const auto begin = reinterpret_cast<uintptr_t>(b.data());
+    const uintptr_t first = (begin + kPage - 1) & ~(kPage - 1);
+    const uintptr_t last = (begin + b.size_bytes()) & ~(kPage - 1);
+    if (last > first) ranges.push_back({first, last});
+    bytes += b.size_bytes();
+  }
+  if (bytes < kMinBytes || ranges.empty()) return;
   try {
-    thread_ = std::thread([this, first, last] {
-      const ComputeSlot slot;
-      for (uintptr_t at = first; at < last && !stop_.load(std::memory_order_relaxed);) {
-        const uintptr_t next = std::min(last, (at + kStep) & ~(kStep - 1));
-        if (madvise(reinterpret_cast<void*>(at), next - at, MADV_POPULATE_WRITE) != 0) return;
-        at = next;
+    thread_ = std::thread([this, ranges] {
+      try {
+        const ComputeSlot slot;
+        // A huge page of each buffer in turn (what a fault of a large block gets at once).
+        constexpr uintptr_t kStep = uintptr_t{2} << 20;
+        std::vector<uintptr_t> at(ranges.size());
+        for (size_t i = 0; i < ranges.size(); ++i) at[i] = ranges[i].first;
+        bool more = true;
+        while (more && !stop_.load(std::memory_order_relaxed)) {
+          more = false;
+          for (size_t i = 0; i < ranges.size(); ++i) {
+            if (at[i] >= ranges[i].last) continue;
+            const uintptr_t next = std::min(ranges[i].last, (at[i] + kStep) & ~(kStep - 1));
+            if (madvise(reinterpret_cast<void*>(at[i]), next - at[i], MADV_POPULATE_WRITE) != 0) {
+              return;  // no such advice here (or no memory): the caller faults the rest
+            }
+            at[i] = next;
+            more = true;
+          }
+        }
+      } catch (...) {  // out of memory for the thread's own state: the caller faults the pages
       }
     });
   } catch (const std::system_error&) {  // no thread: the caller faults the pages in itself

@@ -1,24 +1,33 @@
-// Faults a buffer's pages in on a thread of its own (madvise's MADV_POPULATE_WRITE), front to
-// back, while the caller fills it from the front: the kernel's clearing of fresh pages (at 4096²,
-// the 64 MiB plane a decode writes) leaves the caller's thread for a core the decode leaves idle.
-// The contents are not touched: a page the caller reaches first, it faults in itself, as it
-// would have. Where the kernel has no MADV_POPULATE_WRITE (Linux before 5.14) or no thread is to
-// be had, it does nothing. The thread counts against the thread budget (parallel.h).
+// Faults buffers' pages in on a thread of their own (madvise's MADV_POPULATE_WRITE), front to
+// back, while the caller fills them from the front: the kernel's clearing of fresh pages (at
+// 4096², the 64 MiB plane a decode writes) leaves the caller's thread for a core the decode
+// leaves idle.
+//
+// Rules:
+// - The contents are not touched: a page the caller reaches first, it faults in itself, as it
+//   would have.
+// - One thread for all the buffers, a step of each in turn (a decode writes a row of each).
+// - Nothing is done with a thread budget of one (parallel.h), for buffers under kMinBytes in
+//   all, where the kernel has no MADV_POPULATE_WRITE (Linux before 5.14), or without a thread to
+//   be had. The thread counts against the budget.
+// - The destructor stops where the thread is and joins it; the buffers must outlive it.
 #pragma once
 
 #include <atomic>
 #include <cstddef>
+#include <span>
 #include <thread>
+#include <vector>
 
 namespace blendtile {
 
 class PagePopulator {
  public:
-  // Buffers under this are left to the caller: a thread costs more than their faults.
+  // Buffers under this in all are left to the caller: a thread costs more than their faults.
   static constexpr size_t kMinBytes = size_t{8} << 20;
 
-  PagePopulator(void* begin, size_t bytes);
-  ~PagePopulator();  // stops where it is and joins
+  explicit PagePopulator(const std::vector<std::span<float>>& buffers);
+  ~PagePopulator();
   PagePopulator(const PagePopulator&) = delete;
   PagePopulator& operator=(const PagePopulator&) = delete;
 

@@ -53,8 +53,8 @@ Result<std::vector<Plane>> decode_planes(std::span<const unsigned char> bytes, C
                                          std::optional<CentreCrop> crop,
                                          const DecodeOptions& options) {
   std::vector<Plane> planes;
-  std::vector<std::unique_ptr<PagePopulator>>
-      populators;  // joined after the decode, before planes die
+  // Joined after the decode, before the planes go.
+  std::unique_ptr<PagePopulator> populator;
   std::vector<int> sources;
   int channels = 0;
   RowWindow window;
@@ -76,9 +76,9 @@ Result<std::vector<Plane>> decode_planes(std::span<const unsigned char> bytes, C
       // returns none of them.
       planes.push_back(Plane::uninitialized(window.x1 - window.x0, window.y1 - window.y0));
     }
-    for (Plane& p : planes) {
-      populators.push_back(std::make_unique<PagePopulator>(p.data(), p.size() * sizeof(float)));
-    }
+    std::vector<std::span<float>> buffers;
+    for (Plane& p : planes) buffers.emplace_back(p.data(), p.size());
+    populator = std::make_unique<PagePopulator>(buffers);
     return window;
   };
   request.row = [&](int y, const float* samples) {
@@ -87,7 +87,7 @@ Result<std::vector<Plane>> decode_planes(std::span<const unsigned char> bytes, C
     }
   };
   BLENDTILE_RETURN_IF_ERROR(decode_rows(bytes, options, request));
-  populators.clear();
+  populator.reset();
   return planes;
 }
 

@@ -9,8 +9,11 @@
 #include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <span>
 #include <thread>
 #include <vector>
+
+#include "blendtile/parallel.h"
 
 namespace blendtile {
 namespace {
@@ -37,7 +40,7 @@ TEST(PagePopulator, LeavesWhatTheCallerWritesMeanwhile) {
   auto* words = static_cast<uint32_t*>(m.p);
   const size_t n = kBytes / sizeof(uint32_t);
   {
-    const PagePopulator populator(m.p, kBytes);
+    const PagePopulator populator({std::span<float>(static_cast<float*>(m.p), kBytes / 4)});
     for (size_t i = 0; i < n; ++i) words[i] = static_cast<uint32_t>(i * 2654435761u);
   }
   for (size_t i = 0; i < n; ++i) {
@@ -45,32 +48,52 @@ TEST(PagePopulator, LeavesWhatTheCallerWritesMeanwhile) {
   }
 }
 
-TEST(PagePopulator, MakesAnUntouchedBufferResident) {
+bool kernel_populates() {
   Mapping probe;
-  ASSERT_NE(probe.p, MAP_FAILED);
-  if (madvise(probe.p, 4096, 23 /* MADV_POPULATE_WRITE */) != 0) {
-    GTEST_SKIP() << "the kernel has no MADV_POPULATE_WRITE";
-  }
-  Mapping m;
-  ASSERT_NE(m.p, MAP_FAILED);
+  return probe.p != MAP_FAILED && madvise(probe.p, 4096, 23 /* MADV_POPULATE_WRITE */) == 0;
+}
+
+TEST(PagePopulator, MakesUntouchedBuffersResident) {
+  if (!kernel_populates()) GTEST_SKIP() << "the kernel has no MADV_POPULATE_WRITE";
+  Mapping a, b;
+  ASSERT_NE(a.p, MAP_FAILED);
+  ASSERT_NE(b.p, MAP_FAILED);
   const size_t pages = kBytes / static_cast<size_t>(sysconf(_SC_PAGESIZE));
-  EXPECT_LT(resident_pages(m.p, kBytes), pages / 2);
-  const PagePopulator populator(m.p, kBytes);
+  EXPECT_LT(resident_pages(a.p, kBytes) + resident_pages(b.p, kBytes), pages);
+  const PagePopulator populator({std::span<float>(static_cast<float*>(a.p), kBytes / 4),
+                                 std::span<float>(static_cast<float*>(b.p), kBytes / 4)});
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (resident_pages(m.p, kBytes) < pages && std::chrono::steady_clock::now() < deadline) {
+  auto both = [&] { return resident_pages(a.p, kBytes) + resident_pages(b.p, kBytes); };
+  while (both() < 2 * pages && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  EXPECT_EQ(resident_pages(m.p, kBytes), pages);
+  EXPECT_EQ(both(), 2 * pages);
   // And the pages read as zero, as fresh pages do.
-  const auto* bytes = static_cast<const unsigned char*>(m.p);
-  for (size_t i = 0; i < kBytes; i += 4096) ASSERT_EQ(bytes[i], 0) << i;
+  for (const void* p : {a.p, b.p}) {
+    const auto* bytes = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < kBytes; i += 4096) ASSERT_EQ(bytes[i], 0) << i;
+  }
+}
+
+TEST(PagePopulator, DoesNothingWithABudgetOfOneThread) {
+  if (!kernel_populates()) GTEST_SKIP() << "the kernel has no MADV_POPULATE_WRITE";
+  Mapping m;
+  ASSERT_NE(m.p, MAP_FAILED);
+  set_thread_count(1);
+  {
+    const PagePopulator populator({std::span<float>(static_cast<float*>(m.p), kBytes / 4)});
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  set_thread_count(0);
+  EXPECT_EQ(resident_pages(m.p, kBytes), 0u);
 }
 
 TEST(PagePopulator, LeavesSmallBuffersAlone) {
   Mapping m;
   ASSERT_NE(m.p, MAP_FAILED);
   {
-    const PagePopulator populator(m.p, PagePopulator::kMinBytes - 4096);
+    const PagePopulator populator(
+        {std::span<float>(static_cast<float*>(m.p), (PagePopulator::kMinBytes - 4096) / 4)});
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   EXPECT_EQ(resident_pages(m.p, kBytes), 0u);
