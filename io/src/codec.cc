@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <mutex>
@@ -219,25 +220,35 @@ FileBytes& FileBytes::operator=(FileBytes&& other) noexcept {
 
 Result<FileBytes> map_file(const std::string& path) {
   const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd >= 0) {
-    struct stat st {};
-    void* p = MAP_FAILED;
-    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
-      p = mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
-    }
-    close(fd);  // the mapping keeps the file
+  if (fd < 0) return Status::NotFound("cannot open '" + path + "'");  // as read_file says
+  struct stat st {};
+  FileBytes f;
+  if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    const auto size = static_cast<size_t>(st.st_size);
+    void* p = mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
     if (p != MAP_FAILED) {
-      // Read front to back, once: the kernel reads ahead further and frees behind.
-      madvise(p, static_cast<size_t>(st.st_size), MADV_SEQUENTIAL);
-      FileBytes f;
+      close(fd);  // the mapping keeps the file
+      // Hashed, then its header and its rows read: paged in ahead, once.
+      madvise(p, size, MADV_WILLNEED);
       f.mapped_ = static_cast<const unsigned char*>(p);
-      f.size_ = static_cast<size_t>(st.st_size);
+      f.size_ = size;
       return f;
     }
   }
-  BLENDTILE_ASSIGN_OR_RETURN(Bytes bytes, read_file(path));
-  FileBytes f;
-  f.read_ = std::move(bytes);
+  // Not to be mapped (a pipe, a FIFO, a file of /proc): read through the same descriptor, to its
+  // end, as read_file reads.
+  unsigned char buffer[1 << 16];
+  while (true) {
+    const ssize_t n = read(fd, buffer, sizeof buffer);
+    if (n == 0) break;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      close(fd);
+      return Status::IoError("cannot read '" + path + "'");
+    }
+    f.read_.insert(f.read_.end(), buffer, buffer + n);
+  }
+  close(fd);
   return f;
 }
 

@@ -1,6 +1,9 @@
 #include "blendtile/codec.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -8,6 +11,7 @@
 #include <map>
 #include <span>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "test_util.h"
@@ -288,11 +292,29 @@ TEST(Codec, MappedFilesHoldWhatReadFileReads) {
   moved = std::move(*empty);  // the mapping before is released
   EXPECT_TRUE(moved.bytes().empty());
   EXPECT_EQ(map_file(dir.file("missing.bin")).status().code(), StatusCode::kNotFound);
-  // Not a regular file: read as read_file reads it.
+  // A regular file of no size, as /proc's are: read to its end.
   Result<FileBytes> proc = map_file("/proc/self/status");
   ASSERT_TRUE(proc.ok());
   const std::string text(proc->bytes().begin(), proc->bytes().end());
   EXPECT_NE(text.find("VmRSS"), std::string::npos);
+  // Not a regular file: a FIFO, written by another thread, read to its end through the one
+  // descriptor (opened twice, its writer would be left without a reader).
+  const std::string fifo = dir.file("fifo");
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  std::thread writer([&] {
+    const int fd = open(fifo.c_str(), O_WRONLY);
+    if (fd < 0) return;
+    for (size_t at = 0; at < data.size();) {
+      const ssize_t n = write(fd, data.data() + at, data.size() - at);
+      if (n <= 0) break;
+      at += static_cast<size_t>(n);
+    }
+    close(fd);
+  });
+  Result<FileBytes> piped = map_file(fifo);
+  writer.join();
+  ASSERT_TRUE(piped.ok());
+  EXPECT_TRUE(std::equal(piped->bytes().begin(), piped->bytes().end(), data.begin(), data.end()));
 }
 
 TEST(Codec, RejectsGarbageAndTruncatedImages) {

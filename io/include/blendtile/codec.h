@@ -64,8 +64,10 @@ Result<Bytes> read_file(const std::string& path);
 
 // A whole file's bytes, mapped read-only where it is a regular file (no copy into a buffer the
 // kernel first clears: a 10 MB photograph is paged in from the page cache as it is read), else
-// read as read_file does (a pipe, a file of /proc). The file must not shrink while mapped (as for
-// any mapping, reading past its new end would fault). Move-only.
+// read through the same descriptor to its end (a pipe, a FIFO, a file of /proc). For the CLI,
+// which reads a file the user gives while it runs: another process that shrinks the file
+// meanwhile ends the run (SIGBUS), and one that rewrites it in place changes what is read, as for
+// any mapping. The service reads request bodies, never this. Move-only.
 class FileBytes {
  public:
   FileBytes() = default;
