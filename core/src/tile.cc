@@ -1,6 +1,7 @@
 #include "blendtile/tile.h"
 
 #include <algorithm>
+#include <cassert>
 #include <string>
 
 #include "blendtile/hash.h"
@@ -226,6 +227,7 @@ Result<TileSet> make_tiles(const TileRecipe& r, std::vector<Plane> texture_plane
 }
 
 TileMetrics tile_metrics(const TileSet& set) {
+  assert(!set.variants.empty() && set.source.size() == set.variants[0].size());
   if (set.channels() > 1) return detail::colour_tile_metrics(set);
   // Three serial passes over whole planes, independent of each other: one task each.
   TileMetrics m;

@@ -101,6 +101,18 @@ TEST(Filters, DownOfUpIsNearlyIdentity) {
   }
 }
 
+// The low-pass passes its planes' buffers on from the way down to the way up: the same floats as
+// the passes one after another, each with planes of its own, at every depth.
+TEST(Filters, LowpassIsItsPassesOneAfterAnother) {
+  for (int levels : {1, 2, 3, 4}) {
+    const Plane p = random_plane(96, 80, static_cast<uint32_t>(levels));
+    Plane plain = p;
+    for (int l = 0; l < levels; ++l) plain = downsample(plain);
+    for (int l = 0; l < levels; ++l) plain = upsample(plain);
+    EXPECT_EQ(*lowpass(p, Basis::kBSpline2, levels), plain) << levels << " levels";
+  }
+}
+
 TEST(Filters, DownsampleIsShiftEquivariant) {
   const Plane x = random_plane(64, 32, 9);
   // Shifting the input by two samples shifts the output by one.

@@ -93,7 +93,8 @@ Result<TileSet> make_tiles(const TileRecipe& recipe, const Image* texture,
 Result<TileSet> make_tiles(const TileRecipe& recipe, std::vector<Plane> texture_planes,
                            const MakeTilesOptions& options = {});
 
-// The set's metrics, as make_tiles computes them: of a colour tile, the worst channel's.
+// The set's metrics, as make_tiles computes them: of a colour tile, the worst channel's. `set`
+// is one make_tiles made (a source and at least one variant, per channel for colour).
 TileMetrics tile_metrics(const TileSet& set);
 
 // True when the recipe uses only the centre crop of its texture's size: it crops, and has no
