@@ -4,8 +4,11 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include "blendtile/map_layout.h"
@@ -19,7 +22,6 @@ namespace {
 
 constexpr uint32_t kWindow = 32768;
 constexpr size_t kChunkBytes = 256 << 10;  // IDAT chunks of about this size
-constexpr int kStretchGroup = 16;          // stretches deflated together, then written
 
 void put_u32(std::vector<unsigned char>& out, uint32_t v) {
   for (int shift = 24; shift >= 0; shift -= 8)
@@ -199,36 +201,52 @@ Status encode_cells_png(const MapSamples& tiles, int tw, int th, int channels, c
     idat.insert(idat.end(), all.deflated.begin(), all.deflated.end());
     adler = all.adler;
   } else {
-    // Stretches of rows of about stretch_bytes, deflated on every thread, a group at a time, and
-    // joined on byte boundaries: their bounds follow the image's size alone, so the bytes are the
-    // same for any thread count.
+    // Stretches of rows of about stretch_bytes, deflated on every thread and joined on byte
+    // boundaries: their bounds follow the image's size alone, so the bytes are the same for any
+    // thread count. Threads take the stretches in order, and whichever finds the next one to
+    // write done writes it, and any after it that are done too, while the others deflate on: no
+    // thread waits for the writing, and a stretch's bytes are freed once written.
     const size_t line = 1 + o.width * tiles.pixel_bytes;
     const int rows = static_cast<int>(std::max<size_t>(1, stretch_bytes / line));
     const int count = (o.height + rows - 1) / rows;
-    std::vector<Segment> group;
-    for (int first = 0; first < count && written.ok(); first += kStretchGroup) {
-      const int n = std::min(kStretchGroup, count - first);
-      group.assign(n, Segment{});
-      parallel_for(n, 1, [&](int begin, int end) {
-        for (int i = begin; i < end; ++i) {
-          const int s = first + i, y0 = s * rows, y1 = std::min(o.height, y0 + rows);
-          Segment& segment = group[i];
-          // A deflater per thread, kept: a new one's buffers would be paged in each time.
-          thread_local HintedDeflater deflater;
-          deflater.reset(static_cast<size_t>(e.map_deflate_block_symbols));
-          deflate_rows(tiles, tw, th, o, e, y0, y1, s + 1 == count, deflater, segment,
-                       [&](std::vector<unsigned char>& out) {
-                         segment.deflated.insert(segment.deflated.end(), out.begin(), out.end());
-                         out.clear();
-                       });
-        }
-      });
-      for (Segment& segment : group) {
+    std::vector<Segment> segments(count);
+    const std::unique_ptr<std::atomic<bool>[]> done(new std::atomic<bool>[count]);
+    for (int s = 0; s < count; ++s) done[s].store(false, std::memory_order_relaxed);
+    std::atomic<bool> failed{false};
+    std::mutex writing;  // guards next, adler, idat and written, and serializes the sink's calls
+    int next = 0;        // the first stretch not yet written
+    auto write_done = [&] {
+      for (; next < count && done[next].load(std::memory_order_acquire); ++next) {
+        Segment& segment = segments[next];
         adler = static_cast<uint32_t>(
             adler32_combine(adler, segment.adler, static_cast<z_off_t>(segment.bytes)));
         emit(segment.deflated);
+        segment = Segment{};
       }
-    }
+      if (!written.ok()) failed.store(true, std::memory_order_relaxed);
+    };
+    parallel_for(count, 1, [&](int begin, int end) {
+      for (int s = begin; s < end; ++s) {
+        if (failed.load(std::memory_order_relaxed)) return;
+        const int y0 = s * rows, y1 = std::min(o.height, y0 + rows);
+        Segment& segment = segments[s];
+        // A deflater per thread, kept: a new one's buffers would be paged in each time.
+        thread_local HintedDeflater deflater;
+        deflater.reset(static_cast<size_t>(e.map_deflate_block_symbols));
+        deflate_rows(tiles, tw, th, o, e, y0, y1, s + 1 == count, deflater, segment,
+                     [&](std::vector<unsigned char>& out) {
+                       segment.deflated.insert(segment.deflated.end(), out.begin(), out.end());
+                       out.clear();
+                     });
+        done[s].store(true, std::memory_order_release);
+        // Another thread writing now will find this stretch done, or leave it to the next
+        // stretch's thread, or to the caller below.
+        std::unique_lock lock(writing, std::try_to_lock);
+        if (lock.owns_lock()) write_done();
+      }
+    });
+    std::lock_guard lock(writing);
+    write_done();
   }
   BLENDTILE_RETURN_IF_ERROR(written);
   put_u32(idat, adler);

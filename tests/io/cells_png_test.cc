@@ -118,6 +118,47 @@ TEST(CellsPng, StretchesJoinToThePlainPathsPixels) {
   }
 }
 
+// A sink that fails part way, while other stretches are still being deflated (tiles of noise,
+// so that IDAT chunks are written all along): its status comes back, and nothing is written after
+// it.
+TEST(CellsPng, AFailingSinkEndsTheEncodeWithItsStatus) {
+  const std::vector<Plane> tiles = {test::random_plane(200, 40, 1), test::random_plane(200, 40, 2),
+                                    test::random_plane(200, 40, 3)};
+  const MapOptions map{600, 2000, -17, 5, 8};
+  const ShadeRows rows(tiles, map, shade(ShadeFunction::kRamp));
+  const size_t floats = size_t(200) * 40 * kShadeChannels;
+  std::vector<const float*> variants;
+  for (size_t at = 0; at < rows.cell_tiles().size(); at += floats) {
+    variants.push_back(rows.cell_tiles().data() + at);
+  }
+  const EncodeOptions e = png(kEncodings[1]);
+  const MapSamples samples = store_cell_samples(variants, 200, 40, kShadeChannels, e.bits);
+  int total = 0;
+  ASSERT_TRUE(encode_cells_png(
+                  samples, 200, 40, kShadeChannels, map, e,
+                  [&](std::span<const unsigned char>) {
+                    ++total;
+                    return Status::Ok();
+                  },
+                  20000)
+                  .ok());
+  ASSERT_GT(total, 30);  // IDAT chunks all along
+  for (int threads : {1, 3}) {
+    set_thread_count(threads);
+    for (int fail_at : {0, 5, total / 3, total / 2, total - 1}) {
+      int calls = 0, after = 0;
+      const ByteSink sink = [&](std::span<const unsigned char>) {
+        if (calls > fail_at) ++after;
+        return calls++ == fail_at ? Status::NoSpace("disk full") : Status::Ok();
+      };
+      const Status status = encode_cells_png(samples, 200, 40, kShadeChannels, map, e, sink, 20000);
+      EXPECT_EQ(status.code(), StatusCode::kNoSpace) << "failing at call " << fail_at;
+      EXPECT_EQ(after, 0) << "failing at call " << fail_at;
+    }
+  }
+  set_thread_count(0);
+}
+
 // Variants that differ on their edges: normals there read across the edge, so the shade is no
 // cells map of shaded variants and takes the plain path, to the same pixels.
 TEST(CellsPng, NormalsOfVariantsApartAtTheirEdgesTooAreThePlainPathsPixels) {
