@@ -5,6 +5,10 @@
 #include <cstring>
 #include <memory>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace blendtile {
 namespace {
 
@@ -149,6 +153,29 @@ uint32_t common_length(const unsigned char* a, const unsigned char* b, uint32_t 
   return k;
 }
 
+// The first p in [begin, end) where the kMinMatch bytes at a + p equal those `distance` back,
+// else end; a[p + 2] must exist for every such p (end + 1 < the data's length).
+uint32_t next_match_start(const unsigned char* a, uint32_t distance, uint32_t begin, uint32_t end) {
+  uint32_t p = begin;
+  const unsigned char* b = a - distance;
+#if defined(__SSE2__)
+  // Sixteen starts at a time: the bytes at p, p + 1 and p + 2 against theirs `distance` back.
+  for (; p + 16 <= end; p += 16) {
+    auto equal = [&](uint32_t k) {
+      const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a + k));
+      const __m128i y = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + k));
+      return static_cast<uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(x, y)));
+    };
+    const uint32_t starts = equal(p) & equal(p + 1) & equal(p + 2);
+    if (starts != 0) return p + static_cast<uint32_t>(__builtin_ctz(starts));
+  }
+#endif
+  for (; p < end; ++p) {
+    if (a[p] == b[p] && a[p + 1] == b[p + 1] && a[p + 2] == b[p + 2]) return p;
+  }
+  return end;
+}
+
 struct CodeLengthSymbol {
   uint8_t symbol;  // 0–15 a length, 16 repeat the previous, 17/18 runs of zeros
   uint8_t extra;   // the repeat count's extra bits' value
@@ -227,6 +254,31 @@ void HintedDeflater::emit_match(uint32_t length, uint32_t distance) {
   ++block_symbols_;
 }
 
+uint32_t HintedDeflater::next_candidate(const unsigned char* a, uint32_t n, uint32_t i,
+                                        std::span<const DeflateHint> hints, size_t base) {
+  // Past the last kMinMatch bytes nothing matches, and where a hint begins or ends the hints
+  // that cover a byte change: add() looks at those positions itself.
+  const uint32_t last_start = n >= kMinMatch ? n - kMinMatch + 1 : 0;
+  uint32_t next = n;
+  for (const DeflateHint& hint : hints) {
+    if (hint.begin > i) {
+      next = std::min(next, hint.begin);
+      break;
+    }
+    if (hint.end <= i) continue;
+    next = std::min(next, hint.end);
+    const uint32_t d = hint.distance;
+    if (d < 1 || d > kWindow) continue;
+    if (d > base + i) {  // reaches before the stream's start at i, not further on
+      next = std::min<size_t>(next, d - base);
+      continue;
+    }
+    const uint32_t end = std::min(next, std::max(last_start, i + 1));
+    if (i + 1 < end) next = std::min(next, next_match_start(a, d, i + 1, end));
+  }
+  return std::max(next, i + 1);
+}
+
 void HintedDeflater::add(std::span<const unsigned char> data, std::span<const DeflateHint> hints) {
   const size_t base = window_.size();
   window_.insert(window_.end(), data.begin(), data.end());
@@ -260,8 +312,12 @@ void HintedDeflater::add(std::span<const unsigned char> data, std::span<const De
     if (best_length >= kMinMatch) {
       emit_match(best_length, best_distance);
       i += best_length;
-    } else {
+    } else if (!skip_literals_) {
       emit_literals(data.data() + i++, 1);
+    } else {
+      const uint32_t next = next_candidate(stream + base, n, i, hints.subspan(h), base);
+      emit_literals(data.data() + i, next - i);
+      i = next;
     }
   }
   if (window_.size() > 4 * kWindow) {

@@ -41,7 +41,16 @@ class HintedDeflater {
   // Compressed bytes produced so far; the caller may take them and clear() the vector.
   std::vector<unsigned char>& output() { return out_; }
 
+  // Where no hint matches at a byte, add() looks for the next byte where one could, with SIMD,
+  // and codes the bytes between as literals at once (on by default). Off, it tries the hints at
+  // every byte: the plain path, the same stream (tests compare the two).
+  void set_skip_literals(bool skip) { skip_literals_ = skip; }
+
  private:
+  // The first byte after i of the chunk `a` (n bytes, `base` bytes of stream before it) where
+  // one of `hints` (from those that may cover i on) could start a match, or where they change.
+  static uint32_t next_candidate(const unsigned char* a, uint32_t n, uint32_t i,
+                                 std::span<const DeflateHint> hints, size_t base);
   void emit_literals(const unsigned char* bytes, uint32_t count);
   void emit_match(uint32_t length, uint32_t distance);
   void flush_block(bool final);
@@ -60,6 +69,7 @@ class HintedDeflater {
   size_t scratch_size_ = 0;
   uint64_t bit_buffer_ = 0;
   int bit_count_ = 0;
+  bool skip_literals_ = true;
 };
 
 }  // namespace blendtile

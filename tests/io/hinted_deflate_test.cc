@@ -74,6 +74,50 @@ TEST(HintedDeflate, WrongHintsCostOnlySize) {
   EXPECT_EQ(inflate_raw(deflate_chunks(chunks, hints), all.size()), all);
 }
 
+// Skipping the bytes where no hint can match (the default) against trying the hints at every
+// byte: the same stream, whatever the hints. Data of few values, so that hints, right or wrong,
+// find matches of every length; hints at the chunk's ends, alternatives over the same bytes,
+// distances past the window and before the stream's start, chunks of a few bytes.
+TEST(HintedDeflate, SkippedLiteralsGiveThePlainStream) {
+  for (unsigned seed = 0; seed < 40; ++seed) {
+    std::mt19937 rng(seed);
+    auto below = [&](uint32_t m) { return static_cast<uint32_t>(rng() % m); };
+    HintedDeflater fast(1024 + seed * 300), plain(1024 + seed * 300);
+    plain.set_skip_literals(false);
+    ByteVector all;
+    for (int r = 0; r < 30; ++r) {
+      const uint32_t size = below(4) == 0 ? below(5) : 200 + below(3000);
+      ByteVector row(size);
+      const uint32_t values = 2 + seed % 5;
+      for (auto& b : row) b = static_cast<unsigned char>(below(values));
+      // Stretches copied from earlier bytes, for hints that hold.
+      for (int c = 0; c < 6 && !all.empty() && size > 40; ++c) {
+        const uint32_t at = below(size - 20);
+        const uint32_t length = 1 + below(std::min<uint32_t>(300, size - at));
+        const uint32_t back = 1 + below(static_cast<uint32_t>(std::min<size_t>(all.size(), 40000)));
+        for (uint32_t k = 0; k < length; ++k) row[at + k] = all[all.size() - back + (k % back)];
+      }
+      std::vector<DeflateHint> hints;
+      for (uint32_t at = below(4); at < size;) {
+        const uint32_t end = std::min(size, at + 1 + below(400));
+        const int alternatives = 1 + static_cast<int>(below(3));
+        for (int k = 0; k < alternatives; ++k) {
+          const uint32_t d = below(8) == 0 ? below(40000) : 1 + below(k == 0 ? 16 : 5000);
+          hints.push_back({at, end, d});
+        }
+        at = end + below(50);
+      }
+      all.insert(all.end(), row.begin(), row.end());
+      fast.add(row, hints);
+      plain.add(row, hints);
+    }
+    fast.finish();
+    plain.finish();
+    ASSERT_EQ(fast.output(), plain.output()) << "seed " << seed;
+    EXPECT_EQ(inflate_raw(fast.output(), all.size()), all) << "seed " << seed;
+  }
+}
+
 TEST(HintedDeflate, SkewedFrequenciesKeepCodesWithinFifteenBits) {
   // Symbol i appears fib(i) times: an unlimited Huffman code would be 25 bits deep.
   ByteVector data;
