@@ -139,8 +139,8 @@ std::vector<uint16_t> canonical_codes(const std::vector<uint8_t>& lengths) {
   return codes;
 }
 
-// How many of the first `limit` bytes at `a` and `b` agree, eight at a time.
-uint32_t common_length(const unsigned char* a, const unsigned char* b, uint32_t limit) {
+// How many of the first `limit` bytes at `a` and `b` agree, eight at a time: the plain path.
+uint32_t common_length_plain(const unsigned char* a, const unsigned char* b, uint32_t limit) {
   uint32_t k = 0;
   while (k + 8 <= limit) {
     uint64_t x, y;
@@ -151,6 +151,23 @@ uint32_t common_length(const unsigned char* a, const unsigned char* b, uint32_t 
   }
   while (k < limit && a[k] == b[k]) ++k;
   return k;
+}
+
+// The same, sixteen at a time where SSE2 is there.
+uint32_t common_length(const unsigned char* a, const unsigned char* b, uint32_t limit) {
+#if defined(__SSE2__)
+  uint32_t k = 0;
+  for (; k + 16 <= limit; k += 16) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a + k));
+    const __m128i y = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + k));
+    const uint32_t differ =
+        ~static_cast<uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(x, y))) & 0xffff;
+    if (differ != 0) return k + static_cast<uint32_t>(__builtin_ctz(differ));
+  }
+  return k + common_length_plain(a + k, b + k, limit - k);
+#else
+  return common_length_plain(a, b, limit);
+#endif
 }
 
 // The first p in [begin, end) where the kMinMatch bytes at a + p equal those `distance` back,
@@ -302,7 +319,8 @@ void HintedDeflater::add(std::span<const unsigned char> data, std::span<const De
     for (size_t j = h; j < hints.size() && hints[j].begin <= i; ++j) {
       const uint32_t d = hints[j].distance;
       if (hints[j].end <= i || d < 1 || d > kWindow || d > base + i) continue;
-      const uint32_t length = common_length(at, at - d, limit);
+      const uint32_t length =
+          plain_ ? common_length_plain(at, at - d, limit) : common_length(at, at - d, limit);
       if (length > best_length) {
         best_length = length;
         best_distance = d;
@@ -312,7 +330,7 @@ void HintedDeflater::add(std::span<const unsigned char> data, std::span<const De
     if (best_length >= kMinMatch) {
       emit_match(best_length, best_distance);
       i += best_length;
-    } else if (!skip_literals_) {
+    } else if (plain_) {
       emit_literals(data.data() + i++, 1);
     } else {
       const uint32_t next = next_candidate(stream + base, n, i, hints.subspan(h), base);

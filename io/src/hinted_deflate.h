@@ -41,10 +41,11 @@ class HintedDeflater {
   // Compressed bytes produced so far; the caller may take them and clear() the vector.
   std::vector<unsigned char>& output() { return out_; }
 
-  // Where no hint matches at a byte, add() looks for the next byte where one could, with SIMD,
-  // and codes the bytes between as literals at once (on by default). Off, it tries the hints at
-  // every byte: the plain path, the same stream (tests compare the two).
-  void set_skip_literals(bool skip) { skip_literals_ = skip; }
+  // The fast path (the default) compares bytes sixteen at a time with SIMD, and where no hint
+  // matches at a byte, looks for the next byte where one could and codes the bytes between as
+  // literals at once. The plain path compares eight bytes at a time and tries the hints at every
+  // byte: the same stream (tests compare the two).
+  void set_plain(bool plain) { plain_ = plain; }
 
  private:
   // The first byte after i of the chunk `a` (n bytes, `base` bytes of stream before it) where
@@ -69,7 +70,7 @@ class HintedDeflater {
   size_t scratch_size_ = 0;
   uint64_t bit_buffer_ = 0;
   int bit_count_ = 0;
-  bool skip_literals_ = true;
+  bool plain_ = false;
 };
 
 }  // namespace blendtile

@@ -74,16 +74,17 @@ TEST(HintedDeflate, WrongHintsCostOnlySize) {
   EXPECT_EQ(inflate_raw(deflate_chunks(chunks, hints), all.size()), all);
 }
 
-// Skipping the bytes where no hint can match (the default) against trying the hints at every
-// byte: the same stream, whatever the hints. Data of few values, so that hints, right or wrong,
-// find matches of every length; hints at the chunk's ends, alternatives over the same bytes,
-// distances past the window and before the stream's start, chunks of a few bytes.
+// The fast path (SIMD compares, the bytes where no hint can match skipped) against the plain one
+// (eight bytes at a time, the hints tried at every byte): the same stream, whatever the hints. Data
+// of few values, so that hints, right or wrong, find matches of every length; hints at the chunk's
+// ends, alternatives over the same bytes, distances past the window and before the stream's start,
+// chunks of a few bytes.
 TEST(HintedDeflate, SkippedLiteralsGiveThePlainStream) {
   for (unsigned seed = 0; seed < 40; ++seed) {
     std::mt19937 rng(seed);
     auto below = [&](uint32_t m) { return static_cast<uint32_t>(rng() % m); };
     HintedDeflater fast(1024 + seed * 300), plain(1024 + seed * 300);
-    plain.set_skip_literals(false);
+    plain.set_plain(true);
     ByteVector all;
     for (int r = 0; r < 30; ++r) {
       const uint32_t size = below(4) == 0 ? below(5) : 200 + below(3000);
