@@ -46,17 +46,37 @@ MapSamples store_cell_samples(std::span<const float* const> tiles, int width, in
   t.pixel_bytes = static_cast<size_t>(channels) * (bits / 8);
   t.row_bytes = static_cast<size_t>(width) * t.pixel_bytes;
   const size_t samples = static_cast<size_t>(width) * height * channels;
-  for (const float* tile : tiles) {
-    std::vector<uint8_t> raw(t.row_bytes * height), filtered(raw.size());
-    store_png_samples(tile, samples, bits, raw.data());
-    for (int y = 0; y < height; ++y) {
-      const uint8_t* r = raw.data() + y * t.row_bytes;
-      paeth_filter(r, y > 0 ? r - t.row_bytes : nullptr, 0, t.row_bytes, t.pixel_bytes,
-                   filtered.data() + y * t.row_bytes);
-    }
-    t.raw.push_back(std::move(raw));
-    t.filtered.push_back(std::move(filtered));
+  const int count = static_cast<int>(tiles.size());
+  t.raw.resize(count);
+  t.filtered.resize(count);
+  // Every tile's rows on every thread: each row stored, then (once all are) filtered against
+  // the one above.
+  constexpr int kGrainRows = 16;
+  const int bands = (height + kGrainRows - 1) / kGrainRows;
+  const size_t row_samples = static_cast<size_t>(width) * channels;
+  for (int v = 0; v < count; ++v) {
+    t.raw[v].resize(t.row_bytes * height);
+    t.filtered[v].resize(t.row_bytes * height);
   }
+  parallel_for(count * bands, 1, [&](int begin, int end) {
+    for (int b = begin; b < end; ++b) {
+      const int v = b / bands, y0 = (b % bands) * kGrainRows,
+                y1 = std::min(height, y0 + kGrainRows);
+      store_png_samples(tiles[v] + y0 * row_samples, (y1 - y0) * row_samples, bits,
+                        t.raw[v].data() + y0 * t.row_bytes);
+    }
+  });
+  parallel_for(count * bands, 1, [&](int begin, int end) {
+    for (int b = begin; b < end; ++b) {
+      const int v = b / bands, y0 = (b % bands) * kGrainRows,
+                y1 = std::min(height, y0 + kGrainRows);
+      for (int y = y0; y < y1; ++y) {
+        const uint8_t* r = t.raw[v].data() + y * t.row_bytes;
+        paeth_filter(r, y > 0 ? r - t.row_bytes : nullptr, 0, t.row_bytes, t.pixel_bytes,
+                     t.filtered[v].data() + y * t.row_bytes);
+      }
+    }
+  });
   return t;
 }
 
