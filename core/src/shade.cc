@@ -246,7 +246,7 @@ ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
     // edges when the variants share them; else rows() recomputes the edges from their real
     // neighbours.
     edges_apart_ = !edges_shared(variants);
-    shaded_tiles_.resize(tile_floats * variants.size());
+    allocate_shaded_tiles(tile_floats * variants.size());
     parallel_for(static_cast<int>(variants.size()) * tile_height_, 64, [&](int begin, int end) {
       std::vector<float> above(tile_width_ + 2), row(tile_width_ + 2), below(tile_width_ + 2);
       for (int r = begin; r < end; ++r) {
@@ -287,7 +287,7 @@ ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
   if (!shade_tiles) return;
   std::vector<float> tile_column(tile_width_);
   for (int x = 0; x < tile_width_; ++x) tile_column[x] = column_of(x);
-  shaded_tiles_.resize(tile_floats * variants.size());
+  allocate_shaded_tiles(tile_floats * variants.size());
   parallel_for(static_cast<int>(variants.size()) * tile_height_, 64, [&](int begin, int end) {
     for (int r = begin; r < end; ++r) {
       const int v = r / tile_height_, ty = r % tile_height_;
@@ -308,6 +308,12 @@ float ShadeRows::column_of(int64_t tile_x) const {
 }
 
 ShadeRows::~ShadeRows() = default;
+
+void ShadeRows::allocate_shaded_tiles(size_t floats) {
+  // Not zero-filled first: the shading writes every float, and its threads page the memory in.
+  shaded_storage_ = std::make_unique_for_overwrite<float[]>(floats);
+  shaded_tiles_ = {shaded_storage_.get(), floats};
+}
 
 void ShadeRows::shade_row(const float* m, const float* column, int width, int64_t y,
                           float* out) const {

@@ -129,8 +129,11 @@ class ShadeRows {
   std::unique_ptr<MapRows> source_;
   std::vector<float> column_;  // per column: marble's f X/W (in turns), wood's sin²(πX/W)
   static constexpr int kLutSteps = 4096;
-  std::vector<float> lut_;           // (kLutSteps + 1) × 3: the colour of u = i / kLutSteps
-  std::vector<float> shaded_tiles_;  // cells: each variant shaded, W × H × 3 each
+  std::vector<float> lut_;  // (kLutSteps + 1) × 3: the colour of u = i / kLutSteps
+  void allocate_shaded_tiles(size_t floats);
+  // Cells: each variant shaded, W × H × 3 each (empty if not), in shaded_storage_.
+  std::unique_ptr<float[]> shaded_storage_;
+  std::span<float> shaded_tiles_;
   // Normal: whether the cells' edge pixels need their neighbours read across the edge (the
   // variants differ on their edge rows or columns).
   bool edges_apart_ = false;
