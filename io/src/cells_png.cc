@@ -45,7 +45,6 @@ MapSamples store_cell_samples(std::span<const float* const> tiles, int width, in
   if (bits != 8 && bits != 16) return t;
   t.pixel_bytes = static_cast<size_t>(channels) * (bits / 8);
   t.row_bytes = static_cast<size_t>(width) * t.pixel_bytes;
-  const size_t samples = static_cast<size_t>(width) * height * channels;
   const int count = static_cast<int>(tiles.size());
   t.raw.resize(count);
   t.filtered.resize(count);
@@ -91,6 +90,14 @@ bool cells_png_applies(int tile_width, int channels, const MapOptions& map,
 
 namespace {
 
+// A run of a map row within one cell: where it starts in the row (bytes), its variant, its first
+// tile column and its length in pixels.
+struct Run {
+  size_t at_row;
+  int variant, tx, length;
+};
+constexpr size_t kMaxPixelBytes = 8;  // 4 channels of 16 bits
+
 // One stretch of rows deflated as a stream of its own: ends on a byte boundary (or the final
 // block), and its Adler-32.
 struct Segment {
@@ -117,8 +124,8 @@ void deflate_rows(const MapSamples& tiles, int tw, int th, const MapOptions& o,
   // when a tile height of rows fits its window.
   const bool vertical = static_cast<int64_t>(th) * static_cast<int64_t>(line) <= kWindow;
   std::vector<std::vector<int>> row_variants(vertical ? th : 0);
-  std::vector<int> variants_now;  // the row's runs: each one's variant, and where it starts
-  std::vector<size_t> run_starts;
+  std::vector<int> variants_now;  // the row's runs: each one's variant
+  std::vector<Run> runs;
   int64_t stream_pos = 0;
   if (y0 > 0) {  // the row above the stretch, for the Paeth filter
     const size_t tile_row = static_cast<size_t>(map_tile_row(o, th, y0 - 1)) * tiles.row_bytes;
@@ -133,14 +140,18 @@ void deflate_rows(const MapSamples& tiles, int tw, int th, const MapOptions& o,
     row[0] = 4;  // PNG filter type Paeth
     hints.clear();
     variants_now.clear();
-    run_starts.clear();
+    runs.clear();
+    // The row's own samples, for filtering it all (a tile's top row, the map's) and as the row
+    // above such a row; other rows filter their cells' first pixels from the tiles' samples.
+    const bool whole_row = ty == 0 || y == 0;
+    const bool keep_raw = whole_row || ty == th - 1;
     std::fill(seen.begin(), seen.end(), Seen{});
     for_each_cell_run(o, tw, th, k, y, [&](int v, int tx, int length, int x) {
       const size_t a = tx * px, b = (tx + length) * px, at_row = x * px;
-      std::memcpy(raw.data() + at_row, tiles.raw[v].data() + tile_row + a, b - a);
+      if (keep_raw) std::memcpy(raw.data() + at_row, tiles.raw[v].data() + tile_row + a, b - a);
       std::memcpy(filtered + at_row, tiles.filtered[v].data() + tile_row + a, b - a);
       variants_now.push_back(v);
-      run_starts.push_back(at_row);
+      runs.push_back({at_row, v, tx, length});
       const int64_t at = stream_pos + 1 + static_cast<int64_t>(at_row);
       // Where the same tile bytes were, in this variant first; then in the others, which share
       // the tile's border band.
@@ -158,11 +169,28 @@ void deflate_rows(const MapSamples& tiles, int tw, int th, const MapOptions& o,
       if (!s.valid || (a <= s.lo && s.hi <= b)) s = {at - static_cast<int64_t>(a), a, b, true};
     });
     // Pixels whose neighbours lie in another cell, or outside the map, are filtered here.
-    const uint8_t* up = y > 0 ? above.data() : nullptr;
-    if (ty == 0 || y == 0) {
-      paeth_filter(raw.data(), up, 0, raw.size(), px, filtered);
+    if (whole_row) {
+      paeth_filter(raw.data(), y > 0 ? above.data() : nullptr, 0, raw.size(), px, filtered);
     } else {
-      for (size_t start : run_starts) paeth_filter(raw.data(), up, start, start + px, px, filtered);
+      // The row above has the same cells (ty > 0): a cell's first pixel, the last of the cell to
+      // its left, and the two above them are the tiles' samples.
+      const size_t above_row = tile_row - tiles.row_bytes;
+      for (size_t r = 0; r < runs.size(); ++r) {
+        uint8_t pixels[2 * kMaxPixelBytes], up[2 * kMaxPixelBytes], out[2 * kMaxPixelBytes];
+        size_t at = 0;
+        if (r > 0) {
+          const Run& left = runs[r - 1];
+          const size_t last = static_cast<size_t>(left.tx + left.length - 1) * px;
+          std::memcpy(pixels, tiles.raw[left.variant].data() + tile_row + last, px);
+          std::memcpy(up, tiles.raw[left.variant].data() + above_row + last, px);
+          at = px;
+        }
+        const size_t first = static_cast<size_t>(runs[r].tx) * px;
+        std::memcpy(pixels + at, tiles.raw[runs[r].variant].data() + tile_row + first, px);
+        std::memcpy(up + at, tiles.raw[runs[r].variant].data() + above_row + first, px);
+        paeth_filter(pixels, up, at, at + px, px, out);
+        std::memcpy(filtered + runs[r].at_row, out + at, px);
+      }
     }
     if (vertical) {
       std::vector<int>& earlier = row_variants[ty];
@@ -176,7 +204,7 @@ void deflate_rows(const MapSamples& tiles, int tw, int th, const MapOptions& o,
     segment.bytes += row.size();
     deflater.add(row, hints);
     stream_pos += static_cast<int64_t>(row.size());
-    std::swap(raw, above);
+    if (keep_raw) std::swap(raw, above);
     emit(deflater.output());
   }
   if (last) {
