@@ -79,18 +79,15 @@ Result<Bytes> encode_to_bytes(std::span<const Plane> variants, const MapSamples*
                               const MapOptions& map, const EncodeOptions& e,
                               std::shared_ptr<const GaussianTiles> gaussian = nullptr) {
   if (bands_apply(map, e)) {
-    Bytes out;
-    BLENDTILE_RETURN_IF_ERROR(
-        encode_bands(MapRows(variants, map, std::move(gaussian)), e, append_to(out)));
-    return out;
+    const MapRows rows(variants, map, std::move(gaussian));
+    return collect_streamed([&](const ByteSink& sink) { return encode_bands(rows, e, sink); });
   }
   if (!map_fast_path_applies(variants, map, e)) {
     return encode_rows(map.width, map.height, 1, map_rows(variants, map, std::move(gaussian)), e);
   }
   BLENDTILE_RETURN_IF_ERROR(validate(e, 1));
-  Bytes out;
-  BLENDTILE_RETURN_IF_ERROR(encode_fast(variants, stored, map, e, append_to(out)));
-  return out;
+  return collect_streamed(
+      [&](const ByteSink& sink) { return encode_fast(variants, stored, map, e, sink); });
 }
 
 }  // namespace

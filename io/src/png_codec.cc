@@ -368,6 +368,31 @@ ByteSink append_to(Bytes& out) {
   };
 }
 
+Result<Bytes> collect_streamed(const std::function<Status(const ByteSink&)>& write) {
+  // Pieces under malloc's mmap threshold (the server's is 256 KiB), so their memory is the
+  // heap's, reused from one call to the next.
+  constexpr size_t kPieceBytes = 64 << 10;
+  std::vector<Bytes> pieces;
+  size_t total = 0;
+  BLENDTILE_RETURN_IF_ERROR(write([&](std::span<const unsigned char> b) {
+    total += b.size();
+    while (!b.empty()) {
+      if (pieces.empty() || pieces.back().size() == kPieceBytes) {
+        pieces.emplace_back().reserve(kPieceBytes);
+      }
+      Bytes& piece = pieces.back();
+      const size_t n = std::min(b.size(), kPieceBytes - piece.size());
+      piece.insert(piece.end(), b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n));
+      b = b.subspan(n);
+    }
+    return Status::Ok();
+  }));
+  Bytes out;
+  out.reserve(total);
+  for (const Bytes& piece : pieces) out.insert(out.end(), piece.begin(), piece.end());
+  return out;
+}
+
 Status write_streamed(const std::string& path,
                       const std::function<Status(const ByteSink&)>& write) {
   std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "wb"), std::fclose);

@@ -81,14 +81,10 @@ Result<Bytes> encode_shade(std::span<const Plane> variants, const MapOptions& ma
                            std::shared_ptr<const GaussianTiles> gaussian) {
   const ShadeRows rows(variants, map, shade, std::move(gaussian));
   if (cells_apply(rows, encode)) {
-    Bytes out;
-    BLENDTILE_RETURN_IF_ERROR(encode_cells(rows, encode, append_to(out)));
-    return out;
+    return collect_streamed([&](const ByteSink& sink) { return encode_cells(rows, encode, sink); });
   }
   if (bands_apply(encode)) {
-    Bytes out;
-    BLENDTILE_RETURN_IF_ERROR(encode_bands(rows, encode, append_to(out)));
-    return out;
+    return collect_streamed([&](const ByteSink& sink) { return encode_bands(rows, encode, sink); });
   }
   BandedRows bands(rows);
   return encode_rows(

@@ -183,5 +183,35 @@ TEST(PngCodec, AWideHeaderIsRefusedBeforeLibpngSizesItsRows) {
   }
 }
 
+// collect_streamed against append_to, the plain sink: the same bytes for writes of every size
+// around its pieces', and the writer's error back.
+TEST(PngCodec, CollectStreamedKeepsWhatAppendToKeeps) {
+  std::mt19937 rng(5);
+  std::vector<Bytes> writes;
+  for (size_t size : {0, 1, 7, 65535, 65536, 65537, 1, 300000, 131072, 3}) {
+    Bytes w(size);
+    for (auto& b : w) b = static_cast<unsigned char>(rng());
+    writes.push_back(w);
+  }
+  auto write_all = [&](const ByteSink& sink) {
+    for (const Bytes& w : writes) BLENDTILE_RETURN_IF_ERROR(sink(w));
+    return Status::Ok();
+  };
+  Bytes plain;
+  ASSERT_TRUE(write_all(append_to(plain)).ok());
+  Result<Bytes> collected = collect_streamed(write_all);
+  ASSERT_TRUE(collected.ok());
+  EXPECT_EQ(*collected, plain);
+  EXPECT_EQ(collected->capacity(), plain.size());
+  Result<Bytes> nothing = collect_streamed([](const ByteSink&) { return Status::Ok(); });
+  ASSERT_TRUE(nothing.ok());
+  EXPECT_TRUE(nothing->empty());
+  Result<Bytes> failed = collect_streamed([&](const ByteSink& sink) {
+    BLENDTILE_RETURN_IF_ERROR(write_all(sink));
+    return Status::NoSpace("full");
+  });
+  EXPECT_EQ(failed.status().code(), StatusCode::kNoSpace);
+}
+
 }  // namespace
 }  // namespace blendtile
