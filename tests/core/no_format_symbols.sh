@@ -19,9 +19,11 @@ if [[ -n "$found" ]]; then
   exit 1
 fi
 count=$(symbols "$core" | wc -l)
-# The search itself: the I/O library calls libpng and libdeflate and loads OpenImageIO.
+# The search itself: the I/O library calls libpng and libdeflate and loads OpenImageIO. (Listed
+# once: `grep -q` leaving a pipe early fails the pipe under pipefail, found or not.)
+io_symbols=$(symbols "$io")
 for expected in png_create_write_struct libdeflate_adler32 dlopen; do
-  symbols "$io" | grep -qx "$expected" || {
+  grep -x "$expected" <<<"$io_symbols" >/dev/null || {
     echo "the check found no '$expected' in $io, where it is: the search is broken"
     exit 1
   }
