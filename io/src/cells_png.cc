@@ -4,8 +4,11 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include "blendtile/map_layout.h"
@@ -19,7 +22,6 @@ namespace {
 
 constexpr uint32_t kWindow = 32768;
 constexpr size_t kChunkBytes = 256 << 10;  // IDAT chunks of about this size
-constexpr int kStretchGroup = 16;          // stretches deflated together, then written
 
 void put_u32(std::vector<unsigned char>& out, uint32_t v) {
   for (int shift = 24; shift >= 0; shift -= 8)
@@ -43,18 +45,37 @@ MapSamples store_cell_samples(std::span<const float* const> tiles, int width, in
   if (bits != 8 && bits != 16) return t;
   t.pixel_bytes = static_cast<size_t>(channels) * (bits / 8);
   t.row_bytes = static_cast<size_t>(width) * t.pixel_bytes;
-  const size_t samples = static_cast<size_t>(width) * height * channels;
-  for (const float* tile : tiles) {
-    std::vector<uint8_t> raw(t.row_bytes * height), filtered(raw.size());
-    store_png_samples(tile, samples, bits, raw.data());
-    for (int y = 0; y < height; ++y) {
-      const uint8_t* r = raw.data() + y * t.row_bytes;
-      paeth_filter(r, y > 0 ? r - t.row_bytes : nullptr, 0, t.row_bytes, t.pixel_bytes,
-                   filtered.data() + y * t.row_bytes);
-    }
-    t.raw.push_back(std::move(raw));
-    t.filtered.push_back(std::move(filtered));
+  const int count = static_cast<int>(tiles.size());
+  t.raw.resize(count);
+  t.filtered.resize(count);
+  // Every tile's rows on every thread: each row stored, then (once all are) filtered against
+  // the one above.
+  constexpr int kGrainRows = 16;
+  const int bands = (height + kGrainRows - 1) / kGrainRows;
+  const size_t row_samples = static_cast<size_t>(width) * channels;
+  for (int v = 0; v < count; ++v) {
+    t.raw[v].resize(t.row_bytes * height);
+    t.filtered[v].resize(t.row_bytes * height);
   }
+  parallel_for(count * bands, 1, [&](int begin, int end) {
+    for (int b = begin; b < end; ++b) {
+      const int v = b / bands, y0 = (b % bands) * kGrainRows,
+                y1 = std::min(height, y0 + kGrainRows);
+      store_png_samples(tiles[v] + y0 * row_samples, (y1 - y0) * row_samples, bits,
+                        t.raw[v].data() + y0 * t.row_bytes);
+    }
+  });
+  parallel_for(count * bands, 1, [&](int begin, int end) {
+    for (int b = begin; b < end; ++b) {
+      const int v = b / bands, y0 = (b % bands) * kGrainRows,
+                y1 = std::min(height, y0 + kGrainRows);
+      for (int y = y0; y < y1; ++y) {
+        const uint8_t* r = t.raw[v].data() + y * t.row_bytes;
+        paeth_filter(r, y > 0 ? r - t.row_bytes : nullptr, 0, t.row_bytes, t.pixel_bytes,
+                     t.filtered[v].data() + y * t.row_bytes);
+      }
+    }
+  });
   return t;
 }
 
@@ -68,6 +89,14 @@ bool cells_png_applies(int tile_width, int channels, const MapOptions& map,
 }
 
 namespace {
+
+// A run of a map row within one cell: where it starts in the row (bytes), its variant, its first
+// tile column and its length in pixels.
+struct Run {
+  size_t at_row;
+  int variant, tx, length;
+};
+constexpr size_t kMaxPixelBytes = 8;  // 4 channels of 16 bits
 
 // One stretch of rows deflated as a stream of its own: ends on a byte boundary (or the final
 // block), and its Adler-32.
@@ -95,8 +124,8 @@ void deflate_rows(const MapSamples& tiles, int tw, int th, const MapOptions& o,
   // when a tile height of rows fits its window.
   const bool vertical = static_cast<int64_t>(th) * static_cast<int64_t>(line) <= kWindow;
   std::vector<std::vector<int>> row_variants(vertical ? th : 0);
-  std::vector<int> variants_now;  // the row's runs: each one's variant, and where it starts
-  std::vector<size_t> run_starts;
+  std::vector<int> variants_now;  // the row's runs: each one's variant
+  std::vector<Run> runs;
   int64_t stream_pos = 0;
   if (y0 > 0) {  // the row above the stretch, for the Paeth filter
     const size_t tile_row = static_cast<size_t>(map_tile_row(o, th, y0 - 1)) * tiles.row_bytes;
@@ -111,14 +140,18 @@ void deflate_rows(const MapSamples& tiles, int tw, int th, const MapOptions& o,
     row[0] = 4;  // PNG filter type Paeth
     hints.clear();
     variants_now.clear();
-    run_starts.clear();
+    runs.clear();
+    // The row's own samples, for filtering it all (a tile's top row, the map's) and as the row
+    // above such a row; other rows filter their cells' first pixels from the tiles' samples.
+    const bool whole_row = ty == 0 || y == 0;
+    const bool keep_raw = whole_row || ty == th - 1;
     std::fill(seen.begin(), seen.end(), Seen{});
     for_each_cell_run(o, tw, th, k, y, [&](int v, int tx, int length, int x) {
       const size_t a = tx * px, b = (tx + length) * px, at_row = x * px;
-      std::memcpy(raw.data() + at_row, tiles.raw[v].data() + tile_row + a, b - a);
+      if (keep_raw) std::memcpy(raw.data() + at_row, tiles.raw[v].data() + tile_row + a, b - a);
       std::memcpy(filtered + at_row, tiles.filtered[v].data() + tile_row + a, b - a);
       variants_now.push_back(v);
-      run_starts.push_back(at_row);
+      runs.push_back({at_row, v, tx, length});
       const int64_t at = stream_pos + 1 + static_cast<int64_t>(at_row);
       // Where the same tile bytes were, in this variant first; then in the others, which share
       // the tile's border band.
@@ -136,11 +169,28 @@ void deflate_rows(const MapSamples& tiles, int tw, int th, const MapOptions& o,
       if (!s.valid || (a <= s.lo && s.hi <= b)) s = {at - static_cast<int64_t>(a), a, b, true};
     });
     // Pixels whose neighbours lie in another cell, or outside the map, are filtered here.
-    const uint8_t* up = y > 0 ? above.data() : nullptr;
-    if (ty == 0 || y == 0) {
-      paeth_filter(raw.data(), up, 0, raw.size(), px, filtered);
+    if (whole_row) {
+      paeth_filter(raw.data(), y > 0 ? above.data() : nullptr, 0, raw.size(), px, filtered);
     } else {
-      for (size_t start : run_starts) paeth_filter(raw.data(), up, start, start + px, px, filtered);
+      // The row above has the same cells (ty > 0): a cell's first pixel, the last of the cell to
+      // its left, and the two above them are the tiles' samples.
+      const size_t above_row = tile_row - tiles.row_bytes;
+      for (size_t r = 0; r < runs.size(); ++r) {
+        uint8_t pixels[2 * kMaxPixelBytes], up[2 * kMaxPixelBytes], out[2 * kMaxPixelBytes];
+        size_t at = 0;
+        if (r > 0) {
+          const Run& left = runs[r - 1];
+          const size_t last = static_cast<size_t>(left.tx + left.length - 1) * px;
+          std::memcpy(pixels, tiles.raw[left.variant].data() + tile_row + last, px);
+          std::memcpy(up, tiles.raw[left.variant].data() + above_row + last, px);
+          at = px;
+        }
+        const size_t first = static_cast<size_t>(runs[r].tx) * px;
+        std::memcpy(pixels + at, tiles.raw[runs[r].variant].data() + tile_row + first, px);
+        std::memcpy(up + at, tiles.raw[runs[r].variant].data() + above_row + first, px);
+        paeth_filter(pixels, up, at, at + px, px, out);
+        std::memcpy(filtered + runs[r].at_row, out + at, px);
+      }
     }
     if (vertical) {
       std::vector<int>& earlier = row_variants[ty];
@@ -154,7 +204,7 @@ void deflate_rows(const MapSamples& tiles, int tw, int th, const MapOptions& o,
     segment.bytes += row.size();
     deflater.add(row, hints);
     stream_pos += static_cast<int64_t>(row.size());
-    std::swap(raw, above);
+    if (keep_raw) std::swap(raw, above);
     emit(deflater.output());
   }
   if (last) {
@@ -199,36 +249,52 @@ Status encode_cells_png(const MapSamples& tiles, int tw, int th, int channels, c
     idat.insert(idat.end(), all.deflated.begin(), all.deflated.end());
     adler = all.adler;
   } else {
-    // Stretches of rows of about stretch_bytes, deflated on every thread, a group at a time, and
-    // joined on byte boundaries: their bounds follow the image's size alone, so the bytes are the
-    // same for any thread count.
+    // Stretches of rows of about stretch_bytes, deflated on every thread and joined on byte
+    // boundaries: their bounds follow the image's size alone, so the bytes are the same for any
+    // thread count. Threads take the stretches in order, and whichever finds the next one to
+    // write done writes it, and any after it that are done too, while the others deflate on: no
+    // thread waits for the writing, and a stretch's bytes are freed once written.
     const size_t line = 1 + o.width * tiles.pixel_bytes;
     const int rows = static_cast<int>(std::max<size_t>(1, stretch_bytes / line));
     const int count = (o.height + rows - 1) / rows;
-    std::vector<Segment> group;
-    for (int first = 0; first < count && written.ok(); first += kStretchGroup) {
-      const int n = std::min(kStretchGroup, count - first);
-      group.assign(n, Segment{});
-      parallel_for(n, 1, [&](int begin, int end) {
-        for (int i = begin; i < end; ++i) {
-          const int s = first + i, y0 = s * rows, y1 = std::min(o.height, y0 + rows);
-          Segment& segment = group[i];
-          // A deflater per thread, kept: a new one's buffers would be paged in each time.
-          thread_local HintedDeflater deflater;
-          deflater.reset(static_cast<size_t>(e.map_deflate_block_symbols));
-          deflate_rows(tiles, tw, th, o, e, y0, y1, s + 1 == count, deflater, segment,
-                       [&](std::vector<unsigned char>& out) {
-                         segment.deflated.insert(segment.deflated.end(), out.begin(), out.end());
-                         out.clear();
-                       });
-        }
-      });
-      for (Segment& segment : group) {
+    std::vector<Segment> segments(count);
+    const std::unique_ptr<std::atomic<bool>[]> done(new std::atomic<bool>[count]);
+    for (int s = 0; s < count; ++s) done[s].store(false, std::memory_order_relaxed);
+    std::atomic<bool> failed{false};
+    std::mutex writing;  // guards next, adler, idat and written, and serializes the sink's calls
+    int next = 0;        // the first stretch not yet written
+    auto write_done = [&] {
+      for (; next < count && done[next].load(std::memory_order_acquire); ++next) {
+        Segment& segment = segments[next];
         adler = static_cast<uint32_t>(
             adler32_combine(adler, segment.adler, static_cast<z_off_t>(segment.bytes)));
         emit(segment.deflated);
+        segment = Segment{};
       }
-    }
+      if (!written.ok()) failed.store(true, std::memory_order_relaxed);
+    };
+    parallel_for(count, 1, [&](int begin, int end) {
+      for (int s = begin; s < end; ++s) {
+        if (failed.load(std::memory_order_relaxed)) return;
+        const int y0 = s * rows, y1 = std::min(o.height, y0 + rows);
+        Segment& segment = segments[s];
+        // A deflater per thread, kept: a new one's buffers would be paged in each time.
+        thread_local HintedDeflater deflater;
+        deflater.reset(static_cast<size_t>(e.map_deflate_block_symbols));
+        deflate_rows(tiles, tw, th, o, e, y0, y1, s + 1 == count, deflater, segment,
+                     [&](std::vector<unsigned char>& out) {
+                       segment.deflated.insert(segment.deflated.end(), out.begin(), out.end());
+                       out.clear();
+                     });
+        done[s].store(true, std::memory_order_release);
+        // Another thread writing now will find this stretch done, or leave it to the next
+        // stretch's thread, or to the caller below.
+        std::unique_lock lock(writing, std::try_to_lock);
+        if (lock.owns_lock()) write_done();
+      }
+    });
+    std::lock_guard lock(writing);
+    write_done();
   }
   BLENDTILE_RETURN_IF_ERROR(written);
   put_u32(idat, adler);
