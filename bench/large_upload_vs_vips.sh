@@ -105,7 +105,7 @@ row("decode to luma (score big.png) vs vips colourspace b-w", "score", "vips_gre
 row("tile 4096x4096 from big.png vs vips grey+float+convsep 32 taps+PNG", "tile_png",
     "vips_tile_png", "target time <= 0.5, <= 16 B/pixel")
 row("tile 4096x4096 from big.jpg vs the same from big.jpg", "tile_jpg", "vips_tile_jpg",
-    "target time <= 0.5, <= 16 B/pixel")
+    "no target: the issue sets the PNG's; a JPEG decodes whole, through OpenImageIO")
 c = "crop_1024"
 print(f"   tile --size 1024 (a centre crop) of big.png: {t[c]:.3f} s, {mb(peak[c])} "
       f"({peak[c] / pixels:.1f} B/source pixel)   (target <= 0.3 s)")
