@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "blendtile/parallel.h"
+#include "joined_worker.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -418,21 +419,7 @@ Status png_read_plain_rows(std::span<const unsigned char> bytes, size_t idat_at,
     } catch (const std::system_error&) {  // no thread to be had: the caller inflates too
       threaded = false;
     }
-    // However this scope is left (a row's consumer may throw), the inflating thread is told to
-    // stop and joined first.
-    struct Joined {
-      Ring& ring;
-      std::thread& thread;
-      ~Joined() {
-        if (!thread.joinable()) return;
-        {
-          std::lock_guard lock(ring.mutex);
-          ring.abandoned = true;
-        }
-        ring.changed.notify_all();
-        thread.join();
-      }
-    } joined{ring, inflating};
+    const JoinedWorker joined(ring, inflating);  // however this scope is left
     for (int i = 0; threaded && ok && i < block_count; ++i) {
       {
         std::unique_lock lock(ring.mutex);

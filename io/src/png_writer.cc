@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "blendtile/parallel.h"
+#include "joined_worker.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -389,21 +390,7 @@ Status png_encode_pipelined(int width, int height, int channels, const RowSource
     } catch (const std::system_error&) {  // no thread to be had: the caller deflates too
       threaded = false;
     }
-    // However this scope is left (the RowSource or the sink may throw), the deflating thread is
-    // told to stop and joined first.
-    struct Joined {
-      Ring& ring;
-      std::thread& thread;
-      ~Joined() {
-        if (!thread.joinable()) return;
-        {
-          std::lock_guard lock(ring.mutex);
-          ring.abandoned = true;
-        }
-        ring.changed.notify_all();
-        thread.join();
-      }
-    } joined{ring, deflating};
+    const JoinedWorker joined(ring, deflating);  // however this scope is left
     bool stopped = false;
     for (int i = 0; threaded && !stopped && i < block_count; ++i) {
       {
