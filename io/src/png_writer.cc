@@ -14,6 +14,7 @@
 
 #include "blendtile/parallel.h"
 #include "joined_worker.h"
+#include "png_bands.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -30,25 +31,16 @@ constexpr size_t kChunkData = 8192;  // libpng's PNG_ZBUF_SIZE: every IDAT but t
 // The "minimum sum of absolute differences" heuristic's cost of one filtered byte.
 inline unsigned cost(uint8_t v) { return v < 128 ? v : 256 - v; }
 
-inline uint8_t paeth(int a, int b, int c) {
-  const int p = b - c, q = a - c;
-  const int pa = p < 0 ? -p : p, pb = q < 0 ? -q : q, pc = p + q < 0 ? -(p + q) : p + q;
-  return static_cast<uint8_t>(pa <= pb && pa <= pc ? a : pb <= pc ? b : c);
-}
-
-// Filters row (type 1–4) into out: the plain formula for the first pixel, whose left and
-// upper-left neighbours are 0, and for tails; SSE2 over 16 bytes (Paeth: 8) at a time elsewhere.
-// Every byte depends on the unfiltered row alone, so the lanes are independent.
+// Filters row (type 1–4) into out. Paeth is the map writers' (png_bands.h); Sub, Up and Avg
+// take the plain formula for the first pixel, whose left neighbour is 0, and for tails, SSE2
+// over 16 bytes at a time elsewhere: every byte depends on the unfiltered row alone.
 void apply_filter(int type, const uint8_t* row, const uint8_t* above, size_t n, size_t bpp,
                   uint8_t* out) {
+  if (type == 4) return paeth_filter(row, above, 0, n, bpp, out);
   auto plain = [&](size_t i) {
     const int left = i < bpp ? 0 : row[i - bpp];
     const int up = above[i];
-    const int corner = i < bpp ? 0 : above[i - bpp];
-    const int predicted = type == 1   ? left
-                          : type == 2 ? up
-                          : type == 3 ? (left + up) / 2
-                                      : paeth(left, up, corner);
+    const int predicted = type == 1 ? left : type == 2 ? up : (left + up) / 2;
     out[i] = static_cast<uint8_t>(row[i] - predicted);
   };
   size_t i = 0;
@@ -57,40 +49,18 @@ void apply_filter(int type, const uint8_t* row, const uint8_t* above, size_t n, 
   auto load = [](const uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
   auto store = [](uint8_t* p, __m128i v) { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), v); };
   const __m128i one = _mm_set1_epi8(1);
-  if (type == 4) {
-    const __m128i zero = _mm_setzero_si128();
-    auto widen = [&](const uint8_t* p) {
-      return _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)), zero);
-    };
-    auto magnitude = [&](__m128i v) { return _mm_max_epi16(v, _mm_sub_epi16(zero, v)); };
-    for (; i + 8 <= n; i += 8) {
-      const __m128i a = widen(row + i - bpp), b = widen(above + i), c = widen(above + i - bpp);
-      const __m128i p = _mm_sub_epi16(b, c), q = _mm_sub_epi16(a, c);
-      const __m128i pa = magnitude(p), pb = magnitude(q), pc = magnitude(_mm_add_epi16(p, q));
-      const __m128i not_a = _mm_or_si128(_mm_cmpgt_epi16(pa, pb), _mm_cmpgt_epi16(pa, pc));
-      const __m128i c_not_b = _mm_cmpgt_epi16(pb, pc);
-      const __m128i bc = _mm_or_si128(_mm_and_si128(c_not_b, c), _mm_andnot_si128(c_not_b, b));
-      const __m128i predicted = _mm_or_si128(_mm_and_si128(not_a, bc), _mm_andnot_si128(not_a, a));
-      const __m128i bytes = _mm_packus_epi16(predicted, predicted);
-      _mm_storel_epi64(
-          reinterpret_cast<__m128i*>(out + i),
-          _mm_sub_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(row + i)), bytes));
+  for (; i + 16 <= n; i += 16) {
+    const __m128i x = load(row + i);
+    __m128i predicted;
+    if (type == 1) {
+      predicted = load(row + i - bpp);
+    } else if (type == 2) {
+      predicted = load(above + i);
+    } else {  // the floor of the mean: _mm_avg_epu8 rounds up, where the sum is odd
+      const __m128i left = load(row + i - bpp), up = load(above + i);
+      predicted = _mm_sub_epi8(_mm_avg_epu8(left, up), _mm_and_si128(_mm_xor_si128(left, up), one));
     }
-  } else {
-    for (; i + 16 <= n; i += 16) {
-      const __m128i x = load(row + i);
-      __m128i predicted;
-      if (type == 1) {
-        predicted = load(row + i - bpp);
-      } else if (type == 2) {
-        predicted = load(above + i);
-      } else {  // the floor of the mean: _mm_avg_epu8 rounds up, where the sum is odd
-        const __m128i left = load(row + i - bpp), up = load(above + i);
-        predicted =
-            _mm_sub_epi8(_mm_avg_epu8(left, up), _mm_and_si128(_mm_xor_si128(left, up), one));
-      }
-      store(out + i, _mm_sub_epi8(x, predicted));
-    }
+    store(out + i, _mm_sub_epi8(x, predicted));
   }
 #endif
   for (; i < n; ++i) plain(i);
@@ -118,19 +88,6 @@ void put_be32(uint32_t v, unsigned char* out) {
   out[1] = static_cast<unsigned char>(v >> 16);
   out[2] = static_cast<unsigned char>(v >> 8);
   out[3] = static_cast<unsigned char>(v);
-}
-
-void append_chunk(Bytes& out, const char* type, const unsigned char* data, size_t size) {
-  unsigned char head[8];
-  put_be32(static_cast<uint32_t>(size), head);
-  std::memcpy(head + 4, type, 4);
-  out.insert(out.end(), head, head + 8);
-  out.insert(out.end(), data, data + size);
-  uLong crc = crc32(0L, head + 4, 4);
-  if (size > 0) crc = crc32(crc, data, static_cast<uInt>(size));
-  unsigned char tail[4];
-  put_be32(static_cast<uint32_t>(crc), tail);
-  out.insert(out.end(), tail, tail + 4);
 }
 
 // libpng's optimize_cmf: the zlib header of a small image's first IDAT names the least window
@@ -212,7 +169,9 @@ class IdatDeflater {
   void emit(size_t size, Bytes& chunks) {
     if (first_) optimize_cmf(buffer_, image_size_);
     first_ = false;
-    append_chunk(chunks, "IDAT", buffer_, size);
+    // On the deflating thread, into `chunks`: the caller's thread hands them to the sink.
+    // (append_to's sink cannot fail.)
+    (void)write_png_chunk(append_to(chunks), "IDAT", {buffer_, size});
   }
   bool fail(const char* why) {
     error_ = why;
@@ -293,7 +252,8 @@ Status png_encode_pipelined(int width, int height, int channels, const RowSource
   IdatDeflater deflater(o, image_size);
   if (!deflater.started()) return Status::Internal("zlib could not start");
 
-  Bytes head = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  BLENDTILE_RETURN_IF_ERROR(sink(kSignature));
   unsigned char ihdr[13];
   put_be32(static_cast<uint32_t>(width), ihdr);
   put_be32(static_cast<uint32_t>(height), ihdr + 4);
@@ -301,8 +261,7 @@ Status png_encode_pipelined(int width, int height, int channels, const RowSource
   ihdr[8] = static_cast<unsigned char>(o.bits);
   ihdr[9] = kColourTypes[channels - 1];
   ihdr[10] = ihdr[11] = ihdr[12] = 0;
-  append_chunk(head, "IHDR", ihdr, sizeof ihdr);
-  BLENDTILE_RETURN_IF_ERROR(sink(head));
+  BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IHDR", ihdr));
 
   const int rows_per_block =
       static_cast<int>(std::clamp<size_t>(writer.block_bytes / stride, 1, height));
@@ -434,9 +393,7 @@ Status png_encode_pipelined(int width, int height, int channels, const RowSource
     const std::string& why = ring.error.empty() ? deflater.error() : ring.error;
     return Status::IoError("cannot write the png image: " + why);
   }
-  Bytes tail;
-  append_chunk(tail, "IEND", nullptr, 0);
-  return sink(tail);
+  return write_png_chunk(sink, "IEND", {});
 }
 
 }  // namespace blendtile
