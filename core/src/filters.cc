@@ -198,15 +198,9 @@ Result<Plane> lowpass(Plane plane, Basis basis, int levels) {
   // Every plane made on the way down is kept for the way up (SparePlanes): the input, a half, a
   // quarter, … plane, under two planes at once (docs/design.md §2.12).
   SparePlanes spare;
-  Plane p = downsample(plane, spare);
-  spare.give(std::move(plane));
-  for (int l = 1; l < levels; ++l) {
-    Plane next = downsample(p, spare);
-    spare.give(std::move(p));
-    p = std::move(next);
-  }
-  for (int l = 0; l < levels; ++l) {
-    Plane next = upsample(p, spare);
+  Plane p = std::move(plane);
+  for (int pass = 0; pass < 2 * levels; ++pass) {
+    Plane next = pass < levels ? downsample(p, spare) : upsample(p, spare);
     spare.give(std::move(p));
     p = std::move(next);
   }
