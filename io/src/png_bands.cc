@@ -266,17 +266,20 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentBan
         const bool last_chunk = y0 + first + count == height;
         append_huffman_only(filtered, last_chunk, chunk.deflated);
         if (e.compression == 1) continue;
-        // Levels 2–9 search for matches too, and keep the smaller of the two.
+        // Levels 2–9 search for matches too, and keep the smaller of the two; a chunk whose
+        // first piece searched is no smaller than its share of the literals keeps the literals.
         searched.clear();
         const size_t pieces = (filtered.size() + kPieceBytes - 1) / kPieceBytes;
-        for (size_t p = 0, at = 0; p < pieces; ++p) {
+        bool pays = true;
+        for (size_t p = 0, at = 0; p < pieces && pays; ++p) {
           // Equal pieces, the first ones a byte longer.
           const size_t size = filtered.size() / pieces + (p < filtered.size() % pieces ? 1 : 0);
           append_deflate_piece(std::span(filtered).subspan(at, size), e.compression,
                                last_chunk && p + 1 == pieces, searched);
           at += size;
+          pays = p > 0 || searched.size() * filtered.size() < chunk.deflated.size() * size;
         }
-        if (searched.size() < chunk.deflated.size()) chunk.deflated.swap(searched);
+        if (pays && searched.size() < chunk.deflated.size()) chunk.deflated.swap(searched);
       }
     });
     for (const Chunk& chunk : chunks) {

@@ -237,6 +237,42 @@ TEST(PngBands, SearchedPiecesWinWhereRowsRepeat) {
   EXPECT_TRUE(same_pixels(decoded(searched), decoded(*plain)));
 }
 
+// One chunk (16 lines of 4001 bytes) whose first piece (two lines) is noise and whose other
+// lines repeat: the first piece searched saves nothing, so the chunk keeps its literals, as at
+// level 1, although a search of the rest would have won. The same rows with the repeating lines
+// first are searched.
+TEST(PngBands, ChunkWhoseFirstPieceGainsNothingKeepsItsLiterals) {
+  const int w = 4000, h = 16;
+  auto rows_with_noise_at = [](int noisy_first) {
+    return [noisy_first](int y, float* row) {
+      std::mt19937 rng(static_cast<uint32_t>(y));
+      std::uniform_real_distribution<float> noise(0.0f, 1.0f);
+      const bool noisy = noisy_first ? y < 2 : y >= h - 2;
+      for (int x = 0; x < w; ++x) {
+        row[x] = noisy ? noise(rng) : static_cast<float>((x * 7) % 37) / 36.0f;
+      }
+    };
+  };
+  EncodeOptions e;
+  for (const bool noisy_first : {true, false}) {
+    const auto rows = rows_with_noise_at(noisy_first);
+    Bytes literal, searched;
+    e.compression = 1;
+    ASSERT_TRUE(png_encode_bands(w, h, 1, rows, e, append_to(literal)).ok());
+    e.compression = 6;
+    ASSERT_TRUE(png_encode_bands(w, h, 1, rows, e, append_to(searched)).ok());
+    if (noisy_first) {
+      // The same deflate data; only the zlib header's level differs.
+      EXPECT_EQ(searched.size(), literal.size());
+    } else {
+      EXPECT_LT(searched.size() * 2, literal.size());
+    }
+    Result<Bytes> plain = encode_rows(w, h, 1, rows, e);
+    ASSERT_TRUE(plain.ok());
+    EXPECT_TRUE(same_pixels(decoded(searched), decoded(*plain))) << noisy_first;
+  }
+}
+
 TEST(PngBands, RefusesWhatItDoesNotWrite) {
   EncodeOptions e;
   e.compression = 0;
