@@ -264,7 +264,10 @@ paths:
           (M clamped to [0, 1]) from sky to white through `stops`. normal: M as a height field, a tangent-space normal
           n ∝ (−s ∂M/∂x, ±s ∂M/∂y, 1) from central differences on the plane (a window's edge
           pixels use their real neighbours, so pieces join exactly), RGB = (n + 1)/2. An option
-          that does not apply to fn gets 422 naming it.
+          that does not apply to fn gets 422 naming it. An 8-bit PNG (compression 1–9) of ramp,
+          marble, wood or clouds is indexed-colour where the ramp's colours fit a palette of 256,
+          each within one level of the RGB colour: a third of the bytes; decoders give RGB, and
+          bits=16 is RGB.
         schema: {type: string, enum: [ramp, marble, wood, clouds, normal]}
       - name: stops
         in: query

@@ -15,6 +15,7 @@ add_library(blendtile_io
   src/png_rows.cc
   src/png_writer.cc
   src/shade_encode.cc
+  src/shade_palette.cc
 )
 add_library(blendtile::io ALIAS blendtile_io)
 target_include_directories(blendtile_io

@@ -223,6 +223,7 @@ ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
     : variants_(variants),
       map_(map),
       shade_(resolved(shade)),
+      colours_(shade_),
       tile_width_(variants[0].width()),
       tile_height_(variants[0].height()) {
   MapOptions source = map;
@@ -266,32 +267,17 @@ ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
   column_.resize(map.width);
   for (int i = 0; i < map.width; ++i)
     column_[i] = column_of(periodic_index(map.x + i, tile_width_));
-  // The colour of each u in [0, 1] on a grid of kLutSteps: the ramp of u, or for marble of
-  // ½ + ½ sin(2πu) (u the phase in turns), for clouds of the soft threshold of u.
-  const BlendOptions threshold{1.0 - shade_.cover, shade_.softness};
-  lut_.resize(3 * (kLutSteps + 1));
-  for (int i = 0; i <= kLutSteps; ++i) {
-    const double u = static_cast<double>(i) / kLutSteps;
-    float v = static_cast<float>(u);
-    if (shade_.function == ShadeFunction::kMarble) {
-      v = static_cast<float>(0.5 + 0.5 * std::sin(2.0 * std::numbers::pi * u));
-    } else if (shade_.function == ShadeFunction::kClouds) {
-      v = blend_weight(v, threshold);
-    }
-    const std::array<float, 3> c = ramp_color(shade_.stops, v);
-    std::copy(c.begin(), c.end(), lut_.begin() + 3 * i);
-  }
+  tile_column_.resize(tile_width_);
+  for (int x = 0; x < tile_width_; ++x) tile_column_[x] = column_of(x);
   // A cells map shows each variant at its own tile coordinates, so its shaded rows are the
   // shaded variants' rows: shade those once (the same operations on the same values, so the same
   // floats) and copy, as the map itself does.
   if (!shade_tiles) return;
-  std::vector<float> tile_column(tile_width_);
-  for (int x = 0; x < tile_width_; ++x) tile_column[x] = column_of(x);
   allocate_shaded_tiles(tile_floats * variants.size());
   parallel_for(static_cast<int>(variants.size()) * tile_height_, 64, [&](int begin, int end) {
     for (int r = begin; r < end; ++r) {
       const int v = r / tile_height_, ty = r % tile_height_;
-      shade_row(variants[v].row(ty), tile_column.data(), tile_width_, ty,
+      shade_row(variants[v].row(ty), tile_column_.data(), tile_width_, ty,
                 shaded_tiles_.data() + tile_floats * v + size_t(ty) * tile_width_ * kShadeChannels);
     }
   });
@@ -315,24 +301,14 @@ void ShadeRows::allocate_shaded_tiles(size_t floats) {
   shaded_tiles_ = {shaded_storage_.get(), floats};
 }
 
-void ShadeRows::shade_row(const float* m, const float* column, int width, int64_t y,
-                          float* out) const {
-  const float* lut = lut_.data();
-  // Linear between the grid's colours: exact where the function is linear (a ramp between
-  // stops), within (2π/kLutSteps)²/8 of marble's sine.
-  auto put = [&](int i, float u) {
-    const float p = u * kLutSteps;
-    const int j = std::min(static_cast<int>(p), kLutSteps - 1);
-    const float t = p - static_cast<float>(j);
-    const float* c = lut + 3 * j;
-    for (int k = 0; k < 3; ++k) out[3 * i + k] = c[k] + (c[k + 3] - c[k]) * t;
-  };
+void ShadeRows::value_row(const float* m, const float* column, int width, int64_t y,
+                          float* u) const {
   switch (shade_.function) {
     case ShadeFunction::kMarble: {
       const float k = static_cast<float>(shade_.strength);
       for (int i = 0; i < width; ++i) {
         const float turns = column[i] + k * m[i];
-        put(i, turns - std::floor(turns));
+        u[i] = turns - std::floor(turns);
       }
       break;
     }
@@ -342,13 +318,46 @@ void ShadeRows::shade_row(const float* m, const float* column, int width, int64_
       const float f = static_cast<float>(shade_.frequency), k = static_cast<float>(shade_.strength);
       for (int i = 0; i < width; ++i) {
         const float ring = f * std::sqrt(0.5f * (column[i] + row)) + k * m[i];
-        put(i, ring - std::floor(ring));
+        u[i] = ring - std::floor(ring);
       }
       break;
     }
     default:  // ramp and clouds: the map value itself, clamped
-      for (int i = 0; i < width; ++i) put(i, std::clamp(m[i], 0.0f, 1.0f));
+      for (int i = 0; i < width; ++i) u[i] = std::clamp(m[i], 0.0f, 1.0f);
   }
+}
+
+ShadeColours::ShadeColours(const ShadeOptions& options) {
+  const ShadeOptions o = resolved(options);
+  if (o.function == ShadeFunction::kNormal) return;
+  // The colour of each u in [0, 1] on a grid of kLutSteps: the ramp of u, or for marble of
+  // ½ + ½ sin(2πu) (u the phase in turns), for clouds of the soft threshold of u.
+  const BlendOptions threshold{1.0 - o.cover, o.softness};
+  lut_.resize(3 * (kLutSteps + 1));
+  for (int i = 0; i <= kLutSteps; ++i) {
+    const double u = static_cast<double>(i) / kLutSteps;
+    float v = static_cast<float>(u);
+    if (o.function == ShadeFunction::kMarble) {
+      v = static_cast<float>(0.5 + 0.5 * std::sin(2.0 * std::numbers::pi * u));
+    } else if (o.function == ShadeFunction::kClouds) {
+      v = blend_weight(v, threshold);
+    }
+    const std::array<float, 3> c = ramp_color(o.stops, v);
+    std::copy(c.begin(), c.end(), lut_.begin() + 3 * i);
+  }
+}
+
+std::array<float, 3> ShadeColours::of(float u) const {
+  std::array<float, 3> c;
+  put(u, c.data());
+  return c;
+}
+
+void ShadeRows::shade_row(const float* m, const float* column, int width, int64_t y,
+                          float* out) const {
+  std::vector<float> u(width);
+  value_row(m, column, width, y, u.data());
+  for (int i = 0; i < width; ++i) colours_.put(u[i], out + 3 * i);
 }
 
 // n = (−s ∂h/∂x, ±s ∂h/∂y, 1) normalized, with central differences in pixels: the image's y runs
@@ -432,6 +441,19 @@ void ShadeRows::rows(int begin, int end, float* out) const {
     source_->row(r, m.data());
     shade_row(m.data(), column_.data(), map_.width, map_.y + r, out + size_t(r - begin) * out_row);
   }
+}
+
+void ShadeRows::values(int begin, int end, float* out) const {
+  std::vector<float> m(map_.width);
+  for (int r = begin; r < end; ++r) {
+    source_->row(r, m.data());
+    value_row(m.data(), column_.data(), map_.width, map_.y + r,
+              out + size_t(r - begin) * map_.width);
+  }
+}
+
+void ShadeRows::tile_values(int variant, int ty, float* out) const {
+  value_row(variants_[variant].row(ty), tile_column_.data(), tile_width_, ty, out);
 }
 
 std::span<const float> ShadeRows::cell_tiles() const {

@@ -22,6 +22,7 @@ namespace {
 
 constexpr uint32_t kWindow = 32768;
 constexpr size_t kChunkBytes = 256 << 10;  // IDAT chunks of about this size
+constexpr int kGrainRows = 16;             // tile rows stored and filtered together
 
 void put_u32(std::vector<unsigned char>& out, uint32_t v) {
   for (int shift = 24; shift >= 0; shift -= 8)
@@ -47,16 +48,11 @@ MapSamples store_cell_samples(std::span<const float* const> tiles, int width, in
   t.row_bytes = static_cast<size_t>(width) * t.pixel_bytes;
   const int count = static_cast<int>(tiles.size());
   t.raw.resize(count);
-  t.filtered.resize(count);
   // Every tile's rows on every thread: each row stored, then (once all are) filtered against
   // the one above.
-  constexpr int kGrainRows = 16;
   const int bands = (height + kGrainRows - 1) / kGrainRows;
   const size_t row_samples = static_cast<size_t>(width) * channels;
-  for (int v = 0; v < count; ++v) {
-    t.raw[v].resize(t.row_bytes * height);
-    t.filtered[v].resize(t.row_bytes * height);
-  }
+  for (int v = 0; v < count; ++v) t.raw[v].resize(t.row_bytes * height);
   parallel_for(count * bands, 1, [&](int begin, int end) {
     for (int b = begin; b < end; ++b) {
       const int v = b / bands, y0 = (b % bands) * kGrainRows,
@@ -65,6 +61,15 @@ MapSamples store_cell_samples(std::span<const float* const> tiles, int width, in
                         t.raw[v].data() + y0 * t.row_bytes);
     }
   });
+  filter_cell_samples(t, height);
+  return t;
+}
+
+void filter_cell_samples(MapSamples& t, int height) {
+  const int count = static_cast<int>(t.raw.size());
+  t.filtered.resize(count);
+  for (int v = 0; v < count; ++v) t.filtered[v].resize(t.row_bytes * height);
+  const int bands = (height + kGrainRows - 1) / kGrainRows;
   parallel_for(count * bands, 1, [&](int begin, int end) {
     for (int b = begin; b < end; ++b) {
       const int v = b / bands, y0 = (b % bands) * kGrainRows,
@@ -76,7 +81,6 @@ MapSamples store_cell_samples(std::span<const float* const> tiles, int width, in
       }
     }
   });
-  return t;
 }
 
 bool cells_png_applies(int tile_width, int channels, const MapOptions& map,
@@ -219,16 +223,42 @@ void deflate_rows(const MapSamples& tiles, int tw, int th, const MapOptions& o,
 
 }  // namespace
 
+namespace {
+Status encode_cells(const MapSamples& tiles, int tw, int th, int channels,
+                    std::span<const uint8_t> palette, const MapOptions& o, const EncodeOptions& e,
+                    const ByteSink& sink, size_t stretch_bytes);
+}  // namespace
+
 Status encode_cells_png(const MapSamples& tiles, int tw, int th, int channels, const MapOptions& o,
                         const EncodeOptions& e, const ByteSink& sink, size_t stretch_bytes) {
+  return encode_cells(tiles, tw, th, channels, {}, o, e, sink, stretch_bytes);
+}
+
+Status encode_cells_png_indexed(const MapSamples& tiles, int tw, int th,
+                                std::span<const uint8_t> palette, const MapOptions& o,
+                                const EncodeOptions& e, const ByteSink& sink,
+                                size_t stretch_bytes) {
+  if (palette.empty() || palette.size() % 3 != 0 || palette.size() > 3 * 256) {
+    return Status::InvalidArgument("palette", "must be 1 to 256 RGB colours");
+  }
+  return encode_cells(tiles, tw, th, 1, palette, o, e, sink, stretch_bytes);
+}
+
+namespace {
+
+Status encode_cells(const MapSamples& tiles, int tw, int th, int channels,
+                    std::span<const uint8_t> palette, const MapOptions& o, const EncodeOptions& e,
+                    const ByteSink& sink, size_t stretch_bytes) {
   static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   BLENDTILE_RETURN_IF_ERROR(sink(kSignature));
   std::vector<unsigned char> ihdr;
   put_u32(ihdr, static_cast<uint32_t>(o.width));
   put_u32(ihdr, static_cast<uint32_t>(o.height));
   static constexpr unsigned char kColorTypes[] = {0, 4, 2, 6};  // gray, gray + alpha, RGB, RGBA
-  ihdr.insert(ihdr.end(), {static_cast<unsigned char>(e.bits), kColorTypes[channels - 1], 0, 0, 0});
+  const unsigned char color_type = palette.empty() ? kColorTypes[channels - 1] : 3;
+  ihdr.insert(ihdr.end(), {static_cast<unsigned char>(e.bits), color_type, 0, 0, 0});
   BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IHDR", ihdr));
+  if (!palette.empty()) BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "PLTE", palette));
 
   std::vector<unsigned char> idat = {0x78, 0x01};  // zlib header: deflate, 32 KiB window
   Status written = Status::Ok();
@@ -241,7 +271,7 @@ Status encode_cells_png(const MapSamples& tiles, int tw, int th, int channels, c
     }
   };
   uint32_t adler = 1;
-  if (channels == 1) {
+  if (channels == 1 && palette.empty()) {
     // Grey maps: one stream, row after row (their bytes predate the stretches below).
     Segment all;
     HintedDeflater deflater(static_cast<size_t>(e.map_deflate_block_symbols));
@@ -301,5 +331,7 @@ Status encode_cells_png(const MapSamples& tiles, int tw, int th, int channels, c
   BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IDAT", idat));
   return write_png_chunk(sink, "IEND", {});
 }
+
+}  // namespace
 
 }  // namespace blendtile

@@ -21,6 +21,10 @@ namespace blendtile {
 MapSamples store_cell_samples(std::span<const float* const> tiles, int width, int height,
                               int channels, int bits);
 
+// Fills tiles.filtered with the Paeth-filtered rows of tiles.raw (each tile `height` rows of
+// tiles.row_bytes, pixels of tiles.pixel_bytes), on every thread.
+void filter_cell_samples(MapSamples& tiles, int height);
+
 // Whether encode_cells_png takes a map of these options: PNG at zlib levels 1–9 and 8 or 16
 // bits, cells, a tile row within deflate's window and the map at least two tiles wide.
 bool cells_png_applies(int tile_width, int channels, const MapOptions& map,
@@ -36,5 +40,12 @@ inline constexpr size_t kCellsStretchBytes = size_t{1} << 20;
 Status encode_cells_png(const MapSamples& tiles, int tile_width, int tile_height, int channels,
                         const MapOptions& map, const EncodeOptions& options, const ByteSink& sink,
                         size_t stretch_bytes = kCellsStretchBytes);
+
+// The same of an indexed-colour PNG (colour type 3, options.bits 8): `tiles` hold one index a
+// pixel into `palette`, 1–256 RGB colours of 3 bytes.
+Status encode_cells_png_indexed(const MapSamples& tiles, int tile_width, int tile_height,
+                                std::span<const uint8_t> palette, const MapOptions& map,
+                                const EncodeOptions& options, const ByteSink& sink,
+                                size_t stretch_bytes = kCellsStretchBytes);
 
 }  // namespace blendtile

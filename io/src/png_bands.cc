@@ -191,6 +191,12 @@ void put_zlib_header(int level, std::vector<unsigned char>& out) {
 
 }  // namespace
 
+namespace {
+Status encode_bands(int width, int height, int channels, const PngPalette* palette,
+                    const ConcurrentBandSource& bands, const EncodeOptions& e,
+                    const ByteSink& sink);
+}  // namespace
+
 Status png_encode_bands(int width, int height, int channels, const ConcurrentRowSource& rows,
                         const EncodeOptions& e, const ByteSink& sink) {
   const size_t samples = static_cast<size_t>(width) * channels;
@@ -204,6 +210,26 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentRow
 
 Status png_encode_bands(int width, int height, int channels, const ConcurrentBandSource& bands,
                         const EncodeOptions& e, const ByteSink& sink) {
+  return encode_bands(width, height, channels, nullptr, bands, e, sink);
+}
+
+Status png_encode_bands(int width, int height, const PngPalette& palette,
+                        const ConcurrentBandSource& values, const EncodeOptions& e,
+                        const ByteSink& sink) {
+  if (e.bits != 8) return Status::InvalidArgument("bits", "an indexed PNG has 8 bits");
+  if (palette.rgb.empty() || palette.rgb.size() % 3 != 0 || palette.rgb.size() > 3 * 256) {
+    return Status::InvalidArgument("palette", "must be 1 to 256 RGB colours");
+  }
+  return encode_bands(width, height, 1, &palette, values, e, sink);
+}
+
+namespace {
+
+// One writer for both: `palette` null for grey, grey + alpha, RGB or RGBA samples, else indices
+// of it, one a pixel.
+Status encode_bands(int width, int height, int channels, const PngPalette* palette,
+                    const ConcurrentBandSource& bands, const EncodeOptions& e,
+                    const ByteSink& sink) {
   BLENDTILE_RETURN_IF_ERROR(validate(e, channels));
   if (e.format != Format::kPng || e.compression < 1 || e.compression > kMaxLevel) {
     return Status::InvalidArgument("compression", "the band writer takes PNG at levels 1 to 9");
@@ -223,8 +249,10 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentBan
   std::vector<unsigned char> ihdr;
   put_u32(ihdr, static_cast<uint32_t>(width));
   put_u32(ihdr, static_cast<uint32_t>(height));
-  ihdr.insert(ihdr.end(), {static_cast<unsigned char>(e.bits), kColorTypes[channels - 1], 0, 0, 0});
+  const unsigned char color_type = palette != nullptr ? 3 : kColorTypes[channels - 1];
+  ihdr.insert(ihdr.end(), {static_cast<unsigned char>(e.bits), color_type, 0, 0, 0});
   BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IHDR", ihdr));
+  if (palette != nullptr) BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "PLTE", palette->rgb));
 
   std::vector<unsigned char> idat;
   put_zlib_header(e.compression, idat);
@@ -240,8 +268,12 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentBan
         const int k = std::min(kBandSourceRows, end - i);
         bands(y0 + i, y0 + i + k, floats.data());
         for (int j = 0; j < k; ++j) {
-          store_png_samples(floats.data() + j * samples, samples, e.bits,
-                            raw.data() + (i + j + 1) * row_bytes);
+          uint8_t* stored = raw.data() + (i + j + 1) * row_bytes;
+          if (palette != nullptr) {
+            palette->store(floats.data() + j * samples, samples, stored);
+          } else {
+            store_png_samples(floats.data() + j * samples, samples, e.bits, stored);
+          }
         }
       }
     });
@@ -298,5 +330,7 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentBan
   BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IDAT", idat));
   return write_png_chunk(sink, "IEND", {});
 }
+
+}  // namespace
 
 }  // namespace blendtile

@@ -50,6 +50,19 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentBan
 Status png_encode_bands(int width, int height, int channels, const ConcurrentRowSource& rows,
                         const EncodeOptions& options, const ByteSink& sink);
 
+// An indexed-colour PNG's palette (PLTE), 1–256 RGB colours of 3 bytes, and how a row of a
+// source's floats become its indices (called on many threads at once).
+struct PngPalette {
+  std::span<const uint8_t> rgb;
+  std::function<void(const float* values, size_t n, uint8_t* indices)> store;
+};
+
+// The same of an indexed-colour PNG (colour type 3, options.bits 8): `values` one float a pixel,
+// stored as `palette` says.
+Status png_encode_bands(int width, int height, const PngPalette& palette,
+                        const ConcurrentBandSource& values, const EncodeOptions& options,
+                        const ByteSink& sink);
+
 // How a piece's deflate stream was joined to the next (png_bands.cc): its last byte's padding
 // held the stored block's header, or a byte was added for it, or the piece was stored.
 enum class PieceEnding { kFinal, kHeaderInPadding, kHeaderByte, kStored };

@@ -7,6 +7,7 @@
 #include "cells_png.h"
 #include "png_bands.h"
 #include "png_codec.h"
+#include "shade_palette.h"
 
 namespace blendtile {
 namespace {
@@ -74,39 +75,98 @@ Status encode_cells(const ShadeRows& rows, const EncodeOptions& e, const ByteSin
                           rows.map(), e, sink);
 }
 
+// Whether the PNG may be indexed (ShadePalette), the colours permitting.
+bool indexed_wanted(const ShadeOptions& shade, const EncodeOptions& e) {
+  return shade.function != ShadeFunction::kNormal && e.format == Format::kPng &&
+         !e.png_via_openimageio && e.compression >= 1 && e.bits == 8;
+}
+
+// An indexed cells map: the variants' u stored as indices and filtered once, rows copied as a
+// grey map's are.
+Status encode_indexed_cells(const ShadeRows& rows, const ShadePalette& palette,
+                            const EncodeOptions& e, const ByteSink& sink) {
+  const int tw = rows.tile_width(), th = rows.tile_height();
+  const int variants = rows.variant_count();
+  MapSamples t;
+  t.bits = 8;
+  t.pixel_bytes = 1;
+  t.row_bytes = static_cast<size_t>(tw);
+  t.raw.assign(variants, std::vector<uint8_t>(t.row_bytes * th));
+  parallel_for(variants * th, kGrainRows, [&](int begin, int end) {
+    std::vector<float> u(tw);
+    for (int r = begin; r < end; ++r) {
+      rows.tile_values(r / th, r % th, u.data());
+      palette.store(u.data(), u.size(), t.raw[r / th].data() + t.row_bytes * (r % th));
+    }
+  });
+  filter_cell_samples(t, th);
+  return encode_cells_png_indexed(t, tw, th, palette.rgb(), rows.map(), e, sink);
+}
+
+Status encode_indexed_bands(const ShadeRows& rows, const ShadePalette& palette,
+                            const EncodeOptions& e, const ByteSink& sink) {
+  const PngPalette png{palette.rgb(), [&palette](const float* u, size_t n, uint8_t* out) {
+                         palette.store(u, n, out);
+                       }};
+  return png_encode_bands(
+      rows.map().width, rows.map().height, png,
+      [&rows](int begin, int end, float* out) { rows.values(begin, end, out); }, e, sink);
+}
+
 }  // namespace
+
+// Encoded by the first writer that takes the options: indexed (ShadePalette), then the cells
+// fast path, then the band writer, each streamed through `streamed` (collect_streamed or
+// write_streamed); else bands of rows shaded in parallel go to `in_order` one after another.
+template <class Streamed, class InOrder>
+auto encode_shade_with(std::span<const Plane> variants, const MapOptions& map,
+                       const ShadeOptions& shade, const EncodeOptions& e,
+                       std::shared_ptr<const GaussianTiles> gaussian, const Streamed& streamed,
+                       const InOrder& in_order) {
+  if (indexed_wanted(shade, e)) {
+    const ShadePalette palette{ShadeColours(shade)};
+    if (palette.fits()) {
+      // Its cells are indices made here: no shaded variants.
+      const ShadeRows rows(variants, map, shade, std::move(gaussian), 0);
+      const bool cells =
+          map.arrangement == Arrangement::kCells && cells_png_applies(rows.tile_width(), 1, map, e);
+      return streamed([&](const ByteSink& sink) {
+        return cells ? encode_indexed_cells(rows, palette, e, sink)
+                     : encode_indexed_bands(rows, palette, e, sink);
+      });
+    }
+  }
+  const ShadeRows rows(variants, map, shade, std::move(gaussian));
+  if (cells_apply(rows, e)) {
+    return streamed([&](const ByteSink& sink) { return encode_cells(rows, e, sink); });
+  }
+  if (bands_apply(e)) {
+    return streamed([&](const ByteSink& sink) { return encode_bands(rows, e, sink); });
+  }
+  BandedRows bands(rows);
+  return in_order([&](int y, float* out) { bands.row(y, out); });
+}
 
 Result<Bytes> encode_shade(std::span<const Plane> variants, const MapOptions& map,
                            const ShadeOptions& shade, const EncodeOptions& encode,
                            std::shared_ptr<const GaussianTiles> gaussian) {
-  const ShadeRows rows(variants, map, shade, std::move(gaussian));
-  if (cells_apply(rows, encode)) {
-    return collect_streamed([&](const ByteSink& sink) { return encode_cells(rows, encode, sink); });
-  }
-  if (bands_apply(encode)) {
-    return collect_streamed([&](const ByteSink& sink) { return encode_bands(rows, encode, sink); });
-  }
-  BandedRows bands(rows);
-  return encode_rows(
-      map.width, map.height, kShadeChannels, [&](int y, float* out) { bands.row(y, out); }, encode);
+  return encode_shade_with(
+      variants, map, shade, encode, std::move(gaussian),
+      [](const auto& write) { return collect_streamed(write); },
+      [&](const RowSource& rows) {
+        return encode_rows(map.width, map.height, kShadeChannels, rows, encode);
+      });
 }
 
 Status encode_shade_to_file(const std::string& path, std::span<const Plane> variants,
                             const MapOptions& map, const ShadeOptions& shade,
                             const EncodeOptions& encode) {
-  const ShadeRows rows(variants, map, shade);
-  if (cells_apply(rows, encode)) {
-    return write_streamed(path,
-                          [&](const ByteSink& sink) { return encode_cells(rows, encode, sink); });
-  }
-  if (bands_apply(encode)) {
-    return write_streamed(path,
-                          [&](const ByteSink& sink) { return encode_bands(rows, encode, sink); });
-  }
-  BandedRows bands(rows);
-  return encode_rows_to_file(
-      path, map.width, map.height, kShadeChannels, [&](int y, float* out) { bands.row(y, out); },
-      encode);
+  return encode_shade_with(
+      variants, map, shade, encode, nullptr,
+      [&](const auto& write) { return write_streamed(path, write); },
+      [&](const RowSource& rows) {
+        return encode_rows_to_file(path, map.width, map.height, kShadeChannels, rows, encode);
+      });
 }
 
 }  // namespace blendtile

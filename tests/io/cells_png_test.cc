@@ -1,16 +1,21 @@
 // The cells fast path of shaded and colour maps (cells_png.h) against the plain path, the PNG of
-// the rendered rows (shaded pixel by pixel) through encode_rows: the same decoded samples for
+// the rendered rows (shaded pixel by pixel) through encode_rows, or for an indexed shade
+// (shade_palette.h) each pixel's value coloured by its palette entry: the same decoded samples for
 // every function, windows and offsets across the cells' edges, pieces, depths and levels; the
 // same bytes for any thread count, in memory and in a file.
 #include "cells_png.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "blendtile/colour_encode.h"
 #include "blendtile/colour_map.h"
 #include "blendtile/parallel.h"
 #include "blendtile/shade_encode.h"
 #include "blendtile/tile.h"
+#include "plain_indexed_shade.h"
+#include "shade_palette.h"
 #include "test_util.h"
 
 namespace blendtile {
@@ -61,6 +66,13 @@ Bytes plain_shade(std::span<const Plane> tiles, const MapOptions& map, const Sha
       [&](int y, float* row) { each_pixel.rows(y, y + 1, row); }, e);
 }
 
+// What encode_shade gives, the plain way: indexed at 8 bits but for normal, else RGB.
+Bytes plain_encoded(std::span<const Plane> tiles, const MapOptions& map, const ShadeOptions& o,
+                    const EncodeOptions& e) {
+  return e.bits == 8 && o.function != ShadeFunction::kNormal ? plain_indexed(tiles, map, o, e)
+                                                             : plain_shade(tiles, map, o, e);
+}
+
 Image decoded(const Result<Bytes>& bytes) {
   EXPECT_TRUE(bytes.ok()) << bytes.status().ToString();
   Result<Image> image = decode_image(*bytes);
@@ -78,7 +90,7 @@ TEST(CellsPng, ShadeDecodesToThePlainPathsPixels) {
       for (const Encoding& c : kEncodings) {
         ASSERT_TRUE(cells_png_applies(32, kShadeChannels, map, png(c)));
         EXPECT_EQ(decoded(encode_shade(tiles, map, shade(f), png(c))),
-                  decoded(plain_shade(tiles, map, shade(f), png(c))))
+                  decoded(plain_encoded(tiles, map, shade(f), png(c))))
             << shade_function_name(f) << " at " << map.x << "," << map.y << ", " << c.bits
             << " bits, level " << c.level;
       }
@@ -115,6 +127,47 @@ TEST(CellsPng, StretchesJoinToThePlainPathsPixels) {
       EXPECT_EQ(got[0], got[1]) << stretch << " bytes a stretch";
       EXPECT_EQ(decoded(got[0]), plain) << stretch << " bytes a stretch, " << c.bits << " bits";
     }
+  }
+}
+
+// The same of an indexed map: tiles of palette entries, stretches of a few rows joined.
+TEST(CellsPng, IndexedStretchesJoinToThePlainPathsPixels) {
+  const std::vector<Plane> tiles = perlin_tiles();
+  const MapOptions map{70, 130, -17, 5, 8};
+  const EncodeOptions e = png(kEncodings[1]);
+  const ShadeRows rows(tiles, map, shade(ShadeFunction::kWood), nullptr, 0);
+  const ShadePalette palette(rows.colours());
+  ASSERT_TRUE(palette.fits());
+  MapSamples samples;
+  samples.row_bytes = 32;
+  std::vector<float> u(32);
+  for (int v = 0; v < rows.variant_count(); ++v) {
+    samples.raw.emplace_back();
+    for (int ty = 0; ty < 24; ++ty) {
+      rows.tile_values(v, ty, u.data());
+      for (float x : u) {
+        const double clamped = std::clamp(double{x}, 0.0, 1.0);
+        samples.raw.back().push_back(
+            palette.index(static_cast<int>(clamped * ShadePalette::kSteps + 0.5)));
+      }
+    }
+  }
+  filter_cell_samples(samples, 24);
+  const Image plain = decoded(plain_indexed(tiles, map, shade(ShadeFunction::kWood), e));
+  for (size_t stretch : {size_t{1}, size_t{1000}, kCellsStretchBytes}) {
+    std::vector<Bytes> got;
+    for (int threads : {1, 3}) {
+      set_thread_count(threads);
+      Bytes out;
+      ASSERT_TRUE(
+          encode_cells_png_indexed(samples, 32, 24, palette.rgb(), map, e, append_to(out), stretch)
+              .ok());
+      got.push_back(out);
+    }
+    set_thread_count(0);
+    EXPECT_EQ(got[0], got[1]) << stretch << " bytes a stretch";
+    EXPECT_EQ(got[0][25], 3) << "colour type";
+    EXPECT_EQ(decoded(got[0]), plain) << stretch << " bytes a stretch";
   }
 }
 

@@ -1,6 +1,5 @@
 // The shade encoder in every format: decoded, the pixels of render_shade within each format's
-// quantization; PNGs of the band writer the same pixels as the plain path's; the same bytes for
-// any thread count.
+// quantization (an indexed PNG's within its palette's); the same bytes for any thread count.
 #include "blendtile/shade_encode.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +8,7 @@
 
 #include "blendtile/parallel.h"
 #include "blendtile/tile.h"
+#include "plain_indexed_shade.h"
 #include "test_util.h"
 
 namespace blendtile {
@@ -55,7 +55,8 @@ TEST(ShadeEncode, EveryFormatDecodesToTheRenderedPixels) {
     double tolerance;
   };
   const Case cases[] = {
-      {Format::kPng, 8, 6, 0.5 / 255 + 1e-6},
+      // Indexed (shade_palette.h): entries within a level of the colours they stand for.
+      {Format::kPng, 8, 6, 1.5 / 255 + 1e-4},
       {Format::kPng, 8, 0, 0.5 / 255 + 1e-6},
       {Format::kPng, 16, 1, 0.5 / 65535 + 1e-6},
       {Format::kTiff, 8, 6, 0.5 / 255 + 1e-6},
@@ -78,6 +79,36 @@ TEST(ShadeEncode, EveryFormatDecodesToTheRenderedPixels) {
     ASSERT_TRUE(decoded.ok()) << format_name(c.format) << c.bits;
     EXPECT_LE(worst_difference(*decoded, rendered), c.tolerance)
         << format_name(c.format) << " " << c.bits << " bits, level " << c.compression;
+  }
+}
+
+// 8-bit PNGs of the four functions of one value, either arrangement: indexed, each pixel the
+// palette's colour of its value; an RGB PNG where the ramp's colours do not fit a palette.
+TEST(ShadeEncode, EightBitPngsAreIndexedWhereThePaletteFits) {
+  const std::vector<Plane> t = tiles();
+  for (const Arrangement arrangement : {Arrangement::kCells, Arrangement::kStochastic}) {
+    MapOptions map{150, 90, -31, 7, 3};
+    map.arrangement = arrangement;
+    for (ShadeFunction f : {ShadeFunction::kRamp, ShadeFunction::kMarble, ShadeFunction::kWood,
+                            ShadeFunction::kClouds}) {
+      ShadeOptions o;
+      o.function = f;
+      Result<Bytes> png = encode_shade(t, map, o, EncodeOptions{});
+      ASSERT_TRUE(png.ok());
+      EXPECT_EQ((*png)[25], 3) << shade_function_name(f) << ": colour type";
+      const Result<Image> got = decode_image(*png),
+                          plain = decode_image(plain_indexed(t, map, o, EncodeOptions{}));
+      ASSERT_TRUE(got.ok() && plain.ok());
+      EXPECT_EQ(worst_difference(*got, *plain), 0) << shade_function_name(f);
+    }
+    ShadeOptions rgb;
+    rgb.stops = *parse_stops("0:ff0000,0.33:00ff00,0.66:0000ff,1:ff0000");
+    Result<Bytes> png = encode_shade(t, map, rgb, EncodeOptions{});
+    ASSERT_TRUE(png.ok());
+    EXPECT_EQ((*png)[25], 2) << "colour type";
+    const Result<Image> decoded = decode_image(*png);
+    ASSERT_TRUE(decoded.ok());
+    EXPECT_LE(worst_difference(*decoded, render_shade(t, map, rgb)), 0.5 / 255 + 1e-6);
   }
 }
 

@@ -7,6 +7,7 @@
 // exactly. Thread-safe. Rules: ShadeRows takes options that passed validate() and never fails.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <span>
@@ -88,6 +89,28 @@ std::array<float, 3> ramp_color(std::span<const ColorStop> stops, float v);
 
 inline constexpr int kShadeChannels = 3;
 
+// The colour ramp, marble, wood and clouds give a pixel of value u (ShadeRows::values): a table
+// of the function's colours at kLutSteps + 1 values of u, linear between them (exact where the
+// colour is linear in u, as a ramp between stops is; within (2π/kLutSteps)²/8 of marble's sine).
+// Normal has none. Thread-safe.
+class ShadeColours {
+ public:
+  explicit ShadeColours(const ShadeOptions& options);
+  std::array<float, 3> of(float u) const;
+  // of(u) into out[0, 3), u in [0, 1].
+  void put(float u, float* out) const {
+    const float p = u * kLutSteps;
+    const int j = std::min(static_cast<int>(p), kLutSteps - 1);
+    const float t = p - static_cast<float>(j);
+    const float* c = lut_.data() + 3 * j;
+    for (int k = 0; k < 3; ++k) out[k] = c[k] + (c[k + 3] - c[k]) * t;
+  }
+
+ private:
+  static constexpr int kLutSteps = 4096;
+  std::vector<float> lut_;  // (kLutSteps + 1) × 3: the colour of u = i / kLutSteps
+};
+
 // A cells map of a tile set of at most this many samples (W × H × variants), and no more than the
 // window's pixels, is shaded once per variant and its rows copied (the same floats as shading
 // each pixel; 12 bytes a sample, 12 MiB at most); normals at the cells' edges are computed from
@@ -113,9 +136,22 @@ class ShadeRows {
   std::span<const float> cell_tiles() const;
   int tile_width() const { return tile_width_; }
   int tile_height() const { return tile_height_; }
+  int variant_count() const { return static_cast<int>(variants_.size()); }
+
+  // ramp, marble, wood and clouds colour each pixel as colour_of(u) of a value u in [0, 1]: the
+  // map value for ramp and clouds, marble's phase and wood's ring (in turns). normal has none.
+  bool has_values() const { return shade_.function != ShadeFunction::kNormal; }
+  // Rows [begin, end) of u, (end − begin) × map.width floats; only where has_values().
+  void values(int begin, int end, float* out) const;
+  // Row ty of variant `variant`'s u as a cell shows it (tile_width floats): a cells map's u is
+  // its cells' rows of these, as its colours are cell_tiles()'; only where has_values().
+  void tile_values(int variant, int ty, float* out) const;
+  // The colours of the values.
+  const ShadeColours& colours() const { return colours_; }
 
  private:
   float column_of(int64_t tile_x) const;
+  void value_row(const float* m, const float* column, int width, int64_t y, float* u) const;
   void shade_row(const float* m, const float* column, int width, int64_t y, float* out) const;
   void normal_row(const float* above, const float* m, const float* below, int width,
                   float* out) const;
@@ -124,12 +160,12 @@ class ShadeRows {
   std::span<const Plane> variants_;
   MapOptions map_;
   ShadeOptions shade_;
+  ShadeColours colours_;
   int tile_width_, tile_height_;
   // The map rows rendered: the window itself, or for normal one pixel more on every side.
   std::unique_ptr<MapRows> source_;
-  std::vector<float> column_;  // per column: marble's f X/W (in turns), wood's sin²(πX/W)
-  static constexpr int kLutSteps = 4096;
-  std::vector<float> lut_;  // (kLutSteps + 1) × 3: the colour of u = i / kLutSteps
+  std::vector<float> column_;       // per column: marble's f X/W (in turns), wood's sin²(πX/W)
+  std::vector<float> tile_column_;  // the same, of the tile's columns
   void allocate_shaded_tiles(size_t floats);
   // Cells: each variant shaded, W × H × 3 each (empty if not), in shaded_storage_.
   std::unique_ptr<float[]> shaded_storage_;

@@ -1,0 +1,57 @@
+#include "shade_palette.h"
+
+#include <algorithm>
+#include <cstdlib>
+
+#include "png_codec.h"
+
+namespace blendtile {
+namespace {
+
+bool near(const std::array<uint8_t, 3>& a, const std::array<uint8_t, 3>& b, int levels) {
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(int{a[k]} - int{b[k]}) > levels) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+ShadePalette::ShadePalette(const ShadeColours& colours) : index_(kSteps + 1) {
+  std::vector<Rgb> steps(kSteps + 1);
+  for (int g = 0; g <= kSteps; ++g) {
+    const std::array<float, 3> c = colours.of(static_cast<float>(g) / kSteps);
+    steps[g] = {quantize_u8(c[0]), quantize_u8(c[1]), quantize_u8(c[2])};
+  }
+  if (!fill(steps, 0) && !fill(steps, 1)) {
+    rgb_.clear();
+    index_.clear();
+  }
+}
+
+// Entries each within `levels` of the steps they stand for, in the order first needed; false if
+// more than 256 are.
+bool ShadePalette::fill(const std::vector<Rgb>& steps, int levels) {
+  std::vector<Rgb> entries;
+  int current = -1;
+  for (int g = 0; g <= kSteps; ++g) {
+    if (current < 0 || !near(steps[g], entries[current], levels)) {
+      const auto it = std::find_if(entries.begin(), entries.end(),
+                                   [&](const Rgb& e) { return near(steps[g], e, levels); });
+      if (it != entries.end()) {
+        current = static_cast<int>(it - entries.begin());
+      } else if (entries.size() == 256) {
+        return false;
+      } else {
+        entries.push_back(steps[g]);
+        current = static_cast<int>(entries.size()) - 1;
+      }
+    }
+    index_[g] = static_cast<uint8_t>(current);
+  }
+  rgb_.clear();
+  for (const Rgb& e : entries) rgb_.insert(rgb_.end(), e.begin(), e.end());
+  return true;
+}
+
+}  // namespace blendtile

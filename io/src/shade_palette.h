@@ -1,0 +1,48 @@
+// The palette of an indexed 8-bit PNG of ramp, marble, wood or clouds (shade_encode.h). Every
+// pixel's colour is a function of one value u (ShadeRows::values), so the image can be one byte a
+// pixel: it deflates at about a grey map's cost, on a third of RGB's bytes. A pixel's colour is
+// that of u rounded to 1/kSteps. The palette holds the 8-bit colours of those when there are 256
+// or fewer (a grey ramp's 256). Else it holds colours along the ramp, each within one level in
+// every channel of the colours it stands for (a colour beyond one level of every entry so far
+// becomes one), when 256 do: about 128 for a ramp between two colours apart by 255 in every
+// channel, 77 to 143 for wood's, clouds' and marble's defaults. Else none fits, and the PNG is
+// RGB. Thread-safe.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "blendtile/shade.h"
+
+namespace blendtile {
+
+class ShadePalette {
+ public:
+  static constexpr int kSteps = 1 << 16;
+
+  explicit ShadePalette(const ShadeColours& colours);
+  // Whether the colours fit 256 entries; rgb() and index() are empty if not.
+  bool fits() const { return !rgb_.empty(); }
+  // The entries, 3 bytes each.
+  std::span<const uint8_t> rgb() const { return rgb_; }
+  // The entry of u = step / kSteps, step in [0, kSteps].
+  uint8_t index(int step) const { return index_[step]; }
+  // The entries of values u[0, n) (clamped to [0, 1]) into out.
+  void store(const float* u, size_t n, uint8_t* out) const {
+    for (size_t i = 0; i < n; ++i) {
+      const float x = u[i] * kSteps + 0.5f;
+      out[i] = index_[x > 0.0f ? (x < kSteps ? static_cast<int>(x) : kSteps) : 0];
+    }
+  }
+
+ private:
+  using Rgb = std::array<uint8_t, 3>;
+  bool fill(const std::vector<Rgb>& steps, int levels);
+
+  std::vector<uint8_t> rgb_, index_;  // index_: the entry of each step
+};
+
+}  // namespace blendtile
