@@ -19,15 +19,18 @@ constexpr size_t kChunkBytes = 64 << 10;         // filtered lines deflated toge
 constexpr size_t kIdatBytes = 256 << 10;         // IDAT chunks of about this size
 constexpr int kMaxLevel = 9;
 
-// Each thread's coders, kept: a compressor costs up to a few MB to set up. One level at a time,
-// so that a thread holds one compressor whatever the levels asked for.
+// Each thread's coders, kept: a compressor costs up to a few MB to set up. The probe's level 1
+// and one other level at a time, so that a thread holds two compressors whatever the levels
+// asked for.
 struct Coders {
   int level = 0;
   libdeflate_compressor* compressor_of_level = nullptr;
+  libdeflate_compressor* probe_compressor = nullptr;
   libdeflate_decompressor* decompressor = nullptr;
-  std::vector<unsigned char> compressed, decoded;
+  std::vector<unsigned char> compressed, decoded, probed;
   ~Coders() {
     libdeflate_free_compressor(compressor_of_level);
+    libdeflate_free_compressor(probe_compressor);
     libdeflate_free_decompressor(decompressor);
   }
   libdeflate_compressor* compressor(int l) {
@@ -53,6 +56,17 @@ bool decodes_to(std::span<const unsigned char> stream, std::span<const uint8_t> 
                                        coders.decoded.data(), coders.decoded.size(), &in, &out);
   return r == LIBDEFLATE_SUCCESS && in == stream.size() && out == piece.size() &&
          std::equal(piece.begin(), piece.end(), coders.decoded.begin());
+}
+
+// The size of `data` deflated by libdeflate's level 1 (greedy matching), or 0 if it fails.
+size_t probed_size(std::span<const uint8_t> data) {
+  if (coders.probe_compressor == nullptr) coders.probe_compressor = libdeflate_alloc_compressor(1);
+  if (coders.probe_compressor == nullptr) return 0;
+  std::vector<unsigned char>& out = coders.probed;
+  out.resize(std::max(out.size(),
+                      libdeflate_deflate_compress_bound(coders.probe_compressor, data.size())));
+  return libdeflate_deflate_compress(coders.probe_compressor, data.data(), data.size(), out.data(),
+                                     out.size());
 }
 
 void put_u32(std::vector<unsigned char>& out, uint32_t v) {
@@ -298,20 +312,24 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
         const bool last_chunk = y0 + first + count == height;
         append_huffman_only(filtered, last_chunk, chunk.deflated);
         if (e.compression == 1) continue;
-        // Levels 2–9 search for matches too, and keep the smaller of the two; a chunk whose
-        // first piece searched is no smaller than its share of the literals keeps the literals.
-        searched.clear();
+        // Levels 2–9 search for matches too, and keep the smaller of the two, unless the chunk's
+        // first piece at level 1 is no smaller than its share of the literals.
         const size_t pieces = (filtered.size() + kPieceBytes - 1) / kPieceBytes;
-        bool pays = true;
-        for (size_t p = 0, at = 0; p < pieces && pays; ++p) {
-          // Equal pieces, the first ones a byte longer.
-          const size_t size = filtered.size() / pieces + (p < filtered.size() % pieces ? 1 : 0);
-          append_deflate_piece(std::span(filtered).subspan(at, size), e.compression,
-                               last_chunk && p + 1 == pieces, searched);
-          at += size;
-          pays = p > 0 || searched.size() * filtered.size() < chunk.deflated.size() * size;
+        // Equal pieces, the first ones a byte longer.
+        auto piece_size = [&](size_t p) {
+          return filtered.size() / pieces + (p < filtered.size() % pieces ? 1 : 0);
+        };
+        const size_t probed = probed_size(std::span(filtered).first(piece_size(0)));
+        if (probed == 0 || probed * filtered.size() >= chunk.deflated.size() * piece_size(0)) {
+          continue;
         }
-        if (pays && searched.size() < chunk.deflated.size()) chunk.deflated.swap(searched);
+        searched.clear();
+        for (size_t p = 0, at = 0; p < pieces; ++p) {
+          append_deflate_piece(std::span(filtered).subspan(at, piece_size(p)), e.compression,
+                               last_chunk && p + 1 == pieces, searched);
+          at += piece_size(p);
+        }
+        if (searched.size() < chunk.deflated.size()) chunk.deflated.swap(searched);
       }
     });
     for (const Chunk& chunk : chunks) {

@@ -9,17 +9,18 @@
 // with libdeflate's level 1, grass 75.4 % against 75.7 %, Perlin 53.9 % against 56.1 %), and it
 // is five times as fast. Levels 2–9 also try libdeflate's level of the same number on each
 // chunk and keep the smaller stream (on such rows, mostly the literals). The search is most of a
-// level's time, so a chunk stops it after its first piece (of eight) when that piece searched is
-// no smaller than its share of the literals: a 4096² stochastic map's chunks all do (none of its
-// 256 was smaller searched), which takes the map from 235 to 96 ms at level 6 for the same bytes
-// of image data, and rows with matches, such as a colour ramp's, keep searching. libdeflate only
-// makes whole streams, each ending in a final block: a piece small enough to be one block
-// (libdeflate 1.14 split none of 10000 bytes or fewer in our tests, a third of those near 12000 at
-// levels 2–9) has its final bit cleared and an empty stored block appended, which brings the stream
-// to a byte boundary for the next piece. Where that block's header goes depends on how many padding
-// bits the piece's last byte has, which libdeflate does not say: a decode of the piece with the
-// likelier ending tells, and checks the piece; then the other. A piece that passes neither is
-// stored.
+// level's time, so a chunk searches only when its first piece (of eight) at libdeflate's level 1,
+// a quick greedy probe, is smaller than its share of the literals. No chunk of a 4096²
+// stochastic map does (none of its 256 was smaller searched), which takes the map from 231 to
+// 73 ms at level 6 for the same bytes (blendtile_bench's BM_MapEncodePng/1 run alone); rows with
+// matches, such as a colour ramp's in RGB, search on (of 4096² stochastic shades, wood's: 0.7 %
+// larger than with every chunk searched, in 0.76 of the time). libdeflate only makes whole streams,
+// each ending in a final block: a piece small enough to be one block (libdeflate 1.14 split none of
+// 10000 bytes or fewer in our tests, a third of those near 12000 at levels 2–9) has its final bit
+// cleared and an empty stored block appended, which brings the stream to a byte boundary for the
+// next piece. Where that block's header goes depends on how many padding bits the piece's last byte
+// has, which libdeflate does not say: a decode of the piece with the likelier ending tells, and
+// checks the piece; then the other. A piece that passes neither is stored.
 #pragma once
 
 #include <cstddef>

@@ -238,7 +238,7 @@ TEST(PngBands, SearchedPiecesWinWhereRowsRepeat) {
 }
 
 // One chunk (16 lines of 4001 bytes) whose first piece (two lines) is noise and whose other
-// lines repeat: the first piece searched saves nothing, so the chunk keeps its literals, as at
+// lines repeat: the first piece at level 1 saves nothing, so the chunk keeps its literals, as at
 // level 1, although a search of the rest would have won. The same rows with the repeating lines
 // first are searched.
 TEST(PngBands, ChunkWhoseFirstPieceGainsNothingKeepsItsLiterals) {
