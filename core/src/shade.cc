@@ -6,6 +6,10 @@
 #include <cstring>
 #include <numbers>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "blendtile/blend.h"
 #include "blendtile/map_layout.h"
 #include "blendtile/parallel.h"
@@ -301,6 +305,17 @@ void ShadeRows::allocate_shaded_tiles(size_t floats) {
   shaded_tiles_ = {shaded_storage_.get(), floats};
 }
 
+// std::floor(x), in operations SSE2 has (it has no rounding to an integer below), so that the
+// loops calling it vectorize: a float of magnitude 2^23 or more is an integer already. The same
+// value as std::floor but for −0, which gives +0 (and the colour of x − floor(x) is the same).
+inline float floor_of(float x) {
+  const bool small = std::abs(x) < 8388608.0f;
+  const float near = small ? x : 0.0f;  // in int32's range
+  const float t = static_cast<float>(static_cast<int32_t>(near));
+  const float below = t - (t > near ? 1.0f : 0.0f);
+  return small ? below : x;
+}
+
 void ShadeRows::value_row(const float* m, const float* column, int width, int64_t y,
                           float* u) const {
   switch (shade_.function) {
@@ -308,7 +323,7 @@ void ShadeRows::value_row(const float* m, const float* column, int width, int64_
       const float k = static_cast<float>(shade_.strength);
       for (int i = 0; i < width; ++i) {
         const float turns = column[i] + k * m[i];
-        u[i] = turns - std::floor(turns);
+        u[i] = turns - floor_of(turns);
       }
       break;
     }
@@ -318,7 +333,7 @@ void ShadeRows::value_row(const float* m, const float* column, int width, int64_
       const float f = static_cast<float>(shade_.frequency), k = static_cast<float>(shade_.strength);
       for (int i = 0; i < width; ++i) {
         const float ring = f * std::sqrt(0.5f * (column[i] + row)) + k * m[i];
-        u[i] = ring - std::floor(ring);
+        u[i] = ring - floor_of(ring);
       }
       break;
     }
@@ -377,7 +392,30 @@ void ShadeRows::normal_row(const float* above, const float* m, const float* belo
                            float* out) const {
   const float s = static_cast<float>(shade_.strength);
   const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
-  for (int i = 0; i < width; ++i) {
+  int i = 0;
+#if defined(__SSE2__)
+  // Four pixels at a time: normal_pixel's operations in its order (IEEE square root and
+  // division), so the same floats; the compiler leaves the loop scalar (sqrt's errno, the
+  // interleaved stores).
+  const __m128 hx = _mm_set1_ps(-s * 0.5f), hy = _mm_set1_ps(sy * 0.5f);
+  const __m128 one = _mm_set1_ps(1.0f), half = _mm_set1_ps(0.5f);
+  for (; i + 4 <= width; i += 4) {
+    const __m128 nx = _mm_mul_ps(hx, _mm_sub_ps(_mm_loadu_ps(m + i + 2), _mm_loadu_ps(m + i)));
+    const __m128 ny =
+        _mm_mul_ps(hy, _mm_sub_ps(_mm_loadu_ps(below + i + 1), _mm_loadu_ps(above + i + 1)));
+    const __m128 length =
+        _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, nx), _mm_mul_ps(ny, ny)), one));
+    const __m128 inv = _mm_div_ps(one, length);
+    alignas(16) float n[3][4];
+    _mm_store_ps(n[0], _mm_mul_ps(half, _mm_add_ps(_mm_mul_ps(nx, inv), one)));
+    _mm_store_ps(n[1], _mm_mul_ps(half, _mm_add_ps(_mm_mul_ps(ny, inv), one)));
+    _mm_store_ps(n[2], _mm_mul_ps(half, _mm_add_ps(inv, one)));
+    for (int j = 0; j < 4; ++j) {
+      for (int k = 0; k < 3; ++k) out[3 * (i + j) + k] = n[k][j];
+    }
+  }
+#endif
+  for (; i < width; ++i) {
     normal_pixel(m[i], m[i + 2], above[i + 1], below[i + 1], s, sy, out + 3 * i);
   }
 }
