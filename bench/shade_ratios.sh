@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Issue 15's figure: a 4096² shade of a 256² tile (4 variants) against the same map alone, per
 # function and arrangement (medians of REPS repetitions of bench/shade_bench.cc, all in one run):
-# the rows an encoder takes, and the 8-bit PNG at zlib level 6 the server makes by default.
+# the rows an encoder takes, and the 8-bit PNG at zlib level 6 the server makes by default. The
+# repetitions of all of them run in a random order, so that a shared machine's load falls on
+# the map and the shades alike.
 #   bench/shade_ratios.sh [REPS]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -13,6 +15,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$build/bench/blendtile_bench" --benchmark_filter='BM_MapRows|BM_ShadeRows|BM_MapEncodePng|BM_ShadeEncodePng' \
   --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true \
+  --benchmark_enable_random_interleaving=true \
   --benchmark_format=json >"$work/shade.json"
 python3 - "$work/shade.json" <<'PY'
 import json, sys

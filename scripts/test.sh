@@ -47,7 +47,7 @@ echo "== TSan (concurrency)"
 scripts/build.sh build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBLENDTILE_SANITIZE=thread \
   -DBLENDTILE_BUILD_BENCH=OFF
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/tsan.supp" \
-  run_ctest build-tsan -R 'Determinism|Filters|Perlin|Map|PeriodicComponent|ParallelPool|Resample|PngRows|PngWriter|PagePopulator|LruCache|GenerationGate|Store|TileService|Server|BadRequests|HostileClients|Security' -E 'SigtermExitsZero'
+  run_ctest build-tsan -R 'Determinism|Filters|Perlin|Map|PeriodicComponent|ParallelPool|Resample|PngRows|PngWriter|PngBands|CellsPng|ShadeEncode|PagePopulator|LruCache|GenerationGate|Store|TileService|Server|BadRequests|HostileClients|Security' -E 'SigtermExitsZero'
 
 echo "== Fuzz (clang, ASan+UBSan): the seed corpora, then 20 s per target"
 scripts/fuzz.sh 20
