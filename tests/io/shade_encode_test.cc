@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "blendtile/map_encode.h"
 #include "blendtile/parallel.h"
 #include "blendtile/tile.h"
 #include "plain_indexed_shade.h"
@@ -109,6 +110,34 @@ TEST(ShadeEncode, EightBitPngsAreIndexedWhereThePaletteFits) {
     const Result<Image> decoded = decode_image(*png);
     ASSERT_TRUE(decoded.ok());
     EXPECT_LE(worst_difference(*decoded, render_shade(t, map, rgb)), 0.5 / 255 + 1e-6);
+  }
+}
+
+// The issue's own check, on the files: the black-to-white ramp's PNG, indexed, decodes within
+// 1/255 of the map's, in either arrangement, and to the same byte but where the value rounded to
+// its palette step crossed a rounding boundary (within 2^-17 of one: about 0.4 % of values).
+TEST(ShadeEncode, BlackToWhiteRampPngIsTheMapsWithinALevel) {
+  const std::vector<Plane> t = tiles();
+  for (const Arrangement arrangement : {Arrangement::kCells, Arrangement::kStochastic}) {
+    MapOptions map{150, 90, -31, 7, 3};
+    map.arrangement = arrangement;
+    const Result<Image> ramp = decode_image(*encode_shade(t, map, ShadeOptions{}, EncodeOptions{}));
+    const Result<Image> grey = decode_image(*encode_map(t, map, EncodeOptions{}));
+    ASSERT_TRUE(ramp.ok() && grey.ok());
+    ASSERT_EQ(ramp->channels(), 3);
+    int differing = 0;
+    double worst = 0;
+    for (int y = 0; y < map.height; ++y) {
+      for (int x = 0; x < map.width; ++x) {
+        for (int k = 0; k < 3; ++k) {
+          const double d = std::abs(double{ramp->pixel(x, y)[k]} - grey->pixel(x, y)[0]);
+          worst = std::max(worst, d);
+          differing += d > 0;
+        }
+      }
+    }
+    EXPECT_LE(worst, 1.0 / 255 + 1e-6);
+    EXPECT_LE(differing, map.width * map.height * 3 / 100);
   }
 }
 
