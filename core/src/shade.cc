@@ -6,7 +6,7 @@
 #include <cstring>
 #include <numbers>
 
-#if defined(__SSE2__)
+#if defined(__SSE2__) && defined(__x86_64__)
 #include <emmintrin.h>
 #endif
 
@@ -343,8 +343,9 @@ void ShadeRows::value_row(const float* m, const float* column, int width, int64_
 }
 
 ShadeColours::ShadeColours(const ShadeOptions& options) {
-  const ShadeOptions o = resolved(options);
-  if (o.function == ShadeFunction::kNormal) return;
+  ShadeOptions o = resolved(options);
+  // Normal colours no value: its table is the grey ramp's, so that of() is defined, unused.
+  if (o.function == ShadeFunction::kNormal) o = resolved(ShadeOptions{});
   // The colour of each u in [0, 1] on a grid of kLutSteps: the ramp of u, or for marble of
   // ½ + ½ sin(2πu) (u the phase in turns), for clouds of the soft threshold of u.
   const BlendOptions threshold{1.0 - o.cover, o.softness};
@@ -370,9 +371,13 @@ std::array<float, 3> ShadeColours::of(float u) const {
 
 void ShadeRows::shade_row(const float* m, const float* column, int width, int64_t y,
                           float* out) const {
-  std::vector<float> u(width);
-  value_row(m, column, width, y, u.data());
-  for (int i = 0; i < width; ++i) colours_.put(u[i], out + 3 * i);
+  constexpr int kBlock = 256;  // values at a time, on the stack
+  float u[kBlock];
+  for (int at = 0; at < width; at += kBlock) {
+    const int n = std::min(kBlock, width - at);
+    value_row(m + at, column + at, n, y, u);
+    for (int i = 0; i < n; ++i) colours_.put(u[i], out + 3 * (at + i));
+  }
 }
 
 // n = (−s ∂h/∂x, ±s ∂h/∂y, 1) normalized, with central differences in pixels: the image's y runs
@@ -393,10 +398,10 @@ void ShadeRows::normal_row(const float* above, const float* m, const float* belo
   const float s = static_cast<float>(shade_.strength);
   const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
   int i = 0;
-#if defined(__SSE2__)
+#if defined(__SSE2__) && defined(__x86_64__)
   // Four pixels at a time: normal_pixel's operations in its order (IEEE square root and
-  // division), so the same floats; the compiler leaves the loop scalar (sqrt's errno, the
-  // interleaved stores).
+  // division), so the same floats where scalar float maths is SSE too (x86-64); the compiler
+  // leaves the loop scalar for its interleaved stores.
   const __m128 hx = _mm_set1_ps(-s * 0.5f), hy = _mm_set1_ps(sy * 0.5f);
   const __m128 one = _mm_set1_ps(1.0f), half = _mm_set1_ps(0.5f);
   for (; i + 4 <= width; i += 4) {
@@ -482,6 +487,10 @@ void ShadeRows::rows(int begin, int end, float* out) const {
 }
 
 void ShadeRows::values(int begin, int end, float* out) const {
+  if (!has_values()) {
+    std::fill_n(out, size_t(end - begin) * map_.width, 0.0f);
+    return;
+  }
   std::vector<float> m(map_.width);
   for (int r = begin; r < end; ++r) {
     source_->row(r, m.data());
@@ -491,6 +500,10 @@ void ShadeRows::values(int begin, int end, float* out) const {
 }
 
 void ShadeRows::tile_values(int variant, int ty, float* out) const {
+  if (!has_values()) {
+    std::fill_n(out, tile_width_, 0.0f);
+    return;
+  }
   value_row(variants_[variant].row(ty), tile_column_.data(), tile_width_, ty, out);
 }
 

@@ -4,6 +4,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <atomic>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -18,6 +19,7 @@ constexpr size_t kGroupBytes = size_t{2} << 20;  // raw rows rendered between tw
 constexpr size_t kChunkBytes = 64 << 10;         // filtered lines deflated together
 constexpr size_t kIdatBytes = 256 << 10;         // IDAT chunks of about this size
 constexpr int kMaxLevel = 9;
+constexpr int kLastProbedLevel = 6;  // levels 7–9 search every chunk
 
 // Each thread's coders, kept: a compressor costs up to a few MB to set up. The probe's level 1
 // and one other level at a time, so that a thread holds two compressors whatever the levels
@@ -58,10 +60,17 @@ bool decodes_to(std::span<const unsigned char> stream, std::span<const uint8_t> 
          std::equal(piece.begin(), piece.end(), coders.decoded.begin());
 }
 
-// The size of `data` deflated by libdeflate's level 1 (greedy matching), or 0 if it fails.
-size_t probed_size(std::span<const uint8_t> data) {
+// Whether this thread has the coders a chunk at `level` (2–9) takes, made if not: false when
+// out of memory, where going on without them would give other bytes.
+bool coders_ready(int level) {
+  if (coders.compressor(level) == nullptr) return false;
   if (coders.probe_compressor == nullptr) coders.probe_compressor = libdeflate_alloc_compressor(1);
-  if (coders.probe_compressor == nullptr) return 0;
+  if (coders.decompressor == nullptr) coders.decompressor = libdeflate_alloc_decompressor();
+  return coders.probe_compressor != nullptr && coders.decompressor != nullptr;
+}
+
+// The size of `data` deflated by libdeflate's level 1 (greedy matching); coders_ready first.
+size_t probed_size(std::span<const uint8_t> data) {
   std::vector<unsigned char>& out = coders.probed;
   out.resize(std::max(out.size(),
                       libdeflate_deflate_compress_bound(coders.probe_compressor, data.size())));
@@ -293,6 +302,7 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
     });
     const int chunk_count = (n + chunk_lines - 1) / chunk_lines;
     chunks.assign(chunk_count, Chunk{});
+    std::atomic<bool> out_of_memory{false};
     parallel_for(chunk_count, 1, [&](int begin, int end) {
       std::vector<uint8_t> filtered;
       std::vector<unsigned char> searched;
@@ -312,15 +322,20 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
         const bool last_chunk = y0 + first + count == height;
         append_huffman_only(filtered, last_chunk, chunk.deflated);
         if (e.compression == 1) continue;
-        // Levels 2–9 search for matches too, and keep the smaller of the two, unless the chunk's
-        // first piece at level 1 is no smaller than its share of the literals.
+        if (!coders_ready(e.compression)) {
+          out_of_memory.store(true, std::memory_order_relaxed);
+          continue;
+        }
+        // Levels 2–9 search for matches too, and keep the smaller of the two; at levels 2–6,
+        // unless the chunk's first piece at level 1 is no smaller than its share of the literals.
         const size_t pieces = (filtered.size() + kPieceBytes - 1) / kPieceBytes;
         // Equal pieces, the first ones a byte longer.
         auto piece_size = [&](size_t p) {
           return filtered.size() / pieces + (p < filtered.size() % pieces ? 1 : 0);
         };
-        const size_t probed = probed_size(std::span(filtered).first(piece_size(0)));
-        if (probed == 0 || probed * filtered.size() >= chunk.deflated.size() * piece_size(0)) {
+        if (e.compression <= kLastProbedLevel &&
+            probed_size(std::span(filtered).first(piece_size(0))) * filtered.size() >=
+                chunk.deflated.size() * piece_size(0)) {
           continue;
         }
         searched.clear();
@@ -332,6 +347,9 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
         if (searched.size() < chunk.deflated.size()) chunk.deflated.swap(searched);
       }
     });
+    if (out_of_memory.load()) {
+      return Status::Unavailable("out of memory for the PNG's compressors; try again later");
+    }
     for (const Chunk& chunk : chunks) {
       adler = static_cast<uint32_t>(
           adler32_combine(adler, chunk.adler, static_cast<z_off_t>(chunk.bytes)));

@@ -9,8 +9,9 @@
 // with libdeflate's level 1, grass 75.4 % against 75.7 %, Perlin 53.9 % against 56.1 %), and it
 // is five times as fast. Levels 2–9 also try libdeflate's level of the same number on each
 // chunk and keep the smaller stream (on such rows, mostly the literals). The search is most of a
-// level's time, so a chunk searches only when its first piece (of eight) at libdeflate's level 1,
-// a quick greedy probe, is smaller than its share of the literals. No chunk of a 4096²
+// level's time, so at levels 2–6 a chunk searches only when its first piece (of eight) at
+// libdeflate's level 1, a quick greedy probe, is smaller than its share of the literals; 7–9
+// search every chunk. No chunk of a 4096²
 // stochastic map does (none of its 256 was smaller searched), which takes the map from 231 to
 // 73 ms at level 6 for the same bytes (blendtile_bench's BM_MapEncodePng/1 run alone); rows with
 // matches, such as a colour ramp's in RGB, search on (of 4096² stochastic shades, wood's: 0.7 %

@@ -23,7 +23,12 @@ ShadePalette::ShadePalette(const ShadeColours& colours) : index_(kSteps + 1) {
     const std::array<float, 3> c = colours.of(static_cast<float>(g) / kSteps);
     steps[g] = {quantize_u8(c[0]), quantize_u8(c[1]), quantize_u8(c[2])};
   }
-  if (!fill(steps, 0) && !fill(steps, 1)) {
+  // A step whose colour is more than a level from the next one's: rounding u to a step would move
+  // a colour by more than a level (a hard edge spans 16 steps), so such a ramp is written in RGB.
+  const bool steep = std::adjacent_find(steps.begin(), steps.end(), [](const Rgb& a, const Rgb& b) {
+                       return !near(a, b, 1);
+                     }) != steps.end();
+  if (steep || (!fill(steps, 0) && !fill(steps, 1))) {
     rgb_.clear();
     index_.clear();
   }

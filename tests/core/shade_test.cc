@@ -316,6 +316,54 @@ TEST(Shade, NormalsAreUnitLengthAndPointDownTheSlope) {
   }
 }
 
+// The values the indexed PNGs take, coloured, are rows()'s floats bit for bit, and a cells
+// map's variants' values are its shaded variants' (cell_tiles): in both arrangements, with the
+// variants shaded and without.
+TEST(Shade, ValuesColouredAreTheRowsFloats) {
+  const std::vector<Plane> tiles = perlin_tiles(32, 16, 3);
+  for (Arrangement arrangement : {Arrangement::kCells, Arrangement::kStochastic}) {
+    MapOptions map{150, 70, -47, -9, 6};
+    map.arrangement = arrangement;
+    for (ShadeFunction f : {ShadeFunction::kRamp, ShadeFunction::kMarble, ShadeFunction::kWood,
+                            ShadeFunction::kClouds}) {
+      for (const int64_t max_shaded : {kMaxShadedTileSamples, int64_t{0}}) {
+        const ShadeRows rows(tiles, map, options(f), nullptr, max_shaded);
+        ASSERT_TRUE(rows.has_values());
+        std::vector<float> rgb(size_t(map.width) * map.height * 3),
+            u(size_t(map.width) * map.height);
+        rows.rows(0, map.height, rgb.data());
+        rows.values(0, map.height, u.data());
+        size_t differing = 0;
+        for (size_t i = 0; i < u.size(); ++i) {
+          const std::array<float, 3> c = rows.colours().of(u[i]);
+          for (int k = 0; k < 3; ++k) differing += c[k] != rgb[3 * i + k];
+        }
+        EXPECT_EQ(differing, 0u) << shade_function_name(f) << ", max " << max_shaded;
+        const std::span<const float> cells = rows.cell_tiles();
+        if (cells.empty()) continue;
+        std::vector<float> tile_u(32);
+        for (int v = 0; v < 3; ++v) {
+          for (int ty = 0; ty < 16; ++ty) {
+            rows.tile_values(v, ty, tile_u.data());
+            for (int x = 0; x < 32; ++x) {
+              const std::array<float, 3> c = rows.colours().of(tile_u[x]);
+              const float* want = cells.data() + ((size_t(v) * 16 + ty) * 32 + x) * 3;
+              for (int k = 0; k < 3; ++k) differing += c[k] != want[k];
+            }
+          }
+        }
+        EXPECT_EQ(differing, 0u) << shade_function_name(f) << ": the variants' values";
+      }
+    }
+  }
+  // Normal has no values: zeros.
+  const ShadeRows normal(tiles, {20, 5, 0, 0, 1}, options(ShadeFunction::kNormal));
+  EXPECT_FALSE(normal.has_values());
+  std::vector<float> u(100, 1.0f);
+  normal.values(0, 5, u.data());
+  EXPECT_EQ(std::count(u.begin(), u.end(), 0.0f), 100);
+}
+
 // Normals pixel by pixel (each pixel's own path, in any window width, so every remainder of the
 // four-pixel loop) are the formula's floats, computed here one operation at a time in its order.
 TEST(Shade, NormalsAreTheFormulasFloats) {

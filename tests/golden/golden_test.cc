@@ -127,7 +127,18 @@ TEST(Golden, OutputsMatchTheirContractVersion) {
     for (const char* fn : {"ramp", "marble", "wood", "clouds", "normal"}) {
       got[name + " shade?fn=" + fn + "&wide"] =
           api::sha256_hex(get(base + "/shade?fn=" + fn + "&" + wide));
+      // The band writer, indexed or RGB, its chunks probed (level 6) or all searched (9).
+      for (const char* level : {"6", "9"}) {
+        const std::string query =
+            std::string("fn=") + fn + "&" + stochastic + "compression=" + level + "&" + wide;
+        got[name + " shade?" + query] = api::sha256_hex(get(base + "/shade?" + query));
+      }
     }
+    // RGB where an indexed PNG could be: 16 bits, and a ramp of more colours than a palette holds.
+    got[name + " shade?fn=marble&bits=16&wide"] =
+        api::sha256_hex(get(base + "/shade?fn=marble&bits=16&" + wide));
+    got[name + " shade?fn=ramp&stops=many&wide"] = api::sha256_hex(
+        get(base + "/shade?fn=ramp&stops=0:ff0000,0.33:00ff00,0.66:0000ff,1:ff0000&" + wide));
     got[name + " image"] = api::sha256_hex(get(base + "/image"));
     got[name + " source?format=png&bits=16"] =
         api::sha256_hex(get(base + "/source?format=png&bits=16"));

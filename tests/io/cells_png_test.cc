@@ -171,6 +171,25 @@ TEST(CellsPng, IndexedStretchesJoinToThePlainPathsPixels) {
   }
 }
 
+TEST(CellsPng, IndexedRefusesPalettesOfNoneOrOver256Colours) {
+  MapSamples samples;
+  samples.row_bytes = 32;
+  samples.raw.assign(1, std::vector<uint8_t>(32 * 24));
+  filter_cell_samples(samples, 24);
+  const MapOptions map{70, 30, 0, 0, 1};
+  const std::vector<uint8_t> many(3 * 257, 0), ragged(5, 0);
+  for (const std::span<const uint8_t> rgb :
+       {std::span<const uint8_t>{}, std::span<const uint8_t>(many),
+        std::span<const uint8_t>(ragged)}) {
+    Bytes out;
+    EXPECT_EQ(
+        encode_cells_png_indexed(samples, 32, 24, rgb, map, png(kEncodings[1]), append_to(out))
+            .field(),
+        "palette");
+    EXPECT_TRUE(out.empty());
+  }
+}
+
 // A sink that fails part way, while other stretches are still being deflated (tiles of noise,
 // so that IDAT chunks are written all along): its status comes back, and nothing is written after
 // it.

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -239,8 +240,8 @@ TEST(PngBands, SearchedPiecesWinWhereRowsRepeat) {
 
 // One chunk (16 lines of 4001 bytes) whose first piece (two lines) is noise and whose other
 // lines repeat: the first piece at level 1 saves nothing, so the chunk keeps its literals, as at
-// level 1, although a search of the rest would have won. The same rows with the repeating lines
-// first are searched.
+// level 1, although a search of the rest would have won (at levels 2–6; 7–9 search every chunk).
+// The same rows with the repeating lines first are searched.
 TEST(PngBands, ChunkWhoseFirstPieceGainsNothingKeepsItsLiterals) {
   const int w = 4000, h = 16;
   auto rows_with_noise_at = [](int noisy_first) {
@@ -264,6 +265,12 @@ TEST(PngBands, ChunkWhoseFirstPieceGainsNothingKeepsItsLiterals) {
     if (noisy_first) {
       // The same deflate data; only the zlib header's level differs.
       EXPECT_EQ(searched.size(), literal.size());
+      // Levels 7–9 search every chunk.
+      Bytes full;
+      e.compression = 9;
+      ASSERT_TRUE(png_encode_bands(w, h, 1, rows, e, append_to(full)).ok());
+      EXPECT_LT(full.size() * 3, literal.size() * 2);
+      e.compression = 6;
     } else {
       EXPECT_LT(searched.size() * 2, literal.size());
     }
@@ -281,7 +288,26 @@ TEST(PngBands, RefusesWhatItDoesNotWrite) {
   EXPECT_EQ(png_encode_bands(1, 1, 1, rows, e, append_to(out)).field(), "compression");
   e.compression = 1;
   e.bits = 32;
-  EXPECT_EQ(png_encode_bands(1, 1, 1, rows, e, append_to(out)).field(), "bits");
+  EXPECT_EQ(png_encode_bands(1, 1, 1, rows, e, append_to(out)).field(),
+            "bits");  // Indexed: 8 bits, levels 1–9, 1–256 colours of 3 bytes.
+  const std::vector<uint8_t> two(6, 0), many(3 * 257, 0), ragged(7, 0);
+  auto indexed = [&](std::span<const uint8_t> rgb, int bits, int level) {
+    EncodeOptions o;
+    o.bits = bits, o.compression = level;
+    const PngPalette palette{
+        rgb, [](const float*, size_t n, uint8_t* out) { std::fill_n(out, n, uint8_t{0}); }};
+    return png_encode_bands(
+               1, 1, palette, [](int, int, float* values) { values[0] = 0.0f; }, o, append_to(out))
+        .field();
+  };
+  EXPECT_EQ(indexed(two, 16, 6), "bits");
+  EXPECT_EQ(indexed({}, 8, 6), "palette");
+  EXPECT_EQ(indexed(many, 8, 6), "palette");
+  EXPECT_EQ(indexed(ragged, 8, 6), "palette");
+  EXPECT_EQ(indexed(two, 8, 0), "compression");
+  out.clear();
+  EXPECT_EQ(indexed(two, 8, 6), "");
+  EXPECT_EQ(out[25], 3) << "colour type";
 }
 
 MapOptions stochastic_map(int w, int h, int64_t x, int64_t y) {

@@ -56,8 +56,8 @@ TEST(ShadeEncode, EveryFormatDecodesToTheRenderedPixels) {
     double tolerance;
   };
   const Case cases[] = {
-      // Indexed (shade_palette.h): entries within a level of the colours they stand for.
-      {Format::kPng, 8, 6, 1.5 / 255 + 1e-4},
+      // Indexed (shade_palette.h): within two levels of the RGB PNG's, which rounds.
+      {Format::kPng, 8, 6, 2.5 / 255 + 1e-6},
       {Format::kPng, 8, 0, 0.5 / 255 + 1e-6},
       {Format::kPng, 16, 1, 0.5 / 65535 + 1e-6},
       {Format::kTiff, 8, 6, 0.5 / 255 + 1e-6},
@@ -113,9 +113,44 @@ TEST(ShadeEncode, EightBitPngsAreIndexedWhereThePaletteFits) {
   }
 }
 
+// Indexed PNGs within two levels of the RGB PNG (level 0) of the same shade, for the defaults
+// and a steep ramp (239 levels over 1/16 of u); a hard edge stays RGB, within the 8-bit rounding
+// of the rendered floats.
+TEST(ShadeEncode, IndexedPngsAreWithinTwoLevelsOfRgbAndHardEdgesStayRgb) {
+  const std::vector<Plane> t = tiles();
+  const MapOptions map{150, 90, -31, 7, 3};
+  EncodeOptions rgb;
+  rgb.compression = 0;
+  auto decoded = [&](const ShadeOptions& o, const EncodeOptions& e) {
+    const Result<Bytes> png = encode_shade(t, map, o, e);
+    EXPECT_TRUE(png.ok());
+    const Result<Image> image = decode_image(*png);
+    EXPECT_TRUE(image.ok());
+    return std::pair{int{(*png)[25]}, *image};
+  };
+  for (ShadeFunction f : {ShadeFunction::kRamp, ShadeFunction::kMarble, ShadeFunction::kWood,
+                          ShadeFunction::kClouds}) {
+    for (const char* stops : {"", "0:000000,0.5:102030,0.5625:ffffff,1:ffffff"}) {
+      ShadeOptions o;
+      o.function = f;
+      if (*stops) o.stops = *parse_stops(stops);
+      const auto [type, indexed] = decoded(o, EncodeOptions{});
+      EXPECT_EQ(type, 3) << shade_function_name(f) << " " << stops;
+      EXPECT_LE(worst_difference(indexed, decoded(o, rgb).second), 2.0 / 255 + 1e-6)
+          << shade_function_name(f) << " " << stops;
+    }
+    ShadeOptions hard;
+    hard.function = f;
+    hard.stops = *parse_stops("0:000000,0.5:000000,0.5:ffffff,1:ffffff");
+    const auto [type, image] = decoded(hard, EncodeOptions{});
+    EXPECT_EQ(type, 2) << shade_function_name(f) << ": a hard edge is RGB";
+    EXPECT_LE(worst_difference(image, render_shade(t, map, hard)), 0.5 / 255 + 1e-6);
+  }
+}
+
 // The issue's own check, on the files: the black-to-white ramp's PNG, indexed, decodes within
 // 1/255 of the map's, in either arrangement, and to the same byte but where the value rounded to
-// its palette step crossed a rounding boundary (within 2^-17 of one: about 0.4 % of values).
+// its palette step crossed a rounding boundary (under 0.2 % of samples here).
 TEST(ShadeEncode, BlackToWhiteRampPngIsTheMapsWithinALevel) {
   const std::vector<Plane> t = tiles();
   for (const Arrangement arrangement : {Arrangement::kCells, Arrangement::kStochastic}) {

@@ -92,7 +92,7 @@ inline constexpr int kShadeChannels = 3;
 // The colour ramp, marble, wood and clouds give a pixel of value u (ShadeRows::values): a table
 // of the function's colours at kLutSteps + 1 values of u, linear between them (exact where the
 // colour is linear in u, as a ramp between stops is; within (2π/kLutSteps)²/8 of marble's sine).
-// Normal has none. Thread-safe.
+// Normal has none (its table is the grey ramp's, unused). Thread-safe.
 class ShadeColours {
  public:
   explicit ShadeColours(const ShadeOptions& options);
@@ -141,10 +141,10 @@ class ShadeRows {
   // ramp, marble, wood and clouds colour each pixel as colour_of(u) of a value u in [0, 1]: the
   // map value for ramp and clouds, marble's phase and wood's ring (in turns). normal has none.
   bool has_values() const { return shade_.function != ShadeFunction::kNormal; }
-  // Rows [begin, end) of u, (end − begin) × map.width floats; only where has_values().
+  // Rows [begin, end) of u, (end − begin) × map.width floats; zeros where !has_values().
   void values(int begin, int end, float* out) const;
   // Row ty of variant `variant`'s u as a cell shows it (tile_width floats): a cells map's u is
-  // its cells' rows of these, as its colours are cell_tiles()'; only where has_values().
+  // its cells' rows of these, as its colours are cell_tiles()'; zeros where !has_values().
   void tile_values(int variant, int ty, float* out) const;
   // The colours of the values.
   const ShadeColours& colours() const { return colours_; }

@@ -99,7 +99,8 @@ struct EncodeOptions {
   int bits = 8;         // png: 8|16; tiff: 8|16|32 (float); exr: 16 (half)|32; jpeg: 8; raw: 32
   int compression = 6;  // png: zlib level 0–9
   int quality = 92;     // jpeg: 1–100
-  // PNG through OpenImageIO's writer instead of libpng's: the same pixels, other bytes.
+  // PNG through OpenImageIO's writer instead of libpng's: the same pixels, other bytes (of an
+  // 8-bit shade, RGB where the default writer may be indexed, shade_encode.h).
   bool png_via_openimageio = false;
   // Symbols (literals and matches) per deflate block on encode_map's PNG fast path (map_encode.h),
   // 1024 … 2^20: other bytes, the same pixels. The encoder's scratch space is 6 bytes a symbol,

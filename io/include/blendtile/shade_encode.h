@@ -1,6 +1,6 @@
 // Encoding a shaded map (shade.h) without it ever existing whole. An 8-bit PNG at zlib levels
 // 1–9 of ramp, marble, wood or clouds is indexed where the ramp's colours fit a palette
-// (io/src/shade_palette.h: one byte a pixel, each colour within a level of the RGB one), a cells
+// (io/src/shade_palette.h: one byte a pixel, each within two levels of the RGB PNG's), a cells
 // map's through the map's fast path (io/src/cells_png.h: the variants' indices stored and
 // filtered once, rows copied, deflate told where the cells repeat), a stochastic map's through the
 // band writer (io/src/png_bands.h: rows of values, indexed, Paeth-filtered and deflated on every
