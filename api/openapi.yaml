@@ -266,8 +266,9 @@ paths:
           pixels use their real neighbours, so pieces join exactly), RGB = (n + 1)/2. An option
           that does not apply to fn gets 422 naming it. An 8-bit PNG (compression 1–9) of ramp,
           marble, wood or clouds is indexed-colour where the ramp's colours fit a palette of 256,
-          each pixel within two levels of the RGB PNG's colour (a ramp with a hard edge stays
-          RGB): a third of the bytes; decoders give RGB, and bits=16 is RGB.
+          each pixel within two levels of the RGB PNG's colour (a ramp steeper than that allows,
+          as a hard edge or stops closer than about 1/257, stays RGB): a third of the bytes;
+          decoders give RGB, and bits=16 is RGB.
         schema: {type: string, enum: [ramp, marble, wood, clouds, normal]}
       - name: stops
         in: query

@@ -241,6 +241,10 @@ Status encode_cells_png_indexed(const MapSamples& tiles, int tw, int th,
   if (palette.empty() || palette.size() % 3 != 0 || palette.size() > 3 * 256) {
     return Status::InvalidArgument("palette", "must be 1 to 256 RGB colours");
   }
+  if (e.bits != 8) return Status::InvalidArgument("bits", "an indexed PNG has 8 bits");
+  if (e.compression < 1 || e.compression > 9) {
+    return Status::InvalidArgument("compression", "the cells writer takes levels 1 to 9");
+  }
   return encode_cells(tiles, tw, th, 1, palette, o, e, sink, stretch_bytes);
 }
 

@@ -10,18 +10,19 @@
 // is five times as fast. Levels 2–9 also try libdeflate's level of the same number on each
 // chunk and keep the smaller stream (on such rows, mostly the literals). The search is most of a
 // level's time, so at levels 2–6 a chunk searches only when its first piece (of eight) at
-// libdeflate's level 1, a quick greedy probe, is smaller than its share of the literals; 7–9
-// search every chunk. No chunk of a 4096²
-// stochastic map does (none of its 256 was smaller searched), which takes the map from 231 to
-// 73 ms at level 6 for the same bytes (blendtile_bench's BM_MapEncodePng/1 run alone); rows with
-// matches, such as a colour ramp's in RGB, search on (of 4096² stochastic shades, wood's: 0.7 %
-// larger than with every chunk searched, in 0.76 of the time). libdeflate only makes whole streams,
-// each ending in a final block: a piece small enough to be one block (libdeflate 1.14 split none of
-// 10000 bytes or fewer in our tests, a third of those near 12000 at levels 2–9) has its final bit
-// cleared and an empty stored block appended, which brings the stream to a byte boundary for the
-// next piece. Where that block's header goes depends on how many padding bits the piece's last byte
-// has, which libdeflate does not say: a decode of the piece with the likelier ending tells, and
-// checks the piece; then the other. A piece that passes neither is stored.
+// libdeflate's level 1, a quick greedy probe, is smaller than its share of the literals. At level
+// 6 no chunk of a 4096² stochastic map passes the probe (none of its 256 was smaller searched),
+// which takes the map from 231 to 73 ms for the same bytes (blendtile_bench's BM_MapEncodePng/1
+// run alone); rows with matches, such as a colour ramp's in RGB, search on (of 4096² stochastic
+// shades, wood's: 0.7 % larger than with every chunk searched, in 0.76 of the time). Levels 7–9
+// search every chunk. Out of memory for the coders is kUnavailable, never other bytes. libdeflate
+// only makes whole streams, each ending in a final block: a piece small enough to be one block
+// (libdeflate 1.14 split none of 10000 bytes or fewer in our tests, a third of those near 12000 at
+// levels 2–9) has its final bit cleared and an empty stored block appended, which brings the stream
+// to a byte boundary for the next piece. Where that block's header goes depends on how many padding
+// bits the piece's last byte has, which libdeflate does not say: a decode of the piece with the
+// likelier ending tells, and checks the piece; then the other. A piece that passes neither is
+// stored.
 #pragma once
 
 #include <cstddef>

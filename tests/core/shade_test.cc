@@ -322,7 +322,7 @@ TEST(Shade, NormalsAreUnitLengthAndPointDownTheSlope) {
 TEST(Shade, ValuesColouredAreTheRowsFloats) {
   const std::vector<Plane> tiles = perlin_tiles(32, 16, 3);
   for (Arrangement arrangement : {Arrangement::kCells, Arrangement::kStochastic}) {
-    MapOptions map{150, 70, -47, -9, 6};
+    MapOptions map{600, 40, -47, -9, 6};  // wider than shade_row's blocks of 256
     map.arrangement = arrangement;
     for (ShadeFunction f : {ShadeFunction::kRamp, ShadeFunction::kMarble, ShadeFunction::kWood,
                             ShadeFunction::kClouds}) {

@@ -137,8 +137,12 @@ TEST(Golden, OutputsMatchTheirContractVersion) {
     // RGB where an indexed PNG could be: 16 bits, and a ramp of more colours than a palette holds.
     got[name + " shade?fn=marble&bits=16&wide"] =
         api::sha256_hex(get(base + "/shade?fn=marble&bits=16&" + wide));
-    got[name + " shade?fn=ramp&stops=many&wide"] = api::sha256_hex(
-        get(base + "/shade?fn=ramp&stops=0:ff0000,0.33:00ff00,0.66:0000ff,1:ff0000&" + wide));
+    const std::string many = "fn=ramp&stops=0:ff0000,0.33:00ff00,0.66:0000ff,1:ff0000&";
+    got[name + " shade?fn=ramp&stops=many&wide"] =
+        api::sha256_hex(get(base + "/shade?" + many + wide));
+    // RGB through the band writer, its chunks probed and searched at level 6.
+    got[name + " shade?fn=ramp&stops=many&" + stochastic + "wide"] =
+        api::sha256_hex(get(base + "/shade?" + many + stochastic + wide));
     got[name + " image"] = api::sha256_hex(get(base + "/image"));
     got[name + " source?format=png&bits=16"] =
         api::sha256_hex(get(base + "/source?format=png&bits=16"));

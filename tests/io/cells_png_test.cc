@@ -171,7 +171,7 @@ TEST(CellsPng, IndexedStretchesJoinToThePlainPathsPixels) {
   }
 }
 
-TEST(CellsPng, IndexedRefusesPalettesOfNoneOrOver256Colours) {
+TEST(CellsPng, IndexedRefusesPalettesOfNoneOrOver256ColoursAndOtherDepthsOrLevels) {
   MapSamples samples;
   samples.row_bytes = 32;
   samples.raw.assign(1, std::vector<uint8_t>(32 * 24));
@@ -186,6 +186,13 @@ TEST(CellsPng, IndexedRefusesPalettesOfNoneOrOver256Colours) {
         encode_cells_png_indexed(samples, 32, 24, rgb, map, png(kEncodings[1]), append_to(out))
             .field(),
         "palette");
+    EXPECT_TRUE(out.empty());
+  }
+  const std::vector<uint8_t> two(6, 0);
+  for (const Encoding& c : {Encoding{16, 6}, Encoding{8, 0}}) {
+    Bytes out;
+    EXPECT_EQ(encode_cells_png_indexed(samples, 32, 24, two, map, png(c), append_to(out)).field(),
+              c.bits == 16 ? "bits" : "compression");
     EXPECT_TRUE(out.empty());
   }
 }

@@ -288,8 +288,8 @@ TEST(PngBands, RefusesWhatItDoesNotWrite) {
   EXPECT_EQ(png_encode_bands(1, 1, 1, rows, e, append_to(out)).field(), "compression");
   e.compression = 1;
   e.bits = 32;
-  EXPECT_EQ(png_encode_bands(1, 1, 1, rows, e, append_to(out)).field(),
-            "bits");  // Indexed: 8 bits, levels 1–9, 1–256 colours of 3 bytes.
+  EXPECT_EQ(png_encode_bands(1, 1, 1, rows, e, append_to(out)).field(), "bits");
+  // Indexed: 8 bits, levels 1–9, 1–256 colours of 3 bytes.
   const std::vector<uint8_t> two(6, 0), many(3 * 257, 0), ragged(7, 0);
   auto indexed = [&](std::span<const uint8_t> rgb, int bits, int level) {
     EncodeOptions o;
@@ -306,7 +306,8 @@ TEST(PngBands, RefusesWhatItDoesNotWrite) {
   EXPECT_EQ(indexed(ragged, 8, 6), "palette");
   EXPECT_EQ(indexed(two, 8, 0), "compression");
   out.clear();
-  EXPECT_EQ(indexed(two, 8, 6), "");
+  ASSERT_EQ(indexed(two, 8, 6), "");
+  ASSERT_GT(out.size(), 25u);
   EXPECT_EQ(out[25], 3) << "colour type";
 }
 

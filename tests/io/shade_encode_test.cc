@@ -114,8 +114,8 @@ TEST(ShadeEncode, EightBitPngsAreIndexedWhereThePaletteFits) {
 }
 
 // Indexed PNGs within two levels of the RGB PNG (level 0) of the same shade, for the defaults
-// and a steep ramp (239 levels over 1/16 of u); a hard edge stays RGB, within the 8-bit rounding
-// of the rendered floats.
+// and a steep ramp (239 levels over 1/16 of u); a hard edge, and any ramp steeper than a level a
+// palette step, stays RGB, within the 8-bit rounding of the rendered floats.
 TEST(ShadeEncode, IndexedPngsAreWithinTwoLevelsOfRgbAndHardEdgesStayRgb) {
   const std::vector<Plane> t = tiles();
   const MapOptions map{150, 90, -31, 7, 3};
@@ -123,10 +123,11 @@ TEST(ShadeEncode, IndexedPngsAreWithinTwoLevelsOfRgbAndHardEdgesStayRgb) {
   rgb.compression = 0;
   auto decoded = [&](const ShadeOptions& o, const EncodeOptions& e) {
     const Result<Bytes> png = encode_shade(t, map, o, e);
-    EXPECT_TRUE(png.ok());
+    EXPECT_TRUE(png.ok() && png->size() > 25);
+    if (!png.ok() || png->size() <= 25) return std::pair{0, Image()};
     const Result<Image> image = decode_image(*png);
     EXPECT_TRUE(image.ok());
-    return std::pair{int{(*png)[25]}, *image};
+    return std::pair{int{(*png)[25]}, image.ok() ? *image : Image()};
   };
   for (ShadeFunction f : {ShadeFunction::kRamp, ShadeFunction::kMarble, ShadeFunction::kWood,
                           ShadeFunction::kClouds}) {
@@ -146,6 +147,14 @@ TEST(ShadeEncode, IndexedPngsAreWithinTwoLevelsOfRgbAndHardEdgesStayRgb) {
     EXPECT_EQ(type, 2) << shade_function_name(f) << ": a hard edge is RGB";
     EXPECT_LE(worst_difference(image, render_shade(t, map, hard)), 0.5 / 255 + 1e-6);
   }
+  // The rule's edge: black to white over 0.004 of u is under a level a step, over 0.003 not.
+  ShadeOptions edge;
+  edge.stops = *parse_stops("0:000000,0.5:000000,0.504:ffffff,1:ffffff");
+  const auto [indexed_type, indexed] = decoded(edge, EncodeOptions{});
+  EXPECT_EQ(indexed_type, 3);
+  EXPECT_LE(worst_difference(indexed, decoded(edge, rgb).second), 2.0 / 255 + 1e-6);
+  edge.stops = *parse_stops("0:000000,0.5:000000,0.503:ffffff,1:ffffff");
+  EXPECT_EQ(decoded(edge, EncodeOptions{}).first, 2);
 }
 
 // The issue's own check, on the files: the black-to-white ramp's PNG, indexed, decodes within
