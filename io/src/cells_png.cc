@@ -238,9 +238,7 @@ Status encode_cells_png_indexed(const MapSamples& tiles, int tw, int th,
                                 std::span<const uint8_t> palette, const MapOptions& o,
                                 const EncodeOptions& e, const ByteSink& sink,
                                 size_t stretch_bytes) {
-  if (palette.empty() || palette.size() % 3 != 0 || palette.size() > 3 * 256) {
-    return Status::InvalidArgument("palette", "must be 1 to 256 RGB colours");
-  }
+  BLENDTILE_RETURN_IF_ERROR(validate_palette(palette));
   if (e.bits != 8) return Status::InvalidArgument("bits", "an indexed PNG has 8 bits");
   if (e.compression < 1 || e.compression > 9) {
     return Status::InvalidArgument("compression", "the cells writer takes levels 1 to 9");
@@ -253,16 +251,7 @@ namespace {
 Status encode_cells(const MapSamples& tiles, int tw, int th, int channels,
                     std::span<const uint8_t> palette, const MapOptions& o, const EncodeOptions& e,
                     const ByteSink& sink, size_t stretch_bytes) {
-  static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  BLENDTILE_RETURN_IF_ERROR(sink(kSignature));
-  std::vector<unsigned char> ihdr;
-  put_u32(ihdr, static_cast<uint32_t>(o.width));
-  put_u32(ihdr, static_cast<uint32_t>(o.height));
-  static constexpr unsigned char kColorTypes[] = {0, 4, 2, 6};  // gray, gray + alpha, RGB, RGBA
-  const unsigned char color_type = palette.empty() ? kColorTypes[channels - 1] : 3;
-  ihdr.insert(ihdr.end(), {static_cast<unsigned char>(e.bits), color_type, 0, 0, 0});
-  BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IHDR", ihdr));
-  if (!palette.empty()) BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "PLTE", palette));
+  BLENDTILE_RETURN_IF_ERROR(write_png_head(sink, o.width, o.height, e.bits, channels, palette));
 
   std::vector<unsigned char> idat = {0x78, 0x01};  // zlib header: deflate, 32 KiB window
   Status written = Status::Ok();

@@ -64,9 +64,12 @@ bool decodes_to(std::span<const unsigned char> stream, std::span<const uint8_t> 
 // out of memory, where going on without them would give other bytes.
 bool coders_ready(int level) {
   if (coders.compressor(level) == nullptr) return false;
-  if (coders.probe_compressor == nullptr) coders.probe_compressor = libdeflate_alloc_compressor(1);
+  if (level <= kLastProbedLevel && coders.probe_compressor == nullptr) {
+    coders.probe_compressor = libdeflate_alloc_compressor(1);
+  }
   if (coders.decompressor == nullptr) coders.decompressor = libdeflate_alloc_decompressor();
-  return coders.probe_compressor != nullptr && coders.decompressor != nullptr;
+  return (level > kLastProbedLevel || coders.probe_compressor != nullptr) &&
+         coders.decompressor != nullptr;
 }
 
 // The size of `data` deflated by libdeflate's level 1 (greedy matching); coders_ready first.
@@ -194,6 +197,27 @@ Status write_png_chunk(const ByteSink& sink, const char* type,
   return sink(tail);
 }
 
+Status write_png_head(const ByteSink& sink, int width, int height, int bits, int channels,
+                      std::span<const uint8_t> palette) {
+  static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  BLENDTILE_RETURN_IF_ERROR(sink(kSignature));
+  static constexpr unsigned char kColorTypes[] = {0, 4, 2, 6};  // gray, gray + alpha, RGB, RGBA
+  std::vector<unsigned char> ihdr;
+  put_u32(ihdr, static_cast<uint32_t>(width));
+  put_u32(ihdr, static_cast<uint32_t>(height));
+  const unsigned char color_type = palette.empty() ? kColorTypes[channels - 1] : 3;
+  ihdr.insert(ihdr.end(), {static_cast<unsigned char>(bits), color_type, 0, 0, 0});
+  BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IHDR", ihdr));
+  return palette.empty() ? Status::Ok() : write_png_chunk(sink, "PLTE", palette);
+}
+
+Status validate_palette(std::span<const uint8_t> rgb) {
+  if (rgb.empty() || rgb.size() % 3 != 0 || rgb.size() > 3 * 256) {
+    return Status::InvalidArgument("palette", "must be 1 to 256 RGB colours");
+  }
+  return Status::Ok();
+}
+
 namespace {
 
 // A chunk of filtered lines (a line: the filter type, then the row), deflated in pieces.
@@ -240,9 +264,7 @@ Status png_encode_bands(int width, int height, const PngPalette& palette,
                         const ConcurrentBandSource& values, const EncodeOptions& e,
                         const ByteSink& sink) {
   if (e.bits != 8) return Status::InvalidArgument("bits", "an indexed PNG has 8 bits");
-  if (palette.rgb.empty() || palette.rgb.size() % 3 != 0 || palette.rgb.size() > 3 * 256) {
-    return Status::InvalidArgument("palette", "must be 1 to 256 RGB colours");
-  }
+  BLENDTILE_RETURN_IF_ERROR(validate_palette(palette.rgb));
   return encode_bands(width, height, 1, &palette, values, e, sink);
 }
 
@@ -266,16 +288,9 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
       static_cast<int>(std::clamp<size_t>(kGroupBytes / row_bytes, 1, static_cast<size_t>(height)));
   const int chunk_lines = static_cast<int>(std::max<size_t>(1, kChunkBytes / line));
 
-  static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  BLENDTILE_RETURN_IF_ERROR(sink(kSignature));
-  static constexpr unsigned char kColorTypes[] = {0, 4, 2, 6};  // gray, gray + alpha, RGB, RGBA
-  std::vector<unsigned char> ihdr;
-  put_u32(ihdr, static_cast<uint32_t>(width));
-  put_u32(ihdr, static_cast<uint32_t>(height));
-  const unsigned char color_type = palette != nullptr ? 3 : kColorTypes[channels - 1];
-  ihdr.insert(ihdr.end(), {static_cast<unsigned char>(e.bits), color_type, 0, 0, 0});
-  BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IHDR", ihdr));
-  if (palette != nullptr) BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "PLTE", palette->rgb));
+  BLENDTILE_RETURN_IF_ERROR(
+      write_png_head(sink, width, height, e.bits, channels,
+                     palette != nullptr ? palette->rgb : std::span<const uint8_t>{}));
 
   std::vector<unsigned char> idat;
   put_zlib_header(e.compression, idat);

@@ -92,4 +92,12 @@ void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t
 // One PNG chunk: its length, type, data and CRC.
 Status write_png_chunk(const ByteSink& sink, const char* type, std::span<const unsigned char> data);
 
+// A PNG's start: the signature, IHDR (`bits` a sample; grey, grey + alpha, RGB or RGBA by
+// `channels` 1–4, or indexed when `palette` is not empty; no interlacing) and PLTE if indexed.
+Status write_png_head(const ByteSink& sink, int width, int height, int bits, int channels,
+                      std::span<const uint8_t> palette = {});
+
+// Ok, or kInvalidArgument naming "palette" unless `rgb` is 1–256 colours of 3 bytes.
+Status validate_palette(std::span<const uint8_t> rgb);
+
 }  // namespace blendtile

@@ -83,13 +83,6 @@ size_t cost_of(const uint8_t* bytes, size_t n) {
   return sum;
 }
 
-void put_be32(uint32_t v, unsigned char* out) {
-  out[0] = static_cast<unsigned char>(v >> 24);
-  out[1] = static_cast<unsigned char>(v >> 16);
-  out[2] = static_cast<unsigned char>(v >> 8);
-  out[3] = static_cast<unsigned char>(v);
-}
-
 // libpng's optimize_cmf: the zlib header of a small image's first IDAT names the least window
 // that holds the image.
 void optimize_cmf(unsigned char* data, size_t image_size) {
@@ -252,16 +245,7 @@ Status png_encode_pipelined(int width, int height, int channels, const RowSource
   IdatDeflater deflater(o, image_size);
   if (!deflater.started()) return Status::Internal("zlib could not start");
 
-  static constexpr unsigned char kSignature[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  BLENDTILE_RETURN_IF_ERROR(sink(kSignature));
-  unsigned char ihdr[13];
-  put_be32(static_cast<uint32_t>(width), ihdr);
-  put_be32(static_cast<uint32_t>(height), ihdr + 4);
-  constexpr unsigned char kColourTypes[] = {0, 4, 2, 6};  // grey, grey + alpha, RGB, RGBA
-  ihdr[8] = static_cast<unsigned char>(o.bits);
-  ihdr[9] = kColourTypes[channels - 1];
-  ihdr[10] = ihdr[11] = ihdr[12] = 0;
-  BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IHDR", ihdr));
+  BLENDTILE_RETURN_IF_ERROR(write_png_head(sink, width, height, o.bits, channels));
 
   const int rows_per_block =
       static_cast<int>(std::clamp<size_t>(writer.block_bytes / stride, 1, height));
