@@ -26,9 +26,11 @@ add_library(blendtile_core
   src/variants.cc
 )
 add_library(blendtile::core ALIAS blendtile_core)
-# The shading loops' square roots vectorize only without errno, which nothing reads; the results
-# are IEEE's either way.
-set_source_files_properties(src/shade.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The shading loops' square roots vectorize only without errno, and marble's and wood's floors
+# (a float's conversion to an integer, under a select) only without trapping math: nothing reads
+# errno or the exception flags, and the results are IEEE's either way.
+set_source_files_properties(src/shade.cc PROPERTIES COMPILE_OPTIONS
+  "-fno-math-errno;-fno-trapping-math")
 target_include_directories(blendtile_core
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${KISSFFT_INCLUDE_DIR})

@@ -441,12 +441,16 @@ void ShadeRows::normal_at(int64_t x, int64_t y, float* out) const {
 void ShadeRows::rows(int begin, int end, float* out) const {
   const size_t out_row = static_cast<size_t>(map_.width) * kShadeChannels;
   if (shade_.function == ShadeFunction::kNormal && shaded_tiles_.empty()) {
-    const int width = map_.width + 2;
-    std::vector<float> m(static_cast<size_t>(width) * (end - begin + 2));
-    for (int r = begin; r < end + 2; ++r) source_->row(r, m.data() + size_t(r - begin) * width);
+    // The map's rows r − 1, r and r + 1 in a ring of three, each rendered once: all the range's
+    // rows at once would take hundreds of KiB, mapped and zeroed for every range.
+    const size_t width = static_cast<size_t>(map_.width) + 2;
+    std::vector<float> ring(3 * width);
+    auto source_row = [&](int r) { return ring.data() + size_t((r - begin) % 3) * width; };
+    source_->row(begin, source_row(begin));
+    source_->row(begin + 1, source_row(begin + 1));
     for (int r = begin; r < end; ++r) {
-      const float* center = m.data() + size_t(r - begin + 1) * width;
-      normal_row(center - width, center, center + width, map_.width,
+      source_->row(r + 2, source_row(r + 2));
+      normal_row(source_row(r), source_row(r + 1), source_row(r + 2), map_.width,
                  out + size_t(r - begin) * out_row);
     }
     return;
