@@ -22,6 +22,16 @@ struct PageRange {
 
 }  // namespace
 
+void fault_in_pages(void* data, size_t bytes) {
+  if (bytes < kMinFaultInBytes) return;
+  constexpr uintptr_t kPage = 4096;
+  const auto begin = reinterpret_cast<uintptr_t>(data);
+  const uintptr_t first = (begin + kPage - 1) & ~(kPage - 1);
+  const uintptr_t last = (begin + bytes) & ~(kPage - 1);
+  // Failing (no such advice, no memory) leaves the pages to be faulted as they are written.
+  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_POPULATE_WRITE);
+}
+
 PagePopulator::PagePopulator(const std::vector<std::span<float>>& buffers) {
   if (thread_count() == 1) return;
   constexpr uintptr_t kPage = 4096;

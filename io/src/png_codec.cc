@@ -12,6 +12,7 @@
 
 #include "blendtile/parallel.h"
 #include "codec_internal.h"
+#include "page_populator.h"
 #include "png_rows.h"
 
 #if defined(__SSE2__)
@@ -369,19 +370,24 @@ ByteSink append_to(Bytes& out) {
 }
 
 Result<Bytes> collect_streamed(const std::function<Status(const ByteSink&)>& write) {
-  // Pieces under malloc's mmap threshold (the server's is 256 KiB), so their memory is the
-  // heap's, reused from one call to the next.
-  constexpr size_t kPieceBytes = 64 << 10;
+  // Pieces from 64 KiB, each twice the last up to 4 MiB: a small image takes one piece of the
+  // heap, a large one a few, faulted in at once (fault_in_pages) as the buffer they join into.
+  constexpr size_t kFirstPieceBytes = 64 << 10, kLastPieceBytes = 4 << 20;
   std::vector<Bytes> pieces;
   size_t total = 0;
   BLENDTILE_RETURN_IF_ERROR(write([&](std::span<const unsigned char> b) {
     total += b.size();
     while (!b.empty()) {
-      if (pieces.empty() || pieces.back().size() == kPieceBytes) {
-        pieces.emplace_back().reserve(kPieceBytes);
+      if (pieces.empty() || pieces.back().size() == pieces.back().capacity()) {
+        const size_t size =
+            pieces.empty() ? kFirstPieceBytes
+                           : std::min(kLastPieceBytes, 2 * pieces.back().capacity());
+        Bytes& piece = pieces.emplace_back();
+        piece.reserve(size);
+        fault_in_pages(piece.data(), piece.capacity());
       }
       Bytes& piece = pieces.back();
-      const size_t n = std::min(b.size(), kPieceBytes - piece.size());
+      const size_t n = std::min(b.size(), piece.capacity() - piece.size());
       piece.insert(piece.end(), b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n));
       b = b.subspan(n);
     }
@@ -389,6 +395,7 @@ Result<Bytes> collect_streamed(const std::function<Status(const ByteSink&)>& wri
   }));
   Bytes out;
   out.reserve(total);
+  fault_in_pages(out.data(), out.capacity());
   for (const Bytes& piece : pieces) out.insert(out.end(), piece.begin(), piece.end());
   return out;
 }

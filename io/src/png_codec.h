@@ -22,9 +22,10 @@ using ByteSink = std::function<Status(std::span<const unsigned char>)>;
 
 // A sink appending to `out`, which must outlive it.
 ByteSink append_to(Bytes& out);
-// What `write` sends to its sink, in one buffer of exactly its size: kept in small pieces until
-// `write` is done, then joined, so that no growing buffer is copied and paged in again each time
-// it doubles. The error `write` returns, if any.
+// What `write` sends to its sink, in one buffer of exactly its size: kept in pieces until `write`
+// is done, then joined, so that no growing buffer is copied and paged in again each time it
+// doubles; the large pieces and the buffer are faulted in a call each (fault_in_pages). The
+// error `write` returns, if any.
 Result<Bytes> collect_streamed(const std::function<Status(const ByteSink&)>& write);
 // Creates (or truncates) `path` and streams into it what `write` sends to its sink.
 Status write_streamed(const std::string& path, const std::function<Status(const ByteSink&)>& write);

@@ -99,5 +99,26 @@ TEST(PagePopulator, LeavesSmallBuffersAlone) {
   EXPECT_EQ(resident_pages(m.p, kBytes), 0u);
 }
 
+// fault_in_pages: the whole pages of a range become resident at once, with what was written
+// kept; the partial pages at its ends and ranges under kMinFaultInBytes are left alone.
+TEST(FaultInPages, MakesARangesWholePagesResidentKeepingItsBytes) {
+  if (!kernel_populates()) GTEST_SKIP() << "the kernel has no MADV_POPULATE_WRITE";
+  Mapping m;
+  ASSERT_NE(m.p, MAP_FAILED);
+  auto* bytes = static_cast<unsigned char*>(m.p);
+  const size_t page = static_cast<size_t>(sysconf(_SC_PAGESIZE));
+  bytes[5 * page + 7] = 42;  // written before: kept
+  // From the middle of page 3 to the middle of page 200: pages 4–199 whole.
+  fault_in_pages(bytes + 3 * page + page / 2, 197 * page);
+  EXPECT_EQ(resident_pages(bytes, kBytes), 196u);
+  EXPECT_EQ(resident_pages(bytes + 4 * page, 196 * page), 196u);
+  EXPECT_EQ(bytes[5 * page + 7], 42);
+  EXPECT_EQ(bytes[6 * page], 0);
+  Mapping small;
+  ASSERT_NE(small.p, MAP_FAILED);
+  fault_in_pages(small.p, kMinFaultInBytes - 1);
+  EXPECT_EQ(resident_pages(small.p, kBytes), 0u);
+}
+
 }  // namespace
 }  // namespace blendtile
