@@ -37,7 +37,7 @@ blendtile_test_binary(blendtile_core_tests DIRS core LIBS blendtile_core blendti
 target_include_directories(blendtile_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 # The file formats; io/src too: some tests check internal parts (the deflater) against plain
 # references (zlib's inflate, libpng's reader).
-blendtile_test_binary(blendtile_io_tests DIRS io LIBS blendtile_io PkgConfig::libpng ZLIB::ZLIB)
+blendtile_test_binary(blendtile_io_tests DIRS io LIBS blendtile_io PkgConfig::libpng PkgConfig::libdeflate ZLIB::ZLIB)
 target_include_directories(blendtile_io_tests PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
 blendtile_test_binary(blendtile_tests DIRS api cli server golden
   LIBS blendtile_io blendtile_recipe blendtile_server)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -72,13 +73,8 @@ bool coders_ready(int level) {
          coders.decompressor != nullptr;
 }
 
-// The size of `data` deflated by libdeflate's level 1 (greedy matching); coders_ready first.
-size_t probed_size(std::span<const uint8_t> data) {
-  std::vector<unsigned char>& out = coders.probed;
-  out.resize(std::max(out.size(),
-                      libdeflate_deflate_compress_bound(coders.probe_compressor, data.size())));
-  return libdeflate_deflate_compress(coders.probe_compressor, data.data(), data.size(), out.data(),
-                                     out.size());
+Status out_of_memory() {
+  return Status::Unavailable("out of memory for the PNG's compressors; try again later");
 }
 
 void put_u32(std::vector<unsigned char>& out, uint32_t v) {
@@ -145,9 +141,9 @@ PieceEnding append_deflate_piece(std::span<const uint8_t> piece, int level, bool
   return PieceEnding::kStored;
 }
 
-void append_huffman_only(std::span<const uint8_t> data, bool last,
+void append_huffman_only(HintedDeflater& deflater, std::span<const uint8_t> data, bool last,
                          std::vector<unsigned char>& out) {
-  HintedDeflater deflater;
+  deflater.reset();
   deflater.add(data, {});
   if (last) {
     deflater.finish();
@@ -155,6 +151,20 @@ void append_huffman_only(std::span<const uint8_t> data, bool last,
     deflater.sync();
   }
   out.insert(out.end(), deflater.output().begin(), deflater.output().end());
+}
+
+bool probe_pays(HintedDeflater& literals, std::span<const uint8_t> piece) {
+  if (coders.probe_compressor == nullptr) return false;
+  std::vector<unsigned char>& out = coders.probed;
+  out.resize(std::max(out.size(),
+                      libdeflate_deflate_compress_bound(coders.probe_compressor, piece.size())));
+  const size_t probed = libdeflate_deflate_compress(coders.probe_compressor, piece.data(),
+                                                    piece.size(), out.data(), out.size());
+  std::vector<unsigned char> literal;
+  append_huffman_only(literals, piece, true, literal);  // as the probe ends: a final block
+  // By a margin: on bytes that do not compress, libdeflate's stored block beats a Huffman code
+  // of them by up to 0.4 % (8197 bytes against 8230 of 8 KiB of noise), with no match found.
+  return probed != 0 && probed + piece.size() / 128 < literal.size();
 }
 
 void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t end, size_t pixel,
@@ -270,6 +280,56 @@ Status png_encode_bands(int width, int height, const PngPalette& palette,
 
 namespace {
 
+// What a range of the writer works in. One pool of them per encode lends them to the ranges, so
+// that as many are made as ranges run at once: a range's own buffers (its floats alone up to a
+// few MiB) would be mapped, faulted in and zeroed for every range, above the server's mmap
+// threshold of 256 KiB.
+struct Scratch {
+  std::vector<float> floats;
+  std::vector<uint8_t> filtered;
+  std::vector<unsigned char> searched;
+  HintedDeflater literals;
+};
+
+class ScratchPool {
+ public:
+  // Calls f(scratch) with a scratch no other range holds meanwhile.
+  template <class F>
+  void with(const F& f) {
+    std::unique_ptr<Scratch> s;
+    {
+      std::lock_guard lock(mu_);
+      if (!free_.empty()) {
+        s = std::move(free_.back());
+        free_.pop_back();
+      }
+    }
+    if (s == nullptr) s = std::make_unique<Scratch>();
+    f(*s);
+    std::lock_guard lock(mu_);
+    free_.push_back(std::move(s));
+  }
+
+ private:
+  std::mutex mu_;
+  std::vector<std::unique_ptr<Scratch>> free_;
+};
+
+// Lines [first, first + count) of a group, filtered into `out`: `raw` holds the row above the
+// group, then its rows; `top` when the group's first row is the image's.
+void filter_lines(const uint8_t* raw, size_t row_bytes, size_t pixel, int first, int count,
+                  bool top, std::vector<uint8_t>& out) {
+  const size_t line = 1 + row_bytes;
+  out.resize(static_cast<size_t>(count) * line);
+  for (int i = 0; i < count; ++i) {
+    const int r = first + i;
+    uint8_t* to = out.data() + i * line;
+    to[0] = 4;  // PNG filter type Paeth
+    const uint8_t* row = raw + (r + 1) * row_bytes;
+    paeth_filter(row, top && r == 0 ? nullptr : row - row_bytes, 0, row_bytes, pixel, to + 1);
+  }
+}
+
 // One writer for both: `palette` null for grey, grey + alpha, RGB or RGBA samples, else indices
 // of it, one a pixel.
 Status encode_bands(int width, int height, int channels, const PngPalette* palette,
@@ -291,6 +351,7 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
   BLENDTILE_RETURN_IF_ERROR(
       write_png_head(sink, width, height, e.bits, channels,
                      palette != nullptr ? palette->rgb : std::span<const uint8_t>{}));
+  if (e.compression > 1 && !coders_ready(e.compression)) return out_of_memory();
 
   std::vector<unsigned char> idat;
   put_zlib_header(e.compression, idat);
@@ -298,74 +359,76 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
   // The group's rows after the row above them (the previous group's last; unused at the top).
   std::vector<uint8_t> raw((group_rows + 1) * row_bytes);
   std::vector<Chunk> chunks;
+  ScratchPool pool;
+  std::vector<uint8_t> probed_lines;
   for (int y0 = 0; y0 < height; y0 += group_rows) {
     const int n = std::min(group_rows, height - y0);
     parallel_for(n, kBandSourceRows, [&](int begin, int end) {
-      std::vector<float> floats(samples * kBandSourceRows);
-      for (int i = begin; i < end; i += kBandSourceRows) {
-        const int k = std::min(kBandSourceRows, end - i);
-        bands(y0 + i, y0 + i + k, floats.data());
-        for (int j = 0; j < k; ++j) {
-          uint8_t* stored = raw.data() + (i + j + 1) * row_bytes;
-          if (palette != nullptr) {
-            palette->store(floats.data() + j * samples, samples, stored);
-          } else {
-            store_png_samples(floats.data() + j * samples, samples, e.bits, stored);
+      pool.with([&](Scratch& s) {
+        s.floats.resize(samples * kBandSourceRows);
+        for (int i = begin; i < end; i += kBandSourceRows) {
+          const int k = std::min(kBandSourceRows, end - i);
+          bands(y0 + i, y0 + i + k, s.floats.data());
+          for (int j = 0; j < k; ++j) {
+            uint8_t* stored = raw.data() + (i + j + 1) * row_bytes;
+            if (palette != nullptr) {
+              palette->store(s.floats.data() + j * samples, samples, stored);
+            } else {
+              store_png_samples(s.floats.data() + j * samples, samples, e.bits, stored);
+            }
           }
         }
-      }
+      });
     });
-    const int chunk_count = (n + chunk_lines - 1) / chunk_lines;
-    chunks.assign(chunk_count, Chunk{});
-    std::atomic<bool> out_of_memory{false};
-    parallel_for(chunk_count, 1, [&](int begin, int end) {
-      std::vector<uint8_t> filtered;
-      std::vector<unsigned char> searched;
-      for (int c = begin; c < end; ++c) {
-        const int first = c * chunk_lines, count = std::min(chunk_lines, n - first);
-        filtered.resize(count * line);
-        for (int i = 0; i < count; ++i) {
-          const int r = first + i;
-          uint8_t* out = filtered.data() + i * line;
-          out[0] = 4;  // PNG filter type Paeth
-          const uint8_t* row = raw.data() + (r + 1) * row_bytes;
-          paeth_filter(row, y0 + r > 0 ? row - row_bytes : nullptr, 0, row_bytes, pixel, out + 1);
-        }
-        Chunk& chunk = chunks[c];
-        chunk.bytes = filtered.size();
-        chunk.adler = libdeflate_adler32(1, filtered.data(), filtered.size());
-        const bool last_chunk = y0 + first + count == height;
-        append_huffman_only(filtered, last_chunk, chunk.deflated);
-        if (e.compression == 1) continue;
-        if (!coders_ready(e.compression)) {
-          out_of_memory.store(true, std::memory_order_relaxed);
-          continue;
-        }
-        // Levels 2–9 search for matches too, and keep the smaller of the two; at levels 2–6,
-        // unless the chunk's first piece at level 1 is no smaller than its share of the literals.
-        const size_t pieces = (filtered.size() + kPieceBytes - 1) / kPieceBytes;
-        // Equal pieces, the first ones a byte longer.
-        auto piece_size = [&](size_t p) {
-          return filtered.size() / pieces + (p < filtered.size() % pieces ? 1 : 0);
-        };
-        if (e.compression <= kLastProbedLevel &&
-            probed_size(std::span(filtered).first(piece_size(0))) * filtered.size() >=
-                chunk.deflated.size() * piece_size(0)) {
-          continue;
-        }
-        searched.clear();
-        for (size_t p = 0, at = 0; p < pieces; ++p) {
-          append_deflate_piece(std::span(filtered).subspan(at, piece_size(p)), e.compression,
-                               last_chunk && p + 1 == pieces, searched);
-          at += piece_size(p);
-        }
-        if (searched.size() < chunk.deflated.size()) chunk.deflated.swap(searched);
-      }
-    });
-    if (out_of_memory.load()) {
-      return Status::Unavailable("out of memory for the PNG's compressors; try again later");
+    // Whether the group's chunks search too (levels 2–9): at levels 2–6, only when its first
+    // piece of filtered lines passes the probe.
+    bool search = e.compression > kLastProbedLevel;
+    if (e.compression > 1 && !search) {
+      const int lines = static_cast<int>(
+          std::min<size_t>((kPieceBytes + line - 1) / line, std::min(chunk_lines, n)));
+      filter_lines(raw.data(), row_bytes, pixel, 0, lines, y0 == 0, probed_lines);
+      pool.with([&](Scratch& s) {
+        search = probe_pays(
+            s.literals, std::span(probed_lines).first(std::min(kPieceBytes, probed_lines.size())));
+      });
     }
-    for (const Chunk& chunk : chunks) {
+    const int chunk_count = (n + chunk_lines - 1) / chunk_lines;
+    chunks.resize(chunk_count);
+    std::atomic<bool> short_of_memory{false};
+    parallel_for(chunk_count, 1, [&](int begin, int end) {
+      pool.with([&](Scratch& s) {
+        std::vector<uint8_t>& filtered = s.filtered;
+        for (int c = begin; c < end; ++c) {
+          const int first = c * chunk_lines, count = std::min(chunk_lines, n - first);
+          filter_lines(raw.data(), row_bytes, pixel, first, count, y0 == 0, filtered);
+          Chunk& chunk = chunks[c];
+          chunk.bytes = filtered.size();
+          chunk.adler = libdeflate_adler32(1, filtered.data(), filtered.size());
+          const bool last_chunk = y0 + first + count == height;
+          chunk.deflated.clear();
+          append_huffman_only(s.literals, filtered, last_chunk, chunk.deflated);
+          if (!search) continue;
+          if (!coders_ready(e.compression)) {
+            short_of_memory.store(true, std::memory_order_relaxed);
+            continue;
+          }
+          // Searched too, the smaller of the two kept.
+          const size_t pieces = (filtered.size() + kPieceBytes - 1) / kPieceBytes;
+          s.searched.clear();
+          for (size_t p = 0, at = 0; p < pieces; ++p) {
+            // Equal pieces, the first ones a byte longer.
+            const size_t size = filtered.size() / pieces + (p < filtered.size() % pieces ? 1 : 0);
+            append_deflate_piece(std::span(filtered).subspan(at, size), e.compression,
+                                 last_chunk && p + 1 == pieces, s.searched);
+            at += size;
+          }
+          if (s.searched.size() < chunk.deflated.size()) chunk.deflated.swap(s.searched);
+        }
+      });
+    });
+    if (short_of_memory.load()) return out_of_memory();
+    for (int c = 0; c < chunk_count; ++c) {
+      const Chunk& chunk = chunks[c];
       adler = static_cast<uint32_t>(
           adler32_combine(adler, chunk.adler, static_cast<z_off_t>(chunk.bytes)));
       idat.insert(idat.end(), chunk.deflated.begin(), chunk.deflated.end());

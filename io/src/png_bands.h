@@ -9,20 +9,21 @@
 // with libdeflate's level 1, grass 75.4 % against 75.7 %, Perlin 53.9 % against 56.1 %), and it
 // is five times as fast. Levels 2–9 also try libdeflate's level of the same number on each
 // chunk and keep the smaller stream (on such rows, mostly the literals). The search is most of a
-// level's time, so at levels 2–6 a chunk searches only when its first piece (of eight) at
-// libdeflate's level 1, a quick greedy probe, is smaller than its share of the literals. At level
-// 6 no chunk of a 4096² stochastic map passes the probe (none of its 256 was smaller searched),
-// which takes the map from 231 to 73 ms for the same bytes (blendtile_bench's BM_MapEncodePng/1
-// run alone); rows with matches, such as a colour ramp's in RGB, search on (of 4096² stochastic
-// shades, wood's: 0.7 % larger than with every chunk searched, in 0.76 of the time). Levels 7–9
-// search every chunk. Out of memory for the coders is kUnavailable, never other bytes. libdeflate
-// only makes whole streams, each ending in a final block: a piece small enough to be one block
-// (libdeflate 1.14 split none of 10000 bytes or fewer in our tests, a third of those near 12000 at
-// levels 2–9) has its final bit cleared and an empty stored block appended, which brings the stream
-// to a byte boundary for the next piece. Where that block's header goes depends on how many padding
-// bits the piece's last byte has, which libdeflate does not say: a decode of the piece with the
-// likelier ending tells, and checks the piece; then the other. A piece that passes neither is
-// stored.
+// level's time, so at levels 2–6 the chunks of a group (2 MiB of rows rendered together) search
+// only when the group's first 8 KiB of filtered lines at libdeflate's level 1, a quick greedy
+// probe, come out smaller than in literals alone (probe_pays). On a 4096² stochastic map no
+// group passes (none of its 256 chunks was smaller searched): 231 → 73 ms for the same bytes
+// (BM_MapEncodePng/1 run alone). A colour ramp's RGB rows pass, and come out as small as with a
+// probe a chunk; wood's rings do not: 1.8 % larger (5.67 against 5.57 MB at 4096²), in half the
+// time. One probe a group, not one a chunk: those took about a tenth of a stochastic normal map's
+// time. Levels 7–9 search every chunk. Out of memory for the coders is kUnavailable, never other
+// bytes. libdeflate only makes whole streams, each ending in a final block: a piece small enough to
+// be one block (libdeflate 1.14 split none of 10000 bytes or fewer in our tests, a third of those
+// near 12000 at levels 2–9) has its final bit cleared and an empty stored block appended, which
+// brings the stream to a byte boundary for the next piece. Where that block's header goes depends
+// on how many padding bits the piece's last byte has, which libdeflate does not say: a decode of
+// the piece with the likelier ending tells, and checks the piece; then the other. A piece that
+// passes neither is stored.
 #pragma once
 
 #include <cstddef>
@@ -33,6 +34,7 @@
 
 #include "blendtile/codec.h"
 #include "blendtile/status.h"
+#include "hinted_deflate.h"
 #include "png_codec.h"
 
 namespace blendtile {
@@ -77,8 +79,15 @@ PieceEnding append_deflate_piece(std::span<const uint8_t> piece, int level, bool
                                  std::vector<unsigned char>& out);
 inline constexpr size_t kPieceBytes = 8192;
 
-// Appends `data` deflated with Huffman codes alone, as append_deflate_piece ends it.
-void append_huffman_only(std::span<const uint8_t> data, bool last, std::vector<unsigned char>& out);
+// Appends `data` deflated with Huffman codes alone, as append_deflate_piece ends it, by
+// `deflater` (reset first).
+void append_huffman_only(HintedDeflater& deflater, std::span<const uint8_t> data, bool last,
+                         std::vector<unsigned char>& out);
+
+// Whether searching for matches pays on rows like `piece`'s (at most kPieceBytes of filtered
+// lines): at libdeflate's level 1 (greedy matching, a quick probe) it is smaller than in literals
+// alone (by `literals`) by over 1/128 of the piece. False when out of memory for the probe.
+bool probe_pays(HintedDeflater& literals, std::span<const uint8_t> piece);
 
 // Appends `data` as stored (uncompressed) deflate blocks, the last one final when `last`.
 void append_stored_blocks(std::span<const uint8_t> data, bool last,

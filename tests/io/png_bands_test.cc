@@ -4,6 +4,7 @@
 #include "png_bands.h"
 
 #include <gtest/gtest.h>
+#include <libdeflate.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -83,10 +84,45 @@ TEST(PngBands, JoinedPiecesInflateToTheirBytes) {
   }
 }
 
+// probe_pays against its rule computed here: libdeflate's level 1 beats the literals by over
+// 1/128 of the piece. Noise does not pay (libdeflate stores it, a little smaller than its
+// literals); runs and repeats do.
+TEST(PngBands, ProbePaysWhereLevelOneBeatsTheLiteralsByAMargin) {
+  std::mt19937 rng(3);
+  libdeflate_compressor* level_one = libdeflate_alloc_compressor(1);
+  ASSERT_NE(level_one, nullptr);
+  HintedDeflater deflater;
+  EncodeOptions e;
+  e.compression = 6;
+  // The calling thread's probe coders are made by an encode.
+  Bytes png;
+  ASSERT_TRUE(png_encode_bands(1, 1, 1, [](int, float* row) { row[0] = 0; }, e, append_to(png))
+                  .ok());
+  int paid = 0;
+  for (int kind = 0; kind < 3; ++kind) {
+    for (const size_t n : {size_t{100}, size_t{3000}, kPieceBytes}) {
+      const ByteVector piece = piece_bytes(rng, n, kind);
+      ByteVector out(libdeflate_deflate_compress_bound(level_one, n));
+      const size_t probed =
+          libdeflate_deflate_compress(level_one, piece.data(), n, out.data(), out.size());
+      ByteVector literal;
+      append_huffman_only(deflater, piece, true, literal);
+      const bool expected = probed + n / 128 < literal.size();
+      EXPECT_EQ(probe_pays(deflater, piece), expected) << "kind " << kind << ", " << n << " bytes";
+      if (kind == 0 && n == kPieceBytes) EXPECT_FALSE(expected) << "noise";
+      if (kind == 1 && n == kPieceBytes) EXPECT_TRUE(expected) << "runs";
+      paid += expected;
+    }
+  }
+  EXPECT_GT(paid, 0);
+  libdeflate_free_compressor(level_one);
+}
+
 TEST(PngBands, HuffmanOnlyChunksJoinWithPieces) {
   std::mt19937 rng(8);
   std::uniform_int_distribution<size_t> size(1, 3 * kPieceBytes);
   ByteVector all, stream;
+  HintedDeflater deflater;
   for (int c = 0; c < 60; ++c) {
     const ByteVector data = piece_bytes(rng, c % 7 == 0 ? 1 : size(rng), c % 3);
     all.insert(all.end(), data.begin(), data.end());
@@ -94,10 +130,10 @@ TEST(PngBands, HuffmanOnlyChunksJoinWithPieces) {
       append_deflate_piece(std::span(data).first(std::min(data.size(), kPieceBytes)), 6,
                            c == 59 && data.size() <= kPieceBytes, stream);
       if (data.size() > kPieceBytes) {
-        append_huffman_only(std::span(data).subspan(kPieceBytes), c == 59, stream);
+        append_huffman_only(deflater, std::span(data).subspan(kPieceBytes), c == 59, stream);
       }
     } else {
-      append_huffman_only(data, c == 59, stream);
+      append_huffman_only(deflater, data, c == 59, stream);
     }
   }
   EXPECT_EQ(inflate_raw(stream, all.size()), all);
@@ -238,17 +274,17 @@ TEST(PngBands, SearchedPiecesWinWhereRowsRepeat) {
   EXPECT_TRUE(same_pixels(decoded(searched), decoded(*plain)));
 }
 
-// One chunk (16 lines of 4001 bytes) whose first piece (two lines) is noise and whose other
-// lines repeat: the first piece at level 1 saves nothing, so the chunk keeps its literals, as at
-// level 1, although a search of the rest would have won (at levels 2–6; 7–9 search every chunk).
-// The same rows with the repeating lines first are searched.
-TEST(PngBands, ChunkWhoseFirstPieceGainsNothingKeepsItsLiterals) {
+// One group (16 lines of 4001 bytes) whose first piece (8 KiB, of its first three lines) is noise
+// and whose other lines repeat: the first piece at level 1 saves nothing, so the group keeps its
+// literals, as at level 1, although a search of the rest would have won (at levels 2–6; 7–9
+// search every chunk). The same rows with the repeating lines first are searched.
+TEST(PngBands, GroupWhoseFirstPieceGainsNothingKeepsItsLiterals) {
   const int w = 4000, h = 16;
   auto rows_with_noise_at = [](int noisy_first) {
     return [noisy_first](int y, float* row) {
       std::mt19937 rng(static_cast<uint32_t>(y));
       std::uniform_real_distribution<float> noise(0.0f, 1.0f);
-      const bool noisy = noisy_first ? y < 2 : y >= h - 2;
+      const bool noisy = noisy_first ? y < 3 : y >= h - 3;
       for (int x = 0; x < w; ++x) {
         row[x] = noisy ? noise(rng) : static_cast<float>((x * 7) % 37) / 36.0f;
       }
@@ -272,7 +308,7 @@ TEST(PngBands, ChunkWhoseFirstPieceGainsNothingKeepsItsLiterals) {
       EXPECT_LT(full.size() * 3, literal.size() * 2);
       e.compression = 6;
     } else {
-      EXPECT_LT(searched.size() * 2, literal.size());
+      EXPECT_LT(searched.size() * 3, literal.size() * 2);
     }
     Result<Bytes> plain = encode_rows(w, h, 1, rows, e);
     ASSERT_TRUE(plain.ok());
