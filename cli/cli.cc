@@ -250,7 +250,7 @@ struct MapFlags {
   int64_t x = 0, y = 0;
   uint64_t seed = 0;
   std::string arrangement = "cells";
-  int patch = 0;
+  std::optional<int> patch;  // left out: half the tile's shorter side
   std::string sharpness = "1";
 };
 
@@ -277,7 +277,14 @@ Result<MapOptions> map_options(const MapFlags& m) {
     return Status::InvalidArgument("arrangement",
                                    "must be cells or stochastic, not '" + m.arrangement + "'");
   }
-  opts.patch = m.patch;
+  if (m.patch.has_value()) {
+    // 0 is MapOptions' "left out", not a side: refused as the server refuses patch=0.
+    if (*m.patch == 0) {
+      return Status::InvalidArgument("patch", "must be between " + std::to_string(kMinPatch) +
+                                                  " and " + std::to_string(kMaxPatch) + " pixels");
+    }
+    opts.patch = *m.patch;
+  }
   // Read as the server reads its query (a double, then to float), so the same text gives the
   // same float, and the same bytes, on both.
   double sharpness = 0.0;

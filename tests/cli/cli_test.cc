@@ -170,6 +170,28 @@ TEST_F(Cli, MapPiecesJoin) {
 // With a hard edge (softness 0) every output pixel is a's or b's pixel at the same plane
 // coordinates (sampled periodically, gray spread to RGB), and a Perlin map at threshold 0.5 picks
 // each for a good share of the pixels: a blend that ignored either texture fails here.
+// --patch takes 4–16384, as the server's patch does: 0 (MapOptions' "left out") is refused too,
+// naming the flag; left out, the patch is the tile's default.
+TEST_F(Cli, PatchOutOfItsRangeIsRefusedNamingIt) {
+  for (const char* patch : {"0", "3", "16385", "-4"}) {
+    const CliRun r = run_cli({"map", "--perlin", "--size", "32", "--width", "16", "--height", "16",
+                              "--arrangement", "stochastic", "--patch", patch, "-o", out("p.png")});
+    EXPECT_NE(r.status, 0) << patch;
+    EXPECT_NE(r.err.find("patch: must be between 4 and 16384"), std::string::npos)
+        << patch << ": " << r.err;
+  }
+  const CliRun given =
+      run_cli({"map", "--perlin", "--size", "32", "--width", "16", "--height", "16",
+               "--arrangement", "stochastic", "--patch", "16", "--json", "-o", out("given.png")});
+  const CliRun left_out =
+      run_cli({"map", "--perlin", "--size", "32", "--width", "16", "--height", "16",
+               "--arrangement", "stochastic", "--json", "-o", out("left_out.png")});
+  ASSERT_EQ(given.status, 0) << given.err;
+  ASSERT_EQ(left_out.status, 0) << left_out.err;
+  EXPECT_EQ(nlohmann::json::parse(left_out.out)["patch"], 16);  // half the 32-pixel tile
+  EXPECT_EQ(slurp(out("given.png")), slurp(out("left_out.png")));
+}
+
 TEST_F(Cli, BlendUsesBothTextures) {
   const CliRun r =
       run_cli({"blend", "--perlin", "--a", image("brick.png"), "--b", image("coffee.png"),
