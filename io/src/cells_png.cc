@@ -114,9 +114,9 @@ struct Segment {
 // stream's end, which goes to segment.deflated. Matches
 // reach back within a row, and a tile height of rows up when that fits the window and those rows
 // are in the stretch.
-void deflate_rows(const MapSamples& tiles, int tw, int th, const MapOptions& o,
-                  const EncodeOptions& e, int y0, int y1, bool last, HintedDeflater& deflater,
-                  Segment& segment, const std::function<void(std::vector<unsigned char>&)>& emit) {
+void deflate_rows(const MapSamples& tiles, int tw, int th, const MapOptions& o, int y0, int y1,
+                  bool last, HintedDeflater& deflater, Segment& segment,
+                  const std::function<void(std::vector<unsigned char>&)>& emit) {
   const int k = static_cast<int>(tiles.raw.size());
   const size_t px = tiles.pixel_bytes;
   const size_t line = 1 + o.width * px;  // a filtered row: the filter type, then the row
@@ -268,7 +268,7 @@ Status encode_cells(const MapSamples& tiles, int tw, int th, int channels,
     // Grey maps: one stream, row after row (their bytes predate the stretches below).
     Segment all;
     HintedDeflater deflater(static_cast<size_t>(e.map_deflate_block_symbols));
-    deflate_rows(tiles, tw, th, o, e, 0, o.height, true, deflater, all, emit);
+    deflate_rows(tiles, tw, th, o, 0, o.height, true, deflater, all, emit);
     idat.insert(idat.end(), all.deflated.begin(), all.deflated.end());
     adler = all.adler;
   } else {
@@ -304,7 +304,7 @@ Status encode_cells(const MapSamples& tiles, int tw, int th, int channels,
         // A deflater per thread, kept: a new one's buffers would be paged in each time.
         thread_local HintedDeflater deflater;
         deflater.reset(static_cast<size_t>(e.map_deflate_block_symbols));
-        deflate_rows(tiles, tw, th, o, e, y0, y1, s + 1 == count, deflater, segment,
+        deflate_rows(tiles, tw, th, o, y0, y1, s + 1 == count, deflater, segment,
                      [&](std::vector<unsigned char>& out) {
                        segment.deflated.insert(segment.deflated.end(), out.begin(), out.end());
                        out.clear();
