@@ -5,7 +5,14 @@
 # repetitions of all of them run in a random order, so that a shared machine's load falls on
 # the map and the shades alike.
 #   bench/shade_ratios.sh [REPS]
+# glibc's allocator is fixed for the run: its mmap threshold otherwise rises with the largest
+# block freed, so whether a shade's buffers were reused heap or fresh pages (some 8 us a page on
+# a virtual machine) depended on which benchmark ran before it (a stochastic normal map: 86 or
+# 155 ms). Here memory is reused, so the ratios are the computation's; the server's own settings
+# (server.cc: a 256 KiB threshold, fresh pages for large buffers) are another run:
+#   GLIBC_TUNABLES=glibc.malloc.mmap_threshold=262144:glibc.malloc.arena_max=4 bench/shade_ratios.sh
 set -euo pipefail
+export GLIBC_TUNABLES=${GLIBC_TUNABLES-glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=1073741824}
 root="$(cd "$(dirname "$0")/.." && pwd)"
 source "$root/bench/bench_lib.sh"
 bench_ready

@@ -16,9 +16,8 @@
 namespace blendtile {
 namespace {
 
-constexpr size_t kGroupBytes = size_t{2} << 20;  // raw rows rendered between two joins
-constexpr size_t kChunkBytes = 64 << 10;         // filtered lines deflated together
-constexpr size_t kIdatBytes = 256 << 10;         // IDAT chunks of about this size
+constexpr size_t kChunkBytes = 64 << 10;  // filtered lines deflated together
+constexpr size_t kIdatBytes = 256 << 10;  // IDAT chunks of about this size
 constexpr int kMaxLevel = 9;
 constexpr int kLastProbedLevel = 6;  // levels 7–9 search every chunk
 

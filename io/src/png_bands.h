@@ -11,8 +11,9 @@
 // chunk and keep the smaller stream (on such rows, mostly the literals). The search is most of a
 // level's time, so at levels 2–6 the chunks of a group (2 MiB of rows rendered together) search
 // only when the group's first 8 KiB of filtered lines at libdeflate's level 1, a quick greedy
-// probe, come out smaller than in literals alone (probe_pays). On a 4096² stochastic map no
-// group passes (none of its 256 chunks was smaller searched): 231 → 73 ms for the same bytes
+// probe, come out over 1/128 smaller than in literals alone (probe_pays; libdeflate stores noise
+// 0.4 % smaller than a Huffman code of it, which is no reason to search). On a 4096² stochastic map
+// no group passes (none of its 256 chunks was smaller searched): 231 → 73 ms for the same bytes
 // (BM_MapEncodePng/1 run alone). A colour ramp's RGB rows pass, and come out as small as with a
 // probe a chunk; wood's rings do not: 1.8 % larger (5.67 against 5.57 MB at 4096²), in half the
 // time. One probe a group, not one a chunk: those took about a tenth of a stochastic normal map's
@@ -86,8 +87,13 @@ void append_huffman_only(HintedDeflater& deflater, std::span<const uint8_t> data
 
 // Whether searching for matches pays on rows like `piece`'s (at most kPieceBytes of filtered
 // lines): at libdeflate's level 1 (greedy matching, a quick probe) it is smaller than in literals
-// alone (by `literals`) by over 1/128 of the piece. False when out of memory for the probe.
+// alone (by `literals`) by over 1/128 of the piece. Uses the calling thread's probe compressor,
+// which an encode at levels 2–6 makes first (png_encode_bands answers kUnavailable when it
+// cannot); without one, false.
 bool probe_pays(HintedDeflater& literals, std::span<const uint8_t> piece);
+// Raw rows rendered, probed and deflated together: a group is this many bytes of rows (at least
+// one row).
+inline constexpr size_t kGroupBytes = size_t{2} << 20;
 
 // Appends `data` as stored (uncompressed) deflate blocks, the last one final when `last`.
 void append_stored_blocks(std::span<const uint8_t> data, bool last,

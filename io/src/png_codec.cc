@@ -379,9 +379,9 @@ Result<Bytes> collect_streamed(const std::function<Status(const ByteSink&)>& wri
     total += b.size();
     while (!b.empty()) {
       if (pieces.empty() || pieces.back().size() == pieces.back().capacity()) {
-        const size_t size =
-            pieces.empty() ? kFirstPieceBytes
-                           : std::min(kLastPieceBytes, 2 * pieces.back().capacity());
+        const size_t size = pieces.empty()
+                                ? kFirstPieceBytes
+                                : std::min(kLastPieceBytes, 2 * pieces.back().capacity());
         Bytes& piece = pieces.emplace_back();
         piece.reserve(size);
         fault_in_pages(piece.data(), piece.capacity());

@@ -96,7 +96,8 @@ TEST(PngBands, ProbePaysWhereLevelOneBeatsTheLiteralsByAMargin) {
   e.compression = 6;
   // The calling thread's probe coders are made by an encode.
   Bytes png;
-  ASSERT_TRUE(png_encode_bands(1, 1, 1, [](int, float* row) { row[0] = 0; }, e, append_to(png))
+  ASSERT_TRUE(png_encode_bands(
+                  1, 1, 1, [](int, float* row) { row[0] = 0; }, e, append_to(png))
                   .ok());
   int paid = 0;
   for (int kind = 0; kind < 3; ++kind) {
@@ -109,7 +110,11 @@ TEST(PngBands, ProbePaysWhereLevelOneBeatsTheLiteralsByAMargin) {
       append_huffman_only(deflater, piece, true, literal);
       const bool expected = probed + n / 128 < literal.size();
       EXPECT_EQ(probe_pays(deflater, piece), expected) << "kind " << kind << ", " << n << " bytes";
-      if (kind == 0 && n == kPieceBytes) EXPECT_FALSE(expected) << "noise";
+      if (kind == 0 && n == kPieceBytes) {
+        // Smaller at level 1 (stored), but not by the margin: the margin decides.
+        EXPECT_LT(probed, literal.size()) << "noise";
+        EXPECT_FALSE(expected) << "noise";
+      }
       if (kind == 1 && n == kPieceBytes) EXPECT_TRUE(expected) << "runs";
       paid += expected;
     }
@@ -314,6 +319,37 @@ TEST(PngBands, GroupWhoseFirstPieceGainsNothingKeepsItsLiterals) {
     ASSERT_TRUE(plain.ok());
     EXPECT_TRUE(same_pixels(decoded(searched), decoded(*plain))) << noisy_first;
   }
+}
+
+// A group's probe decides for all its chunks, and the next group is probed afresh: 4000-byte
+// rows make groups of kGroupBytes / 4000 = 524 rows, of 33 chunks. The first group's first 8 KiB
+// are noise, its other rows repeat (which every chunk after the first would find, probed on its
+// own); the second group's rows all repeat.
+TEST(PngBands, GroupsVerdictHoldsForAllItsChunksAndTheNextGroupIsProbedAfresh) {
+  const int w = 4000, group = static_cast<int>(kGroupBytes / w);
+  ASSERT_EQ(group, 524);
+  auto rows = [](int y, float* row) {
+    std::mt19937 rng(static_cast<uint32_t>(y));
+    std::uniform_real_distribution<float> noise(0.0f, 1.0f);
+    for (int x = 0; x < w; ++x)
+      row[x] = y < 3 ? noise(rng) : static_cast<float>((x * 7) % 37) / 36.0f;
+  };
+  auto size_at = [&](int h, int level) {
+    EncodeOptions e;
+    e.compression = level;
+    Bytes png;
+    EXPECT_TRUE(png_encode_bands(w, h, 1, rows, e, append_to(png)).ok());
+    return png.size();
+  };
+  // One group: every chunk keeps its literals.
+  EXPECT_EQ(size_at(group, 6), size_at(group, 1));
+  EXPECT_LT(size_at(group, 9) * 4, size_at(group, 1));
+  // Two: the second's chunks are searched, the first's still not.
+  const int h = group + 76;
+  const size_t literal = size_at(h, 1), probed = size_at(h, 6), searched = size_at(h, 9);
+  // At least half of what the second group's rows cost in literals is saved.
+  EXPECT_LT(probed, literal - (literal - size_at(group, 1)) / 2);
+  EXPECT_GT(probed, 4 * searched);
 }
 
 TEST(PngBands, RefusesWhatItDoesNotWrite) {
