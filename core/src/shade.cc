@@ -239,11 +239,7 @@ ShadeRows::ShadeRows(std::span<const Plane> variants, const MapOptions& map,
   }
   source_ = std::make_unique<MapRows>(variants, source, std::move(gaussian));
   const int64_t samples = int64_t{tile_width_} * tile_height_ * variants.size();
-  // Worth it when the window has at least as many pixels as the tile set: a small window of a
-  // large tile is shaded pixel by pixel.
-  const bool shade_tiles = map.arrangement == Arrangement::kCells &&
-                           samples <= max_shaded_tile_samples &&
-                           samples <= int64_t{map.width} * map.height;
+  const bool shade_tiles = shades_from_tiles(map, samples) && samples <= max_shaded_tile_samples;
   const size_t tile_floats = size_t(tile_width_) * tile_height_ * kShadeChannels;
   if (shade_.function == ShadeFunction::kNormal) {
     if (!shade_tiles) return;

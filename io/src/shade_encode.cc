@@ -128,12 +128,10 @@ auto encode_shade_with(std::span<const Plane> variants, const MapOptions& map,
     if (palette.fits()) {
       // Its cells are indices made here: no shaded variants.
       const ShadeRows rows(variants, map, shade, std::move(gaussian), 0);
-      // As the RGB path shades its variants: when the window has at least the tile set's pixels.
       const int64_t tile_set =
           int64_t{rows.tile_width()} * rows.tile_height() * rows.variant_count();
-      const bool cells = map.arrangement == Arrangement::kCells &&
-                         cells_png_applies(rows.tile_width(), 1, map, e) &&
-                         tile_set <= int64_t{map.width} * map.height;
+      const bool cells =
+          shades_from_tiles(map, tile_set) && cells_png_applies(rows.tile_width(), 1, map, e);
       return streamed([&](const ByteSink& sink) {
         return cells ? encode_indexed_cells(rows, palette, e, sink)
                      : encode_indexed_bands(rows, palette, e, sink);

@@ -119,6 +119,14 @@ class ShadeColours {
 // and a stochastic map are shaded pixel by pixel.
 inline constexpr int64_t kMaxShadedTileSamples = int64_t{1} << 20;
 
+// Whether a map is shaded from its variants' tiles, once each, rather than pixel by pixel: a cells
+// map whose window has at least as many pixels as the tile set (W × H × variants); a small window
+// of a large tile is not. The rule of ShadeRows' shaded variants and of the indexed PNG's cells.
+inline bool shades_from_tiles(const MapOptions& map, int64_t tile_set_pixels) {
+  return map.arrangement == Arrangement::kCells &&
+         tile_set_pixels <= int64_t{map.width} * map.height;
+}
+
 // The shaded map of `variants` that `map` describes, rows at a time: options as resolved() gives
 // them. rows() is const and may run on many threads at once; `variants` must outlive the object.
 class ShadeRows {
