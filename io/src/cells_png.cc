@@ -24,11 +24,6 @@ constexpr uint32_t kWindow = 32768;
 constexpr size_t kChunkBytes = 256 << 10;  // IDAT chunks of about this size
 constexpr int kGrainRows = 16;             // tile rows stored and filtered together
 
-void put_u32(std::vector<unsigned char>& out, uint32_t v) {
-  for (int shift = 24; shift >= 0; shift -= 8)
-    out.push_back(static_cast<unsigned char>(v >> shift));
-}
-
 // Where a variant's tile row last appeared in the current map row: the stream position of its
 // byte 0, and which of its bytes [lo, hi) were there.
 struct Seen {

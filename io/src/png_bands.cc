@@ -76,12 +76,12 @@ Status out_of_memory() {
   return Status::Unavailable("out of memory for the PNG's compressors; try again later");
 }
 
+}  // namespace
+
 void put_u32(std::vector<unsigned char>& out, uint32_t v) {
   for (int shift = 24; shift >= 0; shift -= 8)
     out.push_back(static_cast<unsigned char>(v >> shift));
 }
-
-}  // namespace
 
 void append_stored_blocks(std::span<const uint8_t> data, bool last,
                           std::vector<unsigned char>& out) {

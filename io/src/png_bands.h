@@ -104,6 +104,9 @@ void append_stored_blocks(std::span<const uint8_t> data, bool last,
 void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t end, size_t pixel,
                   uint8_t* out);
 
+// Appends `v` in 4 bytes, big-endian (PNG's and zlib's order).
+void put_u32(std::vector<unsigned char>& out, uint32_t v);
+
 // One PNG chunk: its length, type, data and CRC.
 Status write_png_chunk(const ByteSink& sink, const char* type, std::span<const unsigned char> data);
 

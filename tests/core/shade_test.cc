@@ -111,7 +111,9 @@ TEST(Shade, ColourFunctionsMatchTheirFormulas) {
       }
     }
     EXPECT_LE(off, f == ShadeFunction::kWood ? 30 : 0) << shade_function_name(f);
-    if (f != ShadeFunction::kWood) EXPECT_LT(worst, 1e-3) << shade_function_name(f);
+    if (f != ShadeFunction::kWood) {
+      EXPECT_LT(worst, 1e-3) << shade_function_name(f);
+    }
   }
 }
 

@@ -115,7 +115,9 @@ TEST(PngBands, ProbePaysWhereLevelOneBeatsTheLiteralsByAMargin) {
         EXPECT_LT(probed, literal.size()) << "noise";
         EXPECT_FALSE(expected) << "noise";
       }
-      if (kind == 1 && n == kPieceBytes) EXPECT_TRUE(expected) << "runs";
+      if (kind == 1 && n == kPieceBytes) {
+        EXPECT_TRUE(expected) << "runs";
+      }
       paid += expected;
     }
   }
