@@ -230,6 +230,144 @@ std::vector<CodeLengthSymbol> run_length_code(const std::vector<uint8_t>& length
   return out;
 }
 
+// Bits into memory with room for them all, eight bytes at a time: after each flush() the buffer
+// holds under 8 bits, and flush() stores all 8 of its bytes and keeps what did not fill a byte
+// (already stored at out[n]): no branch, and room for 56 bits between flushes.
+struct BitWriter {
+  unsigned char* out;
+  size_t n = 0;
+  uint64_t buffer = 0;
+  int count = 0;
+  void add(uint64_t bits, int bit_count) {
+    buffer |= bits << count;
+    count += bit_count;
+  }
+  void flush() {
+    std::memcpy(out + n, &buffer, 8);  // little-endian: deflate's bit order
+    n += static_cast<size_t>(count >> 3);
+    buffer >>= count & 56;
+    count &= 7;
+  }
+  void put(uint64_t bits, int bit_count) {  // bit_count ≤ 56
+    add(bits, bit_count);
+    flush();
+  }
+  // Up to the byte boundary, with zero bits.
+  void pad() {
+    n += count > 0 ? 1 : 0;
+    buffer = 0;
+    count = 0;
+  }
+};
+
+// The room a block of `symbols` takes in a BitWriter: at most 48 bits a symbol, under 1 KiB of
+// header, and 8 bytes of slack.
+size_t block_bound(size_t symbols) { return symbols * 6 + 1024 + 8; }
+
+// Adds the counts of the bytes `lit` to freq[0, 256), in eight tables: runs of one byte value
+// (filtered maps are full of them) would otherwise wait on the same counter, store after load.
+void count_literals(const unsigned char* lit, size_t n, uint32_t* freq) {
+  std::array<std::array<uint32_t, 256>, 8> counts{};
+  size_t j = 0;
+  for (; j + 8 <= n; j += 8) {
+    for (int k = 0; k < 8; ++k) ++counts[k][lit[j + k]];
+  }
+  for (; j < n; ++j) ++counts[0][lit[j]];
+  for (int c = 0; c < 256; ++c) {
+    uint32_t sum = 0;
+    for (const auto& table : counts) sum += table[c];
+    freq[c] += sum;
+  }
+}
+
+// A block's codes, and each literal's code and length in one word (length in bits 16–20).
+struct BlockCode {
+  std::vector<uint8_t> lit_len, dist_len;
+  std::vector<uint16_t> lit_code, dist_code;
+  std::array<uint32_t, 256> literal_word{};
+  int longest_literal = 0;
+};
+
+// The codes of a block with these symbol counts (the end of block's added; `no_symbols` when it
+// has nothing else), and its header: BFINAL, dynamic Huffman codes and their lengths.
+BlockCode put_block_header(std::array<uint32_t, 286> lit_freq, std::array<uint32_t, 30> dist_freq,
+                           bool no_symbols, bool final, BitWriter& w) {
+  lit_freq[256] = 1;
+  // Decoders want complete codes of at least two symbols, or one distance code.
+  if (no_symbols) lit_freq[0] = 1;
+  if (std::all_of(dist_freq.begin(), dist_freq.end(), [](uint32_t f) { return f == 0; })) {
+    dist_freq[0] = 1;
+  }
+  BlockCode c;
+  c.lit_len = huffman_lengths(lit_freq, 15);
+  c.dist_len = huffman_lengths(dist_freq, 15);
+  c.lit_code = canonical_codes(c.lit_len);
+  c.dist_code = canonical_codes(c.dist_len);
+  for (int l = 0; l < 256; ++l) {
+    c.literal_word[l] = c.lit_code[l] | (uint32_t{c.lit_len[l]} << 16);
+    c.longest_literal = std::max<int>(c.longest_literal, c.lit_len[l]);
+  }
+  int hlit = 286, hdist = 30;
+  while (hlit > 257 && c.lit_len[hlit - 1] == 0) --hlit;
+  while (hdist > 1 && c.dist_len[hdist - 1] == 0) --hdist;
+
+  std::vector<uint8_t> all(c.lit_len.begin(), c.lit_len.begin() + hlit);
+  all.insert(all.end(), c.dist_len.begin(), c.dist_len.begin() + hdist);
+  const std::vector<CodeLengthSymbol> rle = run_length_code(all);
+  std::vector<uint32_t> cl_freq(19, 0);
+  for (const CodeLengthSymbol& s : rle) ++cl_freq[s.symbol];
+  const std::vector<uint8_t> cl_len = huffman_lengths(cl_freq, 7);
+  const std::vector<uint16_t> cl_code = canonical_codes(cl_len);
+  int hclen = 19;
+  while (hclen > 4 && cl_len[kCodeLengthOrder[hclen - 1]] == 0) --hclen;
+
+  w.put(final ? 1 : 0, 1);
+  w.put(2, 2);  // dynamic Huffman codes
+  w.put(hlit - 257, 5);
+  w.put(hdist - 1, 5);
+  w.put(hclen - 4, 4);
+  for (int i = 0; i < hclen; ++i) w.put(cl_len[kCodeLengthOrder[i]], 3);
+  for (const CodeLengthSymbol& s : rle) {
+    w.put(cl_code[s.symbol], cl_len[s.symbol]);
+    if (s.symbol == 16) w.put(s.extra, 2);
+    if (s.symbol == 17) w.put(s.extra, 3);
+    if (s.symbol == 18) w.put(s.extra, 7);
+  }
+  return c;
+}
+
+// The codes of `n` literals. Their codes are joined first, off the bit buffer's chain of shifts:
+// two of at most 15 bits, then four (at most 56 bits) a flush when no code is longer than 14,
+// else three (45).
+void put_literals(const unsigned char* lit, size_t n, const BlockCode& c, BitWriter& writer) {
+  // A copy in registers: stores through `out` (bytes) could otherwise alias the writer's fields.
+  BitWriter w = writer;
+  const std::array<uint32_t, 256> word = c.literal_word;
+  auto pair = [&](const unsigned char* p, int& bits) {
+    const uint32_t a = word[p[0]], b = word[p[1]];
+    const int la = static_cast<int>(a >> 16);
+    bits = la + static_cast<int>(b >> 16);
+    return uint64_t{a & 0xffff} | (uint64_t{b & 0xffff} << la);
+  };
+  size_t i = 0;
+  if (c.longest_literal <= 14) {
+    for (; i + 4 <= n; i += 4) {
+      int l0, l1;
+      const uint64_t p0 = pair(lit + i, l0), p1 = pair(lit + i + 2, l1);
+      w.put(p0 | (p1 << l0), l0 + l1);
+    }
+  } else {
+    for (; i + 3 <= n; i += 3) {
+      int l0;
+      const uint64_t p0 = pair(lit + i, l0);
+      const uint32_t third = word[lit[i + 2]];
+      w.put(p0 | (uint64_t{third & 0xffff} << l0), l0 + static_cast<int>(third >> 16));
+    }
+  }
+  for (; i < n; ++i) w.put(word[lit[i]] & 0xffff, static_cast<int>(word[lit[i]] >> 16));
+  writer = w;
+}
+
 }  // namespace
 
 HintedDeflater::HintedDeflater(size_t block_symbols)
@@ -367,127 +505,78 @@ void HintedDeflater::sync() {
 
 void HintedDeflater::flush_block(bool final) {
   const Tables& t = tables();
-  std::vector<uint32_t> lit_freq(lit_freq_.begin(), lit_freq_.end());
-  std::vector<uint32_t> dist_freq(dist_freq_.begin(), dist_freq_.end());
+  std::array<uint32_t, 286> lit_freq = lit_freq_;
+  std::array<uint32_t, 30> dist_freq = dist_freq_;
   lit_freq_.fill(0);
   dist_freq_.fill(0);
-  // The literals' counts, in four tables: runs of one byte value (filtered maps are full of
-  // them) would otherwise wait on the same counter, store after load.
-  std::array<std::array<uint32_t, 256>, 4> counts{};
-  const unsigned char* lit = literals_.data();
-  const size_t literal_count = literals_.size();
-  size_t j = 0;
-  for (; j + 4 <= literal_count; j += 4) {
-    ++counts[0][lit[j]];
-    ++counts[1][lit[j + 1]];
-    ++counts[2][lit[j + 2]];
-    ++counts[3][lit[j + 3]];
-  }
-  for (; j < literal_count; ++j) ++counts[0][lit[j]];
-  for (int c = 0; c < 256; ++c)
-    lit_freq[c] = counts[0][c] + counts[1][c] + counts[2][c] + counts[3][c];
-  lit_freq[256] = 1;
-  // Decoders want complete codes of at least two symbols, or one distance code.
-  if (tokens_.empty()) lit_freq[0] = 1;
-  if (std::all_of(dist_freq.begin(), dist_freq.end(), [](uint32_t f) { return f == 0; })) {
-    dist_freq[0] = 1;
-  }
-  std::vector<uint8_t> lit_len = huffman_lengths(lit_freq, 15);
-  std::vector<uint8_t> dist_len = huffman_lengths(dist_freq, 15);
-  const std::vector<uint16_t> lit_code = canonical_codes(lit_len);
-  const std::vector<uint16_t> dist_code = canonical_codes(dist_len);
-  int hlit = 286, hdist = 30;
-  while (hlit > 257 && lit_len[hlit - 1] == 0) --hlit;
-  while (hdist > 1 && dist_len[hdist - 1] == 0) --hdist;
-
-  std::vector<uint8_t> all(lit_len.begin(), lit_len.begin() + hlit);
-  all.insert(all.end(), dist_len.begin(), dist_len.begin() + hdist);
-  const std::vector<CodeLengthSymbol> rle = run_length_code(all);
-  std::vector<uint32_t> cl_freq(19, 0);
-  for (const CodeLengthSymbol& s : rle) ++cl_freq[s.symbol];
-  const std::vector<uint8_t> cl_len = huffman_lengths(cl_freq, 7);
-  const std::vector<uint16_t> cl_code = canonical_codes(cl_len);
-  int hclen = 19;
-  while (hclen > 4 && cl_len[kCodeLengthOrder[hclen - 1]] == 0) --hclen;
-
-  // The block, through a local bit buffer into scratch space that is not zero-filled first (as
-  // out_.resize would): at most 48 bits a token, under 1 KiB of header, and 8 bytes of slack.
-  // The buffer holds under 8 bits after each flush(), which stores all 8 of its bytes and keeps
-  // what did not fill a byte: no branch, and room for 56 bits between flushes.
-  const size_t bound = block_symbols_ * 6 + 1024 + 8;
+  count_literals(literals_.data(), literals_.size(), lit_freq.data());
+  const size_t bound = block_bound(block_symbols_);
   if (scratch_size_ < bound) {
     scratch_ = std::make_unique_for_overwrite<unsigned char[]>(bound);
     scratch_size_ = bound;
   }
-  unsigned char* out = scratch_.get();
-  size_t n = 0;
-  uint64_t buffer = bit_buffer_;
-  int count = bit_count_;
-  auto add_bits = [&](uint64_t bits, int bit_count) {
-    buffer |= bits << count;
-    count += bit_count;
-  };
-  auto flush = [&] {
-    std::memcpy(out + n, &buffer, 8);  // little-endian: deflate's bit order
-    n += static_cast<size_t>(count >> 3);
-    buffer >>= count & 56;
-    count &= 7;
-  };
-  auto put = [&](uint64_t bits, int bit_count) {  // bit_count ≤ 56
-    add_bits(bits, bit_count);
-    flush();
-  };
-  flush();
-  put(final ? 1 : 0, 1);
-  put(2, 2);  // dynamic Huffman codes
-  put(hlit - 257, 5);
-  put(hdist - 1, 5);
-  put(hclen - 4, 4);
-  for (int i = 0; i < hclen; ++i) put(cl_len[kCodeLengthOrder[i]], 3);
-  for (const CodeLengthSymbol& s : rle) {
-    put(cl_code[s.symbol], cl_len[s.symbol]);
-    if (s.symbol == 16) put(s.extra, 2);
-    if (s.symbol == 17) put(s.extra, 3);
-    if (s.symbol == 18) put(s.extra, 7);
-  }
-  // A literal's code and its length in one word, for the run loop.
-  std::array<uint32_t, 256> literal_word{};
-  for (int c = 0; c < 256; ++c) literal_word[c] = lit_code[c] | (uint32_t{lit_len[c]} << 16);
-  auto add_literal = [&](unsigned char c) {
-    add_bits(literal_word[c] & 0xffff, static_cast<int>(literal_word[c] >> 16));
-  };
+  BitWriter w{scratch_.get(), 0, bit_buffer_, bit_count_};
+  w.flush();
+  const BlockCode code = put_block_header(lit_freq, dist_freq, tokens_.empty(), final, w);
+  const unsigned char* lit = literals_.data();
   for (uint32_t token : tokens_) {
     if ((token & kMatchFlag) == 0) {
-      // Three literals (at most 45 bits) per flush.
-      const unsigned char* end = lit + token;
-      for (; lit + 3 <= end; lit += 3) {
-        add_literal(lit[0]);
-        add_literal(lit[1]);
-        add_literal(lit[2]);
-        flush();
-      }
-      for (; lit < end; ++lit) {
-        add_literal(*lit);
-        flush();
-      }
+      put_literals(lit, token, code, w);
+      lit += token;
       continue;
     }
     const uint32_t length = ((token >> 16) & 0xff) + kMinMatch;
     const uint32_t distance = (token & 0xffff) + 1;
     const int lc = t.length_code[length];
-    add_bits(lit_code[257 + lc] | (uint64_t{length - kLengthBase[lc]} << lit_len[257 + lc]),
-             lit_len[257 + lc] + kLengthExtra[lc]);  // at most 20 bits
+    w.add(code.lit_code[257 + lc] | (uint64_t{length - kLengthBase[lc]} << code.lit_len[257 + lc]),
+          code.lit_len[257 + lc] + kLengthExtra[lc]);  // at most 20 bits
     const int dc = t.distance_code[distance];
-    put(dist_code[dc] | (uint64_t{distance - kDistanceBase[dc]} << dist_len[dc]),
-        dist_len[dc] + kDistanceExtra[dc]);  // at most 28 more
+    w.put(code.dist_code[dc] | (uint64_t{distance - kDistanceBase[dc]} << code.dist_len[dc]),
+          code.dist_len[dc] + kDistanceExtra[dc]);  // at most 28 more
   }
-  put(lit_code[256], lit_len[256]);
-  out_.insert(out_.end(), out, out + n);
-  bit_buffer_ = buffer;
-  bit_count_ = count;
+  w.put(code.lit_code[256], code.lit_len[256]);
+  out_.insert(out_.end(), w.out, w.out + w.n);
+  bit_buffer_ = w.buffer;
+  bit_count_ = w.count;
   tokens_.clear();
   literals_.clear();
   block_symbols_ = 0;
+}
+
+void deflate_literals(std::span<const unsigned char> data, bool last,
+                      std::vector<unsigned char>& out) {
+  // As HintedDeflater::add(data, {}) then finish() or sync(): one block of all the literals,
+  // ended by add() when they reach a block's symbols, and then an empty block.
+  thread_local std::unique_ptr<unsigned char[]> scratch;
+  thread_local size_t scratch_size = 0;
+  const size_t bound = block_bound(data.size()) + block_bound(0) + 8;
+  if (scratch_size < bound) {
+    scratch = std::make_unique_for_overwrite<unsigned char[]>(bound);
+    scratch_size = bound;
+  }
+  BitWriter w{scratch.get(), 0, 0, 0};
+  auto block = [&](std::span<const unsigned char> literals, bool final) {
+    std::array<uint32_t, 286> lit_freq{};
+    const std::array<uint32_t, 30> dist_freq{};
+    count_literals(literals.data(), literals.size(), lit_freq.data());
+    const BlockCode code = put_block_header(lit_freq, dist_freq, literals.empty(), final, w);
+    put_literals(literals.data(), literals.size(), code, w);
+    w.put(code.lit_code[256], code.lit_len[256]);
+  };
+  if (data.size() >= HintedDeflater::kDefaultBlockSymbols) {
+    block(data, false);
+    data = {};
+  }
+  block(data, last);
+  if (!last) {
+    // The empty stored block: BFINAL 0 and BTYPE 00 (3 zero bits), the byte boundary, LEN 0 and
+    // NLEN 0xffff.
+    w.put(0, 3);
+    w.pad();
+    w.put(0xffff0000u, 32);
+  }
+  w.pad();
+  out.insert(out.end(), w.out, w.out + w.n);
 }
 
 }  // namespace blendtile

@@ -73,4 +73,10 @@ class HintedDeflater {
   bool plain_ = false;
 };
 
+// Appends `data` coded with Huffman codes alone (as zlib's Z_HUFFMAN_ONLY): the bytes a new
+// HintedDeflater gives for add(data, {}) and then finish() when `last`, else sync(), without its
+// copies of the data. Thread-safe.
+void deflate_literals(std::span<const unsigned char> data, bool last,
+                      std::vector<unsigned char>& out);
+
 }  // namespace blendtile

@@ -10,6 +10,10 @@
 #include <utility>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "blendtile/parallel.h"
 #include "hinted_deflate.h"
 
@@ -140,19 +144,7 @@ PieceEnding append_deflate_piece(std::span<const uint8_t> piece, int level, bool
   return PieceEnding::kStored;
 }
 
-void append_huffman_only(HintedDeflater& deflater, std::span<const uint8_t> data, bool last,
-                         std::vector<unsigned char>& out) {
-  deflater.reset();
-  deflater.add(data, {});
-  if (last) {
-    deflater.finish();
-  } else {
-    deflater.sync();
-  }
-  out.insert(out.end(), deflater.output().begin(), deflater.output().end());
-}
-
-bool probe_pays(HintedDeflater& literals, std::span<const uint8_t> piece) {
+bool probe_pays(std::span<const uint8_t> piece) {
   if (coders.probe_compressor == nullptr) return false;
   std::vector<unsigned char>& out = coders.probed;
   out.resize(std::max(out.size(),
@@ -160,7 +152,7 @@ bool probe_pays(HintedDeflater& literals, std::span<const uint8_t> piece) {
   const size_t probed = libdeflate_deflate_compress(coders.probe_compressor, piece.data(),
                                                     piece.size(), out.data(), out.size());
   std::vector<unsigned char> literal;
-  append_huffman_only(literals, piece, true, literal);  // as the probe ends: a final block
+  deflate_literals(piece, true, literal);  // as the probe ends: a final block
   // By a margin: on bytes that do not compress, libdeflate's stored block beats a Huffman code
   // of them by up to 0.4 % (8197 bytes against 8230 of 8 KiB of noise), with no match found.
   return probed != 0 && probed + piece.size() / 128 < literal.size();
@@ -178,8 +170,31 @@ void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t
   }
   size_t i = begin;
   for (; i < end && i < pixel; ++i) out[i] = static_cast<uint8_t>(row[i] - above[i]);
-  // The predictor with its three distances written out, branch-free, so the loop vectorizes; in
-  // 16 bits (|a + b - 2c| <= 510), which the compiler then uses for its lanes instead of 32.
+#if defined(__SSE2__)
+  // Sixteen bytes at a time in 8-bit lanes: pa = |b − c| and pb = |a − c| as unsigned
+  // differences, and pc = |(b − c) + (a − c)| their sum where a and b are on the same side of c,
+  // else their difference. The sum saturates at 255, which no comparison with pa or pb (at most
+  // 255) tells from the true one.
+  auto load = [](const uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
+  auto select = [](__m128i mask, __m128i yes, __m128i no) {
+    return _mm_or_si128(_mm_and_si128(mask, yes), _mm_andnot_si128(mask, no));
+  };
+  auto at_most = [](__m128i x, __m128i y) { return _mm_cmpeq_epi8(_mm_min_epu8(x, y), x); };
+  for (; i + 16 <= end; i += 16) {
+    const __m128i a = load(row + i - pixel), b = load(above + i), c = load(above + i - pixel);
+    const __m128i max_bc = _mm_max_epu8(b, c), max_ac = _mm_max_epu8(a, c);
+    const __m128i pa = _mm_sub_epi8(max_bc, _mm_min_epu8(b, c));
+    const __m128i pb = _mm_sub_epi8(max_ac, _mm_min_epu8(a, c));
+    const __m128i same_side = _mm_cmpeq_epi8(_mm_cmpeq_epi8(max_bc, b), _mm_cmpeq_epi8(max_ac, a));
+    const __m128i pc = select(same_side, _mm_adds_epu8(pa, pb),
+                              _mm_sub_epi8(_mm_max_epu8(pa, pb), _mm_min_epu8(pa, pb)));
+    const __m128i take_a = _mm_and_si128(at_most(pa, pb), at_most(pa, pc));
+    const __m128i predicted = select(take_a, a, select(at_most(pb, pc), b, c));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm_sub_epi8(load(row + i), predicted));
+  }
+#endif
+  // The plain path, and the fast one's last bytes: the predictor with its three distances written
+  // out, as PNG's specification has it.
   for (; i < end; ++i) {
     const int16_t a = row[i - pixel], b = above[i], c = above[i - pixel];
     const int16_t pa = static_cast<int16_t>(b > c ? b - c : c - b);
@@ -287,7 +302,6 @@ struct Scratch {
   std::vector<float> floats;
   std::vector<uint8_t> filtered;
   std::vector<unsigned char> searched;
-  HintedDeflater literals;
 };
 
 class ScratchPool {
@@ -386,10 +400,8 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
       const int lines = static_cast<int>(
           std::min<size_t>((kPieceBytes + line - 1) / line, std::min(chunk_lines, n)));
       filter_lines(raw.data(), row_bytes, pixel, 0, lines, y0 == 0, probed_lines);
-      pool.with([&](Scratch& s) {
-        search = probe_pays(
-            s.literals, std::span(probed_lines).first(std::min(kPieceBytes, probed_lines.size())));
-      });
+      search =
+          probe_pays(std::span(probed_lines).first(std::min(kPieceBytes, probed_lines.size())));
     }
     const int chunk_count = (n + chunk_lines - 1) / chunk_lines;
     chunks.resize(chunk_count);
@@ -405,7 +417,7 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
           chunk.adler = libdeflate_adler32(1, filtered.data(), filtered.size());
           const bool last_chunk = y0 + first + count == height;
           chunk.deflated.clear();
-          append_huffman_only(s.literals, filtered, last_chunk, chunk.deflated);
+          deflate_literals(filtered, last_chunk, chunk.deflated);
           if (!search) continue;
           if (!coders_ready(e.compression)) {
             short_of_memory.store(true, std::memory_order_relaxed);

@@ -80,17 +80,12 @@ PieceEnding append_deflate_piece(std::span<const uint8_t> piece, int level, bool
                                  std::vector<unsigned char>& out);
 inline constexpr size_t kPieceBytes = 8192;
 
-// Appends `data` deflated with Huffman codes alone, as append_deflate_piece ends it, by
-// `deflater` (reset first).
-void append_huffman_only(HintedDeflater& deflater, std::span<const uint8_t> data, bool last,
-                         std::vector<unsigned char>& out);
-
 // Whether searching for matches pays on rows like `piece`'s (at most kPieceBytes of filtered
 // lines): at libdeflate's level 1 (greedy matching, a quick probe) it is smaller than in literals
-// alone (by `literals`) by over 1/128 of the piece. Uses the calling thread's probe compressor,
+// alone (deflate_literals) by over 1/128 of the piece. Uses the calling thread's probe compressor,
 // which an encode at levels 2–6 makes first (png_encode_bands answers kUnavailable when it
 // cannot); without one, false.
-bool probe_pays(HintedDeflater& literals, std::span<const uint8_t> piece);
+bool probe_pays(std::span<const uint8_t> piece);
 // Raw rows rendered, probed and deflated together: a group is this many bytes of rows (at least
 // one row).
 inline constexpr size_t kGroupBytes = size_t{2} << 20;

@@ -218,6 +218,45 @@ TEST(HintedDeflate, ResetStartsAFreshStream) {
   }
 }
 
+// deflate_literals against the deflater it stands in for, and zlib's inflate: uniform bytes (codes
+// of 8 bits, four literals a flush), skewed ones (codes of 15 bits, three a flush) and one value,
+// in one block or two (at a block's symbols), synced and followed by another stream, or last.
+TEST(HintedDeflate, LiteralsAloneAreTheDeflatersBytesWithoutHints) {
+  std::mt19937 rng(12);
+  for (const size_t n : {size_t{0}, size_t{1}, size_t{2}, size_t{3}, size_t{5}, size_t{1001},
+                         HintedDeflater::kDefaultBlockSymbols - 1,
+                         HintedDeflater::kDefaultBlockSymbols, size_t{70001}}) {
+    for (const char* kind : {"uniform", "skewed", "one value"}) {
+      ByteVector data(n);
+      for (size_t i = 0; i < n; ++i) {
+        if (kind[0] == 'u') data[i] = static_cast<unsigned char>(rng());
+        // Mostly zeros, and each other value a few times: the rare ones take 15 bits.
+        if (kind[0] == 's') data[i] = rng() % 64 == 0 ? static_cast<unsigned char>(rng()) : 0;
+        if (kind[0] == 'o') data[i] = 7;
+      }
+      for (const bool last : {false, true}) {
+        HintedDeflater d;
+        d.add(data, {});
+        if (last) {
+          d.finish();
+        } else {
+          d.sync();
+        }
+        ByteVector stream = {0xab};  // what the output held before
+        deflate_literals(data, last, stream);
+        EXPECT_EQ(ByteVector(stream.begin() + 1, stream.end()), d.output())
+            << n << " bytes, " << kind << (last ? ", last" : ", synced");
+        ByteVector tail(3, 9);
+        if (!last) deflate_literals(tail, true, stream);
+        ByteVector all = data;
+        if (!last) all.insert(all.end(), tail.begin(), tail.end());
+        EXPECT_EQ(inflate_raw(ByteVector(stream.begin() + 1, stream.end()), all.size()), all)
+            << n << " bytes, " << kind << (last ? ", last" : ", synced");
+      }
+    }
+  }
+}
+
 TEST(HintedDeflate, EmptyStreamIsValid) {
   HintedDeflater d;
   d.finish();

@@ -91,7 +91,6 @@ TEST(PngBands, ProbePaysWhereLevelOneBeatsTheLiteralsByAMargin) {
   std::mt19937 rng(3);
   libdeflate_compressor* level_one = libdeflate_alloc_compressor(1);
   ASSERT_NE(level_one, nullptr);
-  HintedDeflater deflater;
   EncodeOptions e;
   e.compression = 6;
   // The calling thread's probe coders are made by an encode.
@@ -106,10 +105,12 @@ TEST(PngBands, ProbePaysWhereLevelOneBeatsTheLiteralsByAMargin) {
       ByteVector out(libdeflate_deflate_compress_bound(level_one, n));
       const size_t probed =
           libdeflate_deflate_compress(level_one, piece.data(), n, out.data(), out.size());
-      ByteVector literal;
-      append_huffman_only(deflater, piece, true, literal);
+      HintedDeflater literals;  // without hints: the literals alone
+      literals.add(piece, {});
+      literals.finish();
+      const ByteVector& literal = literals.output();
       const bool expected = probed + n / 128 < literal.size();
-      EXPECT_EQ(probe_pays(deflater, piece), expected) << "kind " << kind << ", " << n << " bytes";
+      EXPECT_EQ(probe_pays(piece), expected) << "kind " << kind << ", " << n << " bytes";
       if (kind == 0 && n == kPieceBytes) {
         // Smaller at level 1 (stored), but not by the margin: the margin decides.
         EXPECT_LT(probed, literal.size()) << "noise";
@@ -125,11 +126,71 @@ TEST(PngBands, ProbePaysWhereLevelOneBeatsTheLiteralsByAMargin) {
   libdeflate_free_compressor(level_one);
 }
 
+// PNG's Paeth predictor as its specification writes it, the plain reference.
+uint8_t paeth_predictor(int a, int b, int c) {
+  const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+  if (pa <= pb && pa <= pc) return static_cast<uint8_t>(a);
+  return static_cast<uint8_t>(pb <= pc ? b : c);
+}
+
+// paeth_filter against the predictor for every (a, b, c): a pixel of 256 bytes holds each a and
+// c once, and the next pixel every b.
+TEST(PngBands, PaethFilterPredictsAsTheSpecificationForEveryTriple) {
+  ByteVector row(512), above(512), out(512);
+  int wrong = 0;
+  for (int a = 0; a < 256; ++a) {
+    for (int c = 0; c < 256; ++c) {
+      for (int j = 0; j < 256; ++j) {
+        row[j] = static_cast<uint8_t>(a);
+        above[j] = static_cast<uint8_t>(c);
+        above[256 + j] = static_cast<uint8_t>(j);
+        row[256 + j] = static_cast<uint8_t>(a * 7 + c * 3 + j);
+      }
+      paeth_filter(row.data(), above.data(), 256, 512, 256, out.data());
+      for (int b = 0; b < 256; ++b) {
+        const uint8_t expected = static_cast<uint8_t>(row[256 + b] - paeth_predictor(a, b, c));
+        if (out[256 + b] != expected && ++wrong <= 5) {
+          ADD_FAILURE() << "a " << a << ", b " << b << ", c " << c;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(wrong, 0);
+}
+
+// And on rows of every pixel size, from and to any byte: the first pixel (left of it is 0), the
+// sixteen-byte steps and their tails, and the image's top row (above it is 0).
+TEST(PngBands, PaethFilterOfAnyRangeOfAnyPixel) {
+  std::mt19937 rng(21);
+  for (const size_t pixel : {1, 2, 3, 4, 6, 8}) {
+    ByteVector row(203), above(203);
+    for (auto& b : row) b = static_cast<uint8_t>(rng());
+    for (auto& b : above) b = static_cast<uint8_t>(rng() % 4 == 0 ? rng() : 100);
+    for (const bool top : {false, true}) {
+      for (size_t begin = 0; begin < 40; begin += 3) {
+        for (size_t end = begin; end <= row.size(); end += 17) {
+          ByteVector out(row.size(), 0xee);
+          paeth_filter(row.data(), top ? nullptr : above.data(), begin, end, pixel, out.data());
+          for (size_t i = 0; i < row.size(); ++i) {
+            const int a = i >= pixel ? row[i - pixel] : 0;
+            const int b = top ? 0 : above[i];
+            const int c = top || i < pixel ? 0 : above[i - pixel];
+            const uint8_t expected = i < begin || i >= end
+                                         ? 0xee
+                                         : static_cast<uint8_t>(row[i] - paeth_predictor(a, b, c));
+            ASSERT_EQ(out[i], expected) << "pixel " << pixel << ", [" << begin << ", " << end
+                                        << "), byte " << i << (top ? ", top row" : "");
+          }
+        }
+      }
+    }
+  }
+}
+
 TEST(PngBands, HuffmanOnlyChunksJoinWithPieces) {
   std::mt19937 rng(8);
   std::uniform_int_distribution<size_t> size(1, 3 * kPieceBytes);
   ByteVector all, stream;
-  HintedDeflater deflater;
   for (int c = 0; c < 60; ++c) {
     const ByteVector data = piece_bytes(rng, c % 7 == 0 ? 1 : size(rng), c % 3);
     all.insert(all.end(), data.begin(), data.end());
@@ -137,10 +198,10 @@ TEST(PngBands, HuffmanOnlyChunksJoinWithPieces) {
       append_deflate_piece(std::span(data).first(std::min(data.size(), kPieceBytes)), 6,
                            c == 59 && data.size() <= kPieceBytes, stream);
       if (data.size() > kPieceBytes) {
-        append_huffman_only(deflater, std::span(data).subspan(kPieceBytes), c == 59, stream);
+        deflate_literals(std::span(data).subspan(kPieceBytes), c == 59, stream);
       }
     } else {
-      append_huffman_only(deflater, data, c == 59, stream);
+      deflate_literals(data, c == 59, stream);
     }
   }
   EXPECT_EQ(inflate_raw(stream, all.size()), all);
