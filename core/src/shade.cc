@@ -396,8 +396,8 @@ void ShadeRows::normal_row(const float* above, const float* m, const float* belo
   int i = 0;
 #if defined(__SSE2__) && defined(__x86_64__)
   // Four pixels at a time: normal_pixel's operations in its order (IEEE square root and
-  // division), so the same floats where scalar float maths is SSE too (x86-64); the compiler
-  // leaves the loop scalar for its interleaved stores.
+  // division), so the same floats where scalar float maths is SSE too (x86-64); then the three
+  // planes interleaved by shuffles (x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3).
   const __m128 hx = _mm_set1_ps(-s * 0.5f), hy = _mm_set1_ps(sy * 0.5f);
   const __m128 one = _mm_set1_ps(1.0f), half = _mm_set1_ps(0.5f);
   for (; i + 4 <= width; i += 4) {
@@ -407,13 +407,20 @@ void ShadeRows::normal_row(const float* above, const float* m, const float* belo
     const __m128 length =
         _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, nx), _mm_mul_ps(ny, ny)), one));
     const __m128 inv = _mm_div_ps(one, length);
-    alignas(16) float n[3][4];
-    _mm_store_ps(n[0], _mm_mul_ps(half, _mm_add_ps(_mm_mul_ps(nx, inv), one)));
-    _mm_store_ps(n[1], _mm_mul_ps(half, _mm_add_ps(_mm_mul_ps(ny, inv), one)));
-    _mm_store_ps(n[2], _mm_mul_ps(half, _mm_add_ps(inv, one)));
-    for (int j = 0; j < 4; ++j) {
-      for (int k = 0; k < 3; ++k) out[3 * (i + j) + k] = n[k][j];
-    }
+    const __m128 x = _mm_mul_ps(half, _mm_add_ps(_mm_mul_ps(nx, inv), one));
+    const __m128 y = _mm_mul_ps(half, _mm_add_ps(_mm_mul_ps(ny, inv), one));
+    const __m128 z = _mm_mul_ps(half, _mm_add_ps(inv, one));
+    const __m128 xy01 = _mm_unpacklo_ps(x, y);                           // x0 y0 x1 y1
+    const __m128 xy23 = _mm_unpackhi_ps(x, y);                           // x2 y2 x3 y3
+    const __m128 z0x1 = _mm_shuffle_ps(z, x, _MM_SHUFFLE(1, 1, 0, 0));   // z0 z0 x1 x1
+    const __m128 z1223 = _mm_shuffle_ps(z, z, _MM_SHUFFLE(3, 2, 2, 1));  // z1 z2 z2 z3
+    float* to = out + 3 * i;
+    _mm_storeu_ps(to, _mm_shuffle_ps(xy01, z0x1, _MM_SHUFFLE(2, 0, 1, 0)));
+    const __m128 y1z1 = _mm_shuffle_ps(xy01, z1223, _MM_SHUFFLE(0, 0, 3, 3));  // y1 y1 z1 z1
+    _mm_storeu_ps(to + 4, _mm_shuffle_ps(y1z1, xy23, _MM_SHUFFLE(1, 0, 2, 0)));
+    const __m128 z2x3 = _mm_shuffle_ps(z1223, xy23, _MM_SHUFFLE(2, 2, 1, 1));  // z2 z2 x3 x3
+    const __m128 y3z3 = _mm_shuffle_ps(xy23, z, _MM_SHUFFLE(3, 3, 3, 3));      // y3 y3 z3 z3
+    _mm_storeu_ps(to + 8, _mm_shuffle_ps(z2x3, y3z3, _MM_SHUFFLE(2, 0, 2, 0)));
   }
 #endif
   for (; i < width; ++i) {
