@@ -7,7 +7,7 @@
 #include <numbers>
 
 #if defined(__SSE2__) && defined(__x86_64__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #endif
 
 #include "blendtile/blend.h"
@@ -389,17 +389,31 @@ inline void normal_pixel(float left, float right, float up, float down, float s,
   out[2] = 0.5f * (inv + 1.0f);
 }
 
-void ShadeRows::normal_row(const float* above, const float* m, const float* below, int width,
-                           float* out) const {
-  const float s = static_cast<float>(shade_.strength);
-  const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
-  int i = 0;
+namespace {
+
 #if defined(__SSE2__) && defined(__x86_64__)
-  // Four pixels at a time: normal_pixel's operations in its order (IEEE square root and
-  // division), so the same floats where scalar float maths is SSE too (x86-64); then the three
-  // planes interleaved by shuffles (x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3).
+// Four pixels' x, y and z stored interleaved by shuffles: x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3.
+inline void store_interleaved(__m128 x, __m128 y, __m128 z, float* to) {
+  const __m128 xy01 = _mm_unpacklo_ps(x, y);                           // x0 y0 x1 y1
+  const __m128 xy23 = _mm_unpackhi_ps(x, y);                           // x2 y2 x3 y3
+  const __m128 z0x1 = _mm_shuffle_ps(z, x, _MM_SHUFFLE(1, 1, 0, 0));   // z0 z0 x1 x1
+  const __m128 z1223 = _mm_shuffle_ps(z, z, _MM_SHUFFLE(3, 2, 2, 1));  // z1 z2 z2 z3
+  _mm_storeu_ps(to, _mm_shuffle_ps(xy01, z0x1, _MM_SHUFFLE(2, 0, 1, 0)));
+  const __m128 y1z1 = _mm_shuffle_ps(xy01, z1223, _MM_SHUFFLE(0, 0, 3, 3));  // y1 y1 z1 z1
+  _mm_storeu_ps(to + 4, _mm_shuffle_ps(y1z1, xy23, _MM_SHUFFLE(1, 0, 2, 0)));
+  const __m128 z2x3 = _mm_shuffle_ps(z1223, xy23, _MM_SHUFFLE(2, 2, 1, 1));  // z2 z2 x3 x3
+  const __m128 y3z3 = _mm_shuffle_ps(xy23, z, _MM_SHUFFLE(3, 3, 3, 3));      // y3 y3 z3 z3
+  _mm_storeu_ps(to + 8, _mm_shuffle_ps(z2x3, y3z3, _MM_SHUFFLE(2, 0, 2, 0)));
+}
+
+// normal_pixel four pixels at a time, its operations in its order (IEEE square root and
+// division): the same floats where scalar float maths is SSE too (x86-64). Returns the pixels
+// done.
+int normal_pixels_sse(const float* above, const float* m, const float* below, int width, float s,
+                      float sy, float* out) {
   const __m128 hx = _mm_set1_ps(-s * 0.5f), hy = _mm_set1_ps(sy * 0.5f);
   const __m128 one = _mm_set1_ps(1.0f), half = _mm_set1_ps(0.5f);
+  int i = 0;
   for (; i + 4 <= width; i += 4) {
     const __m128 nx = _mm_mul_ps(hx, _mm_sub_ps(_mm_loadu_ps(m + i + 2), _mm_loadu_ps(m + i)));
     const __m128 ny =
@@ -407,20 +421,58 @@ void ShadeRows::normal_row(const float* above, const float* m, const float* belo
     const __m128 length =
         _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(nx, nx), _mm_mul_ps(ny, ny)), one));
     const __m128 inv = _mm_div_ps(one, length);
-    const __m128 x = _mm_mul_ps(half, _mm_add_ps(_mm_mul_ps(nx, inv), one));
-    const __m128 y = _mm_mul_ps(half, _mm_add_ps(_mm_mul_ps(ny, inv), one));
-    const __m128 z = _mm_mul_ps(half, _mm_add_ps(inv, one));
-    const __m128 xy01 = _mm_unpacklo_ps(x, y);                           // x0 y0 x1 y1
-    const __m128 xy23 = _mm_unpackhi_ps(x, y);                           // x2 y2 x3 y3
-    const __m128 z0x1 = _mm_shuffle_ps(z, x, _MM_SHUFFLE(1, 1, 0, 0));   // z0 z0 x1 x1
-    const __m128 z1223 = _mm_shuffle_ps(z, z, _MM_SHUFFLE(3, 2, 2, 1));  // z1 z2 z2 z3
-    float* to = out + 3 * i;
-    _mm_storeu_ps(to, _mm_shuffle_ps(xy01, z0x1, _MM_SHUFFLE(2, 0, 1, 0)));
-    const __m128 y1z1 = _mm_shuffle_ps(xy01, z1223, _MM_SHUFFLE(0, 0, 3, 3));  // y1 y1 z1 z1
-    _mm_storeu_ps(to + 4, _mm_shuffle_ps(y1z1, xy23, _MM_SHUFFLE(1, 0, 2, 0)));
-    const __m128 z2x3 = _mm_shuffle_ps(z1223, xy23, _MM_SHUFFLE(2, 2, 1, 1));  // z2 z2 x3 x3
-    const __m128 y3z3 = _mm_shuffle_ps(xy23, z, _MM_SHUFFLE(3, 3, 3, 3));      // y3 y3 z3 z3
-    _mm_storeu_ps(to + 8, _mm_shuffle_ps(z2x3, y3z3, _MM_SHUFFLE(2, 0, 2, 0)));
+    store_interleaved(_mm_mul_ps(half, _mm_add_ps(_mm_mul_ps(nx, inv), one)),
+                      _mm_mul_ps(half, _mm_add_ps(_mm_mul_ps(ny, inv), one)),
+                      _mm_mul_ps(half, _mm_add_ps(inv, one)), out + 3 * i);
+  }
+  return i;
+}
+
+// The same eight pixels at a time, where the processor has AVX: its square root and division
+// take half the time a pixel. Its 256-bit operations round as the 128-bit ones, and AVX alone has
+// no fused multiply-add for the compiler to contract into: the same floats.
+__attribute__((target("avx"))) int normal_pixels_avx(const float* above, const float* m,
+                                                     const float* below, int width, float s,
+                                                     float sy, float* out) {
+  const __m256 hx = _mm256_set1_ps(-s * 0.5f), hy = _mm256_set1_ps(sy * 0.5f);
+  const __m256 one = _mm256_set1_ps(1.0f), half = _mm256_set1_ps(0.5f);
+  int i = 0;
+  for (; i + 8 <= width; i += 8) {
+    const __m256 nx =
+        _mm256_mul_ps(hx, _mm256_sub_ps(_mm256_loadu_ps(m + i + 2), _mm256_loadu_ps(m + i)));
+    const __m256 ny = _mm256_mul_ps(
+        hy, _mm256_sub_ps(_mm256_loadu_ps(below + i + 1), _mm256_loadu_ps(above + i + 1)));
+    const __m256 length = _mm256_sqrt_ps(
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, nx), _mm256_mul_ps(ny, ny)), one));
+    const __m256 inv = _mm256_div_ps(one, length);
+    const __m256 x = _mm256_mul_ps(half, _mm256_add_ps(_mm256_mul_ps(nx, inv), one));
+    const __m256 y = _mm256_mul_ps(half, _mm256_add_ps(_mm256_mul_ps(ny, inv), one));
+    const __m256 z = _mm256_mul_ps(half, _mm256_add_ps(inv, one));
+    store_interleaved(_mm256_castps256_ps128(x), _mm256_castps256_ps128(y),
+                      _mm256_castps256_ps128(z), out + 3 * i);
+    store_interleaved(_mm256_extractf128_ps(x, 1), _mm256_extractf128_ps(y, 1),
+                      _mm256_extractf128_ps(z, 1), out + 3 * (i + 4));
+  }
+  return i;
+}
+
+const bool kHasAvx = __builtin_cpu_supports("avx");
+#endif
+
+}  // namespace
+
+void ShadeRows::normal_row(const float* above, const float* m, const float* below, int width,
+                           float* out) const {
+  const float s = static_cast<float>(shade_.strength);
+  const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
+  int i = 0;
+#if defined(__SSE2__) && defined(__x86_64__)
+  // A plain path (normal_pixel) and fast paths beside it, which give its floats.
+  if (normal_path_ == NormalPath::kFastest && kHasAvx) {
+    i = normal_pixels_avx(above, m, below, width, s, sy, out);
+  }
+  if (normal_path_ != NormalPath::kPlain) {
+    i += normal_pixels_sse(above + i, m + i, below + i, width - i, s, sy, out + 3 * i);
   }
 #endif
   for (; i < width; ++i) {

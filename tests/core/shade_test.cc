@@ -366,35 +366,40 @@ TEST(Shade, ValuesColouredAreTheRowsFloats) {
   EXPECT_EQ(std::count(u.begin(), u.end(), 0.0f), 100);
 }
 
-// Normals pixel by pixel (each pixel's own path, in any window width, so every remainder of the
-// four-pixel loop) are the formula's floats, computed here one operation at a time in its order.
+// Normals by each path (pixel by pixel, four or eight at a time, in any window width, so every
+// remainder of their loops) are the formula's floats, computed here one operation at a time in
+// its order.
 TEST(Shade, NormalsAreTheFormulasFloats) {
   const std::vector<Plane> tiles = perlin_tiles(64, 64, 2);
-  for (const int width : {1, 3, 4, 7, 90}) {
-    const MapOptions map{width, 9, -40, 21, 4};
-    const Plane h = render_map(tiles, {map.width + 2, map.height + 2, map.x - 1, map.y - 1, 4});
-    for (NormalConvention convention : {NormalConvention::kOpenGl, NormalConvention::kDirectX}) {
-      ShadeOptions o = options(ShadeFunction::kNormal);
-      o.convention = convention;
-      const ShadeRows rows(tiles, map, o, nullptr, 0);
-      std::vector<float> got(size_t(map.width) * map.height * 3);
-      rows.rows(0, map.height, got.data());
-      const float s = static_cast<float>(o.strength);
-      const float sy = convention == NormalConvention::kOpenGl ? s : -s;
-      size_t differing = 0;
-      for (int y = 0; y < map.height; ++y) {
-        for (int x = 0; x < map.width; ++x) {
-          const float nx = -s * 0.5f * (h.at(x + 2, y + 1) - h.at(x, y + 1));
-          const float ny = sy * 0.5f * (h.at(x + 1, y + 2) - h.at(x + 1, y));
-          const float inv = 1.0f / std::sqrt(nx * nx + ny * ny + 1.0f);
-          const float want[3] = {0.5f * (nx * inv + 1.0f), 0.5f * (ny * inv + 1.0f),
-                                 0.5f * (inv + 1.0f)};
-          for (int k = 0; k < 3; ++k) {
-            differing += got[(size_t(y) * map.width + x) * 3 + k] != want[k];
+  using Path = ShadeRows::NormalPath;
+  for (const Path path : {Path::kPlain, Path::kFourWide, Path::kFastest}) {
+    for (const int width : {1, 3, 4, 7, 8, 13, 90}) {
+      const MapOptions map{width, 9, -40, 21, 4};
+      const Plane h = render_map(tiles, {map.width + 2, map.height + 2, map.x - 1, map.y - 1, 4});
+      for (NormalConvention convention : {NormalConvention::kOpenGl, NormalConvention::kDirectX}) {
+        ShadeOptions o = options(ShadeFunction::kNormal);
+        o.convention = convention;
+        ShadeRows rows(tiles, map, o, nullptr, 0);
+        rows.set_normal_path(path);
+        std::vector<float> got(size_t(map.width) * map.height * 3);
+        rows.rows(0, map.height, got.data());
+        const float s = static_cast<float>(o.strength);
+        const float sy = convention == NormalConvention::kOpenGl ? s : -s;
+        size_t differing = 0;
+        for (int y = 0; y < map.height; ++y) {
+          for (int x = 0; x < map.width; ++x) {
+            const float nx = -s * 0.5f * (h.at(x + 2, y + 1) - h.at(x, y + 1));
+            const float ny = sy * 0.5f * (h.at(x + 1, y + 2) - h.at(x + 1, y));
+            const float inv = 1.0f / std::sqrt(nx * nx + ny * ny + 1.0f);
+            const float want[3] = {0.5f * (nx * inv + 1.0f), 0.5f * (ny * inv + 1.0f),
+                                   0.5f * (inv + 1.0f)};
+            for (int k = 0; k < 3; ++k) {
+              differing += got[(size_t(y) * map.width + x) * 3 + k] != want[k];
+            }
           }
         }
+        EXPECT_EQ(differing, 0u) << width << " wide, path " << static_cast<int>(path);
       }
-      EXPECT_EQ(differing, 0u) << width << " wide";
     }
   }
 }

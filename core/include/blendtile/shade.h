@@ -157,6 +157,12 @@ class ShadeRows {
   // The colours of the values.
   const ShadeColours& colours() const { return colours_; }
 
+  // Which path computes a stochastic map's normals: one pixel at a time, SSE's four, or the
+  // fastest the processor has (the default: AVX's eight where it is there). All give the same
+  // floats (tests compare them).
+  enum class NormalPath { kPlain, kFourWide, kFastest };
+  void set_normal_path(NormalPath path) { normal_path_ = path; }
+
  private:
   float column_of(int64_t tile_x) const;
   void value_row(const float* m, const float* column, int width, int64_t y, float* u) const;
@@ -181,6 +187,7 @@ class ShadeRows {
   // Normal: whether the cells' edge pixels need their neighbours read across the edge (the
   // variants differ on their edge rows or columns).
   bool edges_apart_ = false;
+  NormalPath normal_path_ = NormalPath::kFastest;
 };
 
 // The whole shaded image (3 channels), rows in parallel: the same samples for any thread count.
