@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__SSE2__) && defined(__x86_64__)
+#include <immintrin.h>
 #endif
 
 #include "blendtile/parallel.h"
@@ -158,6 +158,46 @@ bool probe_pays(std::span<const uint8_t> piece) {
   return probed != 0 && probed + piece.size() / 128 < literal.size();
 }
 
+#if defined(__SSE2__) && defined(__x86_64__)
+namespace {
+
+__attribute__((target("avx2"), always_inline)) inline __m256i avx2_load(const uint8_t* p) {
+  return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+}
+// x <= y in each unsigned 8-bit lane.
+__attribute__((target("avx2"), always_inline)) inline __m256i avx2_at_most(__m256i x, __m256i y) {
+  return _mm256_cmpeq_epi8(_mm256_min_epu8(x, y), x);
+}
+
+// paeth_filter's SSE2 steps in AVX2's 32 lanes, from byte i while 32 remain: the next byte.
+__attribute__((target("avx2"))) size_t paeth_filter_avx2(const uint8_t* row, const uint8_t* above,
+                                                         size_t i, size_t end, size_t pixel,
+                                                         uint8_t* out) {
+  for (; i + 32 <= end; i += 32) {
+    const __m256i a = avx2_load(row + i - pixel), b = avx2_load(above + i);
+    const __m256i c = avx2_load(above + i - pixel);
+    const __m256i max_bc = _mm256_max_epu8(b, c), max_ac = _mm256_max_epu8(a, c);
+    const __m256i pa = _mm256_sub_epi8(max_bc, _mm256_min_epu8(b, c));
+    const __m256i pb = _mm256_sub_epi8(max_ac, _mm256_min_epu8(a, c));
+    const __m256i same_side =
+        _mm256_cmpeq_epi8(_mm256_cmpeq_epi8(max_bc, b), _mm256_cmpeq_epi8(max_ac, a));
+    const __m256i pc =
+        _mm256_blendv_epi8(_mm256_sub_epi8(_mm256_max_epu8(pa, pb), _mm256_min_epu8(pa, pb)),
+                           _mm256_adds_epu8(pa, pb), same_side);
+    const __m256i take_a = _mm256_and_si256(avx2_at_most(pa, pb), avx2_at_most(pa, pc));
+    const __m256i predicted =
+        _mm256_blendv_epi8(_mm256_blendv_epi8(c, b, avx2_at_most(pb, pc)), a, take_a);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + i),
+                        _mm256_sub_epi8(avx2_load(row + i), predicted));
+  }
+  return i;
+}
+
+const bool kHasAvx2 = __builtin_cpu_supports("avx2");
+
+}  // namespace
+#endif
+
 void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t end, size_t pixel,
                   uint8_t* out) {
   // Left of the row and above the image are 0, where Paeth predicts the byte above (the row's
@@ -170,7 +210,8 @@ void paeth_filter(const uint8_t* row, const uint8_t* above, size_t begin, size_t
   }
   size_t i = begin;
   for (; i < end && i < pixel; ++i) out[i] = static_cast<uint8_t>(row[i] - above[i]);
-#if defined(__SSE2__)
+#if defined(__SSE2__) && defined(__x86_64__)
+  if (kHasAvx2) i = paeth_filter_avx2(row, above, i, end, pixel, out);
   // Sixteen bytes at a time in 8-bit lanes: pa = |b − c| and pb = |a − c| as unsigned
   // differences, and pc = |(b − c) + (a − c)| their sum where a and b are on the same side of c,
   // else their difference. The sum saturates at 255, which no comparison with pa or pb (at most

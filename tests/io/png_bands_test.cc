@@ -134,9 +134,10 @@ uint8_t paeth_predictor(int a, int b, int c) {
 }
 
 // paeth_filter against the predictor for every (a, b, c): a pixel of 256 bytes holds each a and
-// c once, and the next pixel every b.
+// c once, and the next pixel every b. Filtered at once (AVX2's 32 bytes a step where the
+// processor has it) and in pieces of 16 (SSE2's steps).
 TEST(PngBands, PaethFilterPredictsAsTheSpecificationForEveryTriple) {
-  ByteVector row(512), above(512), out(512);
+  ByteVector row(512), above(512), out(512), pieces(512);
   int wrong = 0;
   for (int a = 0; a < 256; ++a) {
     for (int c = 0; c < 256; ++c) {
@@ -147,9 +148,12 @@ TEST(PngBands, PaethFilterPredictsAsTheSpecificationForEveryTriple) {
         row[256 + j] = static_cast<uint8_t>(a * 7 + c * 3 + j);
       }
       paeth_filter(row.data(), above.data(), 256, 512, 256, out.data());
+      for (size_t at = 256; at < 512; at += 16) {
+        paeth_filter(row.data(), above.data(), at, at + 16, 256, pieces.data());
+      }
       for (int b = 0; b < 256; ++b) {
         const uint8_t expected = static_cast<uint8_t>(row[256 + b] - paeth_predictor(a, b, c));
-        if (out[256 + b] != expected && ++wrong <= 5) {
+        if ((out[256 + b] != expected || pieces[256 + b] != expected) && ++wrong <= 5) {
           ADD_FAILURE() << "a " << a << ", b " << b << ", c " << c;
         }
       }
