@@ -493,11 +493,10 @@ void ShadeRows::normal_at(int64_t x, int64_t y, float* out) const {
   normal_pixel(height(x - 1, y), height(x + 1, y), height(x, y - 1), height(x, y + 1), s, sy, out);
 }
 
-void ShadeRows::rows(int begin, int end, float* out) const {
-  const size_t out_row = static_cast<size_t>(map_.width) * kShadeChannels;
+void ShadeRows::rows(int begin, int end, const RowPut& put) const {
+  std::vector<float> row(static_cast<size_t>(map_.width) * kShadeChannels);
   if (shade_.function == ShadeFunction::kNormal && shaded_tiles_.empty()) {
-    // The map's rows r − 1, r and r + 1 in a ring of three, each rendered once: all the range's
-    // rows at once would take hundreds of KiB, mapped and zeroed for every range.
+    // The map's rows r − 1, r and r + 1 in a ring of three, each rendered once.
     const size_t width = static_cast<size_t>(map_.width) + 2;
     std::vector<float> ring(3 * width);
     auto source_row = [&](int r) { return ring.data() + size_t((r - begin) % 3) * width; };
@@ -505,9 +504,23 @@ void ShadeRows::rows(int begin, int end, float* out) const {
     source_->row(begin + 1, source_row(begin + 1));
     for (int r = begin; r < end; ++r) {
       source_->row(r + 2, source_row(r + 2));
-      normal_row(source_row(r), source_row(r + 1), source_row(r + 2), map_.width,
-                 out + size_t(r - begin) * out_row);
+      normal_row(source_row(r), source_row(r + 1), source_row(r + 2), map_.width, row.data());
+      put(r, row.data());
     }
+    return;
+  }
+  for (int r = begin; r < end; ++r) {
+    rows(r, r + 1, row.data());
+    put(r, row.data());
+  }
+}
+
+void ShadeRows::rows(int begin, int end, float* out) const {
+  const size_t out_row = static_cast<size_t>(map_.width) * kShadeChannels;
+  if (shade_.function == ShadeFunction::kNormal && shaded_tiles_.empty()) {
+    rows(begin, end, [&](int r, const float* row) {
+      std::copy_n(row, out_row, out + size_t(r - begin) * out_row);
+    });
     return;
   }
   if (!shaded_tiles_.empty()) {

@@ -268,9 +268,19 @@ size_t block_bound(size_t symbols) { return symbols * 6 + 1024 + 8; }
 // (filtered maps are full of them) would otherwise wait on the same counter, store after load.
 void count_literals(const unsigned char* lit, size_t n, uint32_t* freq) {
   std::array<std::array<uint32_t, 256>, 8> counts{};
+  // Eight bytes a load, one to each table.
   size_t j = 0;
   for (; j + 8 <= n; j += 8) {
-    for (int k = 0; k < 8; ++k) ++counts[k][lit[j + k]];
+    uint64_t q;
+    std::memcpy(&q, lit + j, 8);
+    ++counts[0][q & 0xff];
+    ++counts[1][(q >> 8) & 0xff];
+    ++counts[2][(q >> 16) & 0xff];
+    ++counts[3][(q >> 24) & 0xff];
+    ++counts[4][(q >> 32) & 0xff];
+    ++counts[5][(q >> 40) & 0xff];
+    ++counts[6][(q >> 48) & 0xff];
+    ++counts[7][q >> 56];
   }
   for (; j < n; ++j) ++counts[0][lit[j]];
   for (int c = 0; c < 256; ++c) {
@@ -280,11 +290,10 @@ void count_literals(const unsigned char* lit, size_t n, uint32_t* freq) {
   }
 }
 
-// A block's codes, and each literal's code and length in one word (length in bits 16–20).
+// A block's codes, and its literals' longest.
 struct BlockCode {
   std::vector<uint8_t> lit_len, dist_len;
   std::vector<uint16_t> lit_code, dist_code;
-  std::array<uint32_t, 256> literal_word{};
   int longest_literal = 0;
 };
 
@@ -304,7 +313,6 @@ BlockCode put_block_header(std::array<uint32_t, 286> lit_freq, std::array<uint32
   c.lit_code = canonical_codes(c.lit_len);
   c.dist_code = canonical_codes(c.dist_len);
   for (int l = 0; l < 256; ++l) {
-    c.literal_word[l] = c.lit_code[l] | (uint32_t{c.lit_len[l]} << 16);
     c.longest_literal = std::max<int>(c.longest_literal, c.lit_len[l]);
   }
   int hlit = 286, hdist = 30;
@@ -336,35 +344,33 @@ BlockCode put_block_header(std::array<uint32_t, 286> lit_freq, std::array<uint32
   return c;
 }
 
-// The codes of `n` literals. Their codes are joined first, off the bit buffer's chain of shifts:
-// two of at most 15 bits, then four (at most 56 bits) a flush when no code is longer than 14,
-// else three (45).
+// The codes of `n` literals. They are joined first, off the bit buffer's chain of shifts: four (at
+// most 56 bits) a flush when no code is longer than 14, else three (45).
 void put_literals(const unsigned char* lit, size_t n, const BlockCode& c, BitWriter& writer) {
   // A copy in registers: stores through `out` (bytes) could otherwise alias the writer's fields.
   BitWriter w = writer;
-  const std::array<uint32_t, 256> word = c.literal_word;
-  auto pair = [&](const unsigned char* p, int& bits) {
-    const uint32_t a = word[p[0]], b = word[p[1]];
-    const int la = static_cast<int>(a >> 16);
-    bits = la + static_cast<int>(b >> 16);
-    return uint64_t{a & 0xffff} | (uint64_t{b & 0xffff} << la);
-  };
+  const uint16_t* code = c.lit_code.data();
+  const uint8_t* len = c.lit_len.data();
   size_t i = 0;
   if (c.longest_literal <= 14) {
     for (; i + 4 <= n; i += 4) {
-      int l0, l1;
-      const uint64_t p0 = pair(lit + i, l0), p1 = pair(lit + i + 2, l1);
-      w.put(p0 | (p1 << l0), l0 + l1);
+      uint32_t q;
+      std::memcpy(&q, lit + i, 4);
+      const unsigned b0 = q & 0xff, b1 = (q >> 8) & 0xff, b2 = (q >> 16) & 0xff, b3 = q >> 24;
+      const int l0 = len[b0], l1 = len[b1], l2 = len[b2], l3 = len[b3];
+      const uint64_t p0 = code[b0] | (uint64_t{code[b1]} << l0);
+      const uint64_t p1 = code[b2] | (uint64_t{code[b3]} << l2);
+      w.put(p0 | (p1 << (l0 + l1)), l0 + l1 + l2 + l3);
     }
   } else {
     for (; i + 3 <= n; i += 3) {
-      int l0;
-      const uint64_t p0 = pair(lit + i, l0);
-      const uint32_t third = word[lit[i + 2]];
-      w.put(p0 | (uint64_t{third & 0xffff} << l0), l0 + static_cast<int>(third >> 16));
+      const unsigned b0 = lit[i], b1 = lit[i + 1], b2 = lit[i + 2];
+      const int l0 = len[b0], l1 = len[b1];
+      w.put(code[b0] | (uint64_t{code[b1]} << l0) | (uint64_t{code[b2]} << (l0 + l1)),
+            l0 + l1 + len[b2]);
     }
   }
-  for (; i < n; ++i) w.put(word[lit[i]] & 0xffff, static_cast<int>(word[lit[i]] >> 16));
+  for (; i < n; ++i) w.put(code[lit[i]], len[lit[i]]);
   writer = w;
 }
 

@@ -304,9 +304,13 @@ void put_zlib_header(int level, std::vector<unsigned char>& out) {
 }  // namespace
 
 namespace {
+// Rows from a band source, or else from a row stream.
+struct Rows {
+  const ConcurrentBandSource* bands = nullptr;
+  const ConcurrentRowStream* stream = nullptr;
+};
 Status encode_bands(int width, int height, int channels, const PngPalette* palette,
-                    const ConcurrentBandSource& bands, const EncodeOptions& e,
-                    const ByteSink& sink);
+                    const Rows& source, const EncodeOptions& e, const ByteSink& sink);
 }  // namespace
 
 Status png_encode_bands(int width, int height, int channels, const ConcurrentRowSource& rows,
@@ -322,7 +326,12 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentRow
 
 Status png_encode_bands(int width, int height, int channels, const ConcurrentBandSource& bands,
                         const EncodeOptions& e, const ByteSink& sink) {
-  return encode_bands(width, height, channels, nullptr, bands, e, sink);
+  return encode_bands(width, height, channels, nullptr, {.bands = &bands}, e, sink);
+}
+
+Status png_encode_row_stream(int width, int height, int channels, const ConcurrentRowStream& rows,
+                             const EncodeOptions& e, const ByteSink& sink) {
+  return encode_bands(width, height, channels, nullptr, {.stream = &rows}, e, sink);
 }
 
 Status png_encode_bands(int width, int height, const PngPalette& palette,
@@ -330,7 +339,7 @@ Status png_encode_bands(int width, int height, const PngPalette& palette,
                         const ByteSink& sink) {
   if (e.bits != 8) return Status::InvalidArgument("bits", "an indexed PNG has 8 bits");
   BLENDTILE_RETURN_IF_ERROR(validate_palette(palette.rgb));
-  return encode_bands(width, height, 1, &palette, values, e, sink);
+  return encode_bands(width, height, 1, &palette, {.bands = &values}, e, sink);
 }
 
 namespace {
@@ -387,8 +396,7 @@ void filter_lines(const uint8_t* raw, size_t row_bytes, size_t pixel, int first,
 // One writer for both: `palette` null for grey, grey + alpha, RGB or RGBA samples, else indices
 // of it, one a pixel.
 Status encode_bands(int width, int height, int channels, const PngPalette* palette,
-                    const ConcurrentBandSource& bands, const EncodeOptions& e,
-                    const ByteSink& sink) {
+                    const Rows& source, const EncodeOptions& e, const ByteSink& sink) {
   BLENDTILE_RETURN_IF_ERROR(validate(e, channels));
   if (e.format != Format::kPng || e.compression < 1 || e.compression > kMaxLevel) {
     return Status::InvalidArgument("compression", "the band writer takes PNG at levels 1 to 9");
@@ -418,20 +426,22 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
   for (int y0 = 0; y0 < height; y0 += group_rows) {
     const int n = std::min(group_rows, height - y0);
     parallel_for(n, kBandSourceRows, [&](int begin, int end) {
+      const RowPut store = [&](int y, const float* row) {
+        uint8_t* stored = raw.data() + (y - y0 + 1) * row_bytes;
+        if (palette != nullptr) {
+          palette->store(row, samples, stored);
+        } else {
+          store_png_samples(row, samples, e.bits, stored);
+        }
+      };
+      if (source.stream != nullptr) {
+        (*source.stream)(y0 + begin, y0 + end, store);
+        return;
+      }
       pool.with([&](Scratch& s) {
         s.floats.resize(samples * kBandSourceRows);
-        for (int i = begin; i < end; i += kBandSourceRows) {
-          const int k = std::min(kBandSourceRows, end - i);
-          bands(y0 + i, y0 + i + k, s.floats.data());
-          for (int j = 0; j < k; ++j) {
-            uint8_t* stored = raw.data() + (i + j + 1) * row_bytes;
-            if (palette != nullptr) {
-              palette->store(s.floats.data() + j * samples, samples, stored);
-            } else {
-              store_png_samples(s.floats.data() + j * samples, samples, e.bits, stored);
-            }
-          }
-        }
+        (*source.bands)(y0 + begin, y0 + end, s.floats.data());
+        for (int y = begin; y < end; ++y) store(y0 + y, s.floats.data() + (y - begin) * samples);
       });
     });
     // Whether the group's chunks search too (levels 2–9): at levels 2–6, only when its first

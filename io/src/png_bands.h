@@ -49,12 +49,20 @@ inline constexpr int kBandSourceRows = 16;
 // The same, one row y at a time into `row`.
 using ConcurrentRowSource = std::function<void(int y, float* row)>;
 
+// Or rows [begin, end) handed over one at a time, in order: put(y, row) with width × channels
+// floats valid until it returns. The writer stores each at once, where a range's floats (786 KiB
+// for 16 RGB rows 4096 wide) would have left the cache.
+using RowPut = std::function<void(int y, const float* row)>;
+using ConcurrentRowStream = std::function<void(int begin, int end, const RowPut& put)>;
+
 // A PNG of `channels` (1–4) at options.bits 8 or 16, zlib level options.compression 1–9, every
 // row Paeth-filtered.
 Status png_encode_bands(int width, int height, int channels, const ConcurrentBandSource& bands,
                         const EncodeOptions& options, const ByteSink& sink);
 Status png_encode_bands(int width, int height, int channels, const ConcurrentRowSource& rows,
                         const EncodeOptions& options, const ByteSink& sink);
+Status png_encode_row_stream(int width, int height, int channels, const ConcurrentRowStream& rows,
+                             const EncodeOptions& options, const ByteSink& sink);
 
 // An indexed-colour PNG's palette (PLTE), 1–256 RGB colours of 3 bytes, and how a row of a
 // source's floats become its indices (called on many threads at once).

@@ -51,9 +51,9 @@ bool bands_apply(const EncodeOptions& e) {
 
 Status encode_bands(const ShadeRows& rows, const EncodeOptions& e, const ByteSink& sink) {
   const MapOptions& map = rows.map();
-  return png_encode_bands(
+  return png_encode_row_stream(
       map.width, map.height, kShadeChannels,
-      [&rows](int begin, int end, float* out) { rows.rows(begin, end, out); }, e, sink);
+      [&rows](int begin, int end, const RowPut& put) { rows.rows(begin, end, put); }, e, sink);
 }
 
 // A cells map shaded from its shaded variants (ShadeRows::cell_tiles) is a cells map of those:
