@@ -425,7 +425,9 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
   std::vector<uint8_t> probed_lines;
   for (int y0 = 0; y0 < height; y0 += group_rows) {
     const int n = std::min(group_rows, height - y0);
-    parallel_for(n, kBandSourceRows, [&](int begin, int end) {
+    const int ranges = (n + kStreamRows - 1) / kStreamRows;
+    const int grain = source.stream != nullptr ? (n + ranges - 1) / ranges : kBandSourceRows;
+    parallel_for(n, grain, [&](int begin, int end) {
       const RowPut store = [&](int y, const float* row) {
         uint8_t* stored = raw.data() + (y - y0 + 1) * row_bytes;
         if (palette != nullptr) {

@@ -51,9 +51,12 @@ using ConcurrentRowSource = std::function<void(int y, float* row)>;
 
 // Or rows [begin, end) handed over one at a time, in order: put(y, row) with width × channels
 // floats valid until it returns. The writer stores each at once, where a range's floats (786 KiB
-// for 16 RGB rows 4096 wide) would have left the cache.
+// for 16 RGB rows 4096 wide) would have left the cache; and with no floats to hold, its ranges
+// are up to kStreamRows rows, as evenly cut as their count allows (a normal map renders two rows
+// more a range).
 using RowPut = std::function<void(int y, const float* row)>;
 using ConcurrentRowStream = std::function<void(int begin, int end, const RowPut& put)>;
+inline constexpr int kStreamRows = 32;
 
 // A PNG of `channels` (1–4) at options.bits 8 or 16, zlib level options.compression 1–9, every
 // row Paeth-filtered.

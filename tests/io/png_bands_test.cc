@@ -327,6 +327,41 @@ TEST(PngBands, RangesOfRowsGiveTheRowSourcesBytes) {
   }
 }
 
+// A row stream gives the same bytes as a source of rows, sees every row once, and no range is
+// longer than kStreamRows.
+TEST(PngBands, RowStreamGivesTheRowSourcesBytes) {
+  for (const auto& [w, h, channels] : {std::tuple{5, 1, 1}, std::tuple{33, 700, 3},
+                                       std::tuple{4099, 67, 3}, std::tuple{70000, 17, 4}}) {
+    EncodeOptions e;
+    e.compression = 6;
+    const Bytes by_rows = bands_png(w, h, channels, e);
+    for (const int threads : {1, 2}) {
+      set_thread_count(threads);
+      std::vector<std::atomic<int>> seen(h);
+      std::atomic<int> longest = 0;
+      Bytes streamed;
+      const Status s = png_encode_row_stream(
+          w, h, channels,
+          [&](int begin, int end, const RowPut& put) {
+            longest = std::max(longest.load(), end - begin);
+            std::vector<float> row(static_cast<size_t>(w) * channels);
+            for (int y = begin; y < end; ++y) {
+              ++seen[y];
+              test_row(w, channels, y, row.data());
+              put(y, row.data());
+              std::fill(row.begin(), row.end(), -1.0f);  // the writer took it at once
+            }
+          },
+          e, append_to(streamed));
+      set_thread_count(0);
+      ASSERT_TRUE(s.ok()) << s.ToString();
+      EXPECT_TRUE(streamed == by_rows) << w << "x" << h << " on " << threads << " threads";
+      EXPECT_LE(longest.load(), kStreamRows);
+      for (int y = 0; y < h; ++y) ASSERT_EQ(seen[y].load(), 1) << "row " << y;
+    }
+  }
+}
+
 // Rows that repeat (a period of 37 pixels): there libdeflate's matches win, and its pieces,
 // joined, make the stream.
 TEST(PngBands, SearchedPiecesWinWhereRowsRepeat) {
