@@ -1,5 +1,9 @@
 #include "shade_palette.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cstdlib>
 
@@ -57,6 +61,26 @@ bool ShadePalette::fill(const std::vector<Rgb>& steps, int levels) {
   rgb_.clear();
   for (const Rgb& e : entries) rgb_.insert(rgb_.end(), e.begin(), e.end());
   return true;
+}
+
+void ShadePalette::store(const float* u, size_t n, uint8_t* out) const {
+  size_t i = 0;
+#if defined(__SSE2__)
+  // Four steps at a time, as the plain loop's: max(x, 0) is x > 0 ? x : 0 (NaN becomes 0), then
+  // min(·, kSteps) and truncation; the entries looked up one by one.
+  const __m128 steps = _mm_set1_ps(kSteps), half = _mm_set1_ps(0.5f), zero = _mm_setzero_ps();
+  for (; i + 4 <= n; i += 4) {
+    const __m128 x = _mm_add_ps(_mm_mul_ps(_mm_loadu_ps(u + i), steps), half);
+    alignas(16) int32_t step[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(step),
+                    _mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(x, zero), steps)));
+    for (int k = 0; k < 4; ++k) out[i + k] = index_[step[k]];
+  }
+#endif
+  for (; i < n; ++i) {
+    const float x = u[i] * kSteps + 0.5f;
+    out[i] = index_[x > 0.0f ? (x < kSteps ? static_cast<int>(x) : kSteps) : 0];
+  }
 }
 
 }  // namespace blendtile

@@ -34,12 +34,7 @@ class ShadePalette {
   // The entry of u = step / kSteps, step in [0, kSteps].
   uint8_t index(int step) const { return index_[step]; }
   // The entries of values u[0, n) (clamped to [0, 1]) into out.
-  void store(const float* u, size_t n, uint8_t* out) const {
-    for (size_t i = 0; i < n; ++i) {
-      const float x = u[i] * kSteps + 0.5f;
-      out[i] = index_[x > 0.0f ? (x < kSteps ? static_cast<int>(x) : kSteps) : 0];
-    }
-  }
+  void store(const float* u, size_t n, uint8_t* out) const;
 
  private:
   using Rgb = std::array<uint8_t, 3>;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "png_codec.h"
@@ -77,13 +78,16 @@ TEST(ShadePalette, StoreRoundsEachValueToItsStep) {
   const ShadePalette palette(ShadeColours(with(ShadeFunction::kMarble)));
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> any(-0.1f, 1.1f);
-  std::vector<float> u(10000);
+  std::vector<float> u(10003);  // four at a time, and three more
   for (float& x : u) x = any(rng);
   u[0] = 0.0f, u[1] = 1.0f, u[2] = std::nextafter(1.0f, 0.0f);
+  const float inf = std::numeric_limits<float>::infinity();
+  u[5] = -0.0f, u[6] = inf, u[7] = -inf, u[8] = std::numeric_limits<float>::quiet_NaN();
+  u[10001] = std::numeric_limits<float>::quiet_NaN(), u[10002] = inf;
   std::vector<uint8_t> stored(u.size());
   palette.store(u.data(), u.size(), stored.data());
   for (size_t i = 0; i < u.size(); ++i) {
-    const double clamped = std::clamp(double{u[i]}, 0.0, 1.0);
+    const double clamped = std::isnan(u[i]) ? 0.0 : std::clamp(double{u[i]}, 0.0, 1.0);
     const int step = static_cast<int>(std::floor(clamped * ShadePalette::kSteps + 0.5));
     ASSERT_EQ(stored[i], palette.index(step)) << u[i];
   }
