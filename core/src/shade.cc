@@ -456,7 +456,11 @@ __attribute__((target("avx"))) int normal_pixels_avx(const float* above, const f
   return i;
 }
 
-const bool kHasAvx = __builtin_cpu_supports("avx");
+// Static initializers may run before the compiler's own, which __builtin_cpu_supports reads.
+const bool kHasAvx = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx") != 0;
+}();
 #endif
 
 }  // namespace

@@ -193,7 +193,11 @@ __attribute__((target("avx2"))) size_t paeth_filter_avx2(const uint8_t* row, con
   return i;
 }
 
-const bool kHasAvx2 = __builtin_cpu_supports("avx2");
+// Static initializers may run before the compiler's own, which __builtin_cpu_supports reads.
+const bool kHasAvx2 = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0;
+}();
 
 }  // namespace
 #endif
