@@ -3,8 +3,8 @@
 // into one zlib stream. The chunks' bounds depend only on the image's size, so the bytes are the
 // same for any thread count. Rules as codec.h; thread-safe.
 //
-// Level 1 codes literals alone (as zlib's Z_HUFFMAN_ONLY), through the hinted deflater without
-// hints: on Paeth-filtered rows that never repeat, the matches a search finds cost more than they
+// Level 1 codes literals alone (as zlib's Z_HUFFMAN_ONLY; deflate_literals, hinted_deflate.h):
+// on Paeth-filtered rows that never repeat, the matches a search finds cost more than they
 // save (2048² stochastic maps of 128² tiles: gravel 69.7 % of the filtered bytes against 70.2 %
 // with libdeflate's level 1, grass 75.4 % against 75.7 %, Perlin 53.9 % against 56.1 %), and it
 // is five times as fast. Levels 2–9 also try libdeflate's level of the same number on each
