@@ -295,69 +295,54 @@ TEST(PngBands, DecodesToThePlainPathsPixelsForAnyThreadCount) {
   }
 }
 
-// A source of ranges of rows gives the same bytes as one of rows, sees every row once, and no
-// range is longer than kBandSourceRows.
-TEST(PngBands, RangesOfRowsGiveTheRowSourcesBytes) {
+// A source of ranges of rows, and a row stream, give the same bytes as one of rows, see every
+// row once, and no range is longer than kBandSourceRows, or kStreamRows for a stream.
+TEST(PngBands, RangesOfRowsAndRowStreamsGiveTheRowSourcesBytes) {
   for (const auto& [w, h, channels] : {std::tuple{5, 1, 1}, std::tuple{33, 700, 3},
                                        std::tuple{4099, 67, 3}, std::tuple{70000, 17, 4}}) {
     EncodeOptions e;
     e.compression = 6;
     const Bytes by_rows = bands_png(w, h, channels, e);
-    for (const int threads : {1, 2}) {
-      set_thread_count(threads);
-      std::vector<std::atomic<int>> seen(h);
-      std::atomic<int> longest = 0;
-      Bytes by_ranges;
-      const Status s = png_encode_bands(
-          w, h, channels,
-          [&](int begin, int end, float* rows) {
-            longest = std::max(longest.load(), end - begin);
-            for (int y = begin; y < end; ++y) {
-              ++seen[y];
-              test_row(w, channels, y, rows + static_cast<size_t>(y - begin) * w * channels);
-            }
-          },
-          e, append_to(by_ranges));
-      set_thread_count(0);
-      ASSERT_TRUE(s.ok()) << s.ToString();
-      EXPECT_TRUE(by_ranges == by_rows) << w << "x" << h << " on " << threads << " threads";
-      EXPECT_LE(longest.load(), kBandSourceRows);
-      for (int y = 0; y < h; ++y) ASSERT_EQ(seen[y].load(), 1) << "row " << y;
-    }
-  }
-}
-
-// A row stream gives the same bytes as a source of rows, sees every row once, and no range is
-// longer than kStreamRows.
-TEST(PngBands, RowStreamGivesTheRowSourcesBytes) {
-  for (const auto& [w, h, channels] : {std::tuple{5, 1, 1}, std::tuple{33, 700, 3},
-                                       std::tuple{4099, 67, 3}, std::tuple{70000, 17, 4}}) {
-    EncodeOptions e;
-    e.compression = 6;
-    const Bytes by_rows = bands_png(w, h, channels, e);
-    for (const int threads : {1, 2}) {
-      set_thread_count(threads);
-      std::vector<std::atomic<int>> seen(h);
-      std::atomic<int> longest = 0;
-      Bytes streamed;
-      const Status s = png_encode_row_stream(
-          w, h, channels,
-          [&](int begin, int end, const RowPut& put) {
-            longest = std::max(longest.load(), end - begin);
-            std::vector<float> row(static_cast<size_t>(w) * channels);
-            for (int y = begin; y < end; ++y) {
-              ++seen[y];
-              test_row(w, channels, y, row.data());
-              put(y, row.data());
-              std::fill(row.begin(), row.end(), -1.0f);  // the writer took it at once
-            }
-          },
-          e, append_to(streamed));
-      set_thread_count(0);
-      ASSERT_TRUE(s.ok()) << s.ToString();
-      EXPECT_TRUE(streamed == by_rows) << w << "x" << h << " on " << threads << " threads";
-      EXPECT_LE(longest.load(), kStreamRows);
-      for (int y = 0; y < h; ++y) ASSERT_EQ(seen[y].load(), 1) << "row " << y;
+    const size_t row_floats = static_cast<size_t>(w) * channels;
+    for (const bool stream : {false, true}) {
+      for (const int threads : {1, 2}) {
+        set_thread_count(threads);
+        std::vector<std::atomic<int>> seen(h);
+        std::atomic<int> longest = 0;
+        auto ranged = [&](int begin, int end) {
+          longest = std::max(longest.load(), end - begin);
+          for (int y = begin; y < end; ++y) ++seen[y];
+        };
+        Bytes got;
+        const Status s =
+            stream ? png_encode_row_stream(
+                         w, h, channels,
+                         [&](int begin, int end, const RowPut& put) {
+                           ranged(begin, end);
+                           std::vector<float> row(row_floats);
+                           for (int y = begin; y < end; ++y) {
+                             test_row(w, channels, y, row.data());
+                             put(y, row.data());
+                             std::fill(row.begin(), row.end(), -1.0f);  // the writer took it
+                           }
+                         },
+                         e, append_to(got))
+                   : png_encode_bands(
+                         w, h, channels,
+                         [&](int begin, int end, float* rows) {
+                           ranged(begin, end);
+                           for (int y = begin; y < end; ++y) {
+                             test_row(w, channels, y, rows + (y - begin) * row_floats);
+                           }
+                         },
+                         e, append_to(got));
+        set_thread_count(0);
+        ASSERT_TRUE(s.ok()) << s.ToString();
+        const char* kind = stream ? "stream" : "ranges";
+        EXPECT_TRUE(got == by_rows) << w << "x" << h << " " << kind << " on " << threads;
+        EXPECT_LE(longest.load(), stream ? kStreamRows : kBandSourceRows) << kind;
+        for (int y = 0; y < h; ++y) ASSERT_EQ(seen[y].load(), 1) << "row " << y << " " << kind;
+      }
     }
   }
 }
