@@ -429,8 +429,8 @@ int normal_pixels_sse(const float* above, const float* m, const float* below, in
 }
 
 // The same eight pixels at a time, where the processor has AVX: its square root and division
-// take half the time a pixel. Its 256-bit operations round as the 128-bit ones, and AVX alone has
-// no fused multiply-add for the compiler to contract into: the same floats.
+// take half the time a pixel. Its 256-bit operations round as the 128-bit ones, and nothing is
+// contracted into a fused multiply-add (-ffp-contract=off, CMakeLists.txt): the same floats.
 __attribute__((target("avx"))) int normal_pixels_avx(const float* above, const float* m,
                                                      const float* below, int width, float s,
                                                      float sy, float* out) {

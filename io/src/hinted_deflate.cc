@@ -263,6 +263,8 @@ struct BitWriter {
 // The room a block of `symbols` takes in a BitWriter: at most 48 bits a symbol, under 1 KiB of
 // header, and 8 bytes of slack.
 size_t block_bound(size_t symbols) { return symbols * 6 + 1024 + 8; }
+// The same of a block of literals alone: at most 15 bits a literal.
+size_t literal_block_bound(size_t literals) { return literals * 2 + 1024 + 8; }
 
 // Adds the counts of the bytes `lit` to freq[0, 256), in eight tables: runs of one byte value
 // (filtered maps are full of them) would otherwise wait on the same counter, store after load.
@@ -553,9 +555,12 @@ void deflate_literals(std::span<const unsigned char> data, bool last,
                       std::vector<unsigned char>& out) {
   // As HintedDeflater::add(data, {}) then finish() or sync(): one block of all the literals,
   // ended by add() when they reach a block's symbols, and then an empty block.
+  // Scratch kept by each thread up to kKeptBytes (a 64 KiB chunk's takes 133 KiB), so that the
+  // band writer's chunks reuse it; a longer line's is freed after it.
+  constexpr size_t kKeptBytes = size_t{256} << 10;
   thread_local std::unique_ptr<unsigned char[]> scratch;
   thread_local size_t scratch_size = 0;
-  const size_t bound = block_bound(data.size()) + block_bound(0) + 8;
+  const size_t bound = literal_block_bound(data.size()) + literal_block_bound(0) + 8;
   if (scratch_size < bound) {
     scratch = std::make_unique_for_overwrite<unsigned char[]>(bound);
     scratch_size = bound;
@@ -583,6 +588,10 @@ void deflate_literals(std::span<const unsigned char> data, bool last,
   }
   w.pad();
   out.insert(out.end(), w.out, w.out + w.n);
+  if (scratch_size > kKeptBytes) {
+    scratch.reset();
+    scratch_size = 0;
+  }
 }
 
 }  // namespace blendtile

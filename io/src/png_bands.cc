@@ -382,6 +382,13 @@ class ScratchPool {
   std::vector<std::unique_ptr<Scratch>> free_;
 };
 
+// A row stream's ranges of a group of n rows: as many as kStreamRows rows make, and at least 8
+// (as many threads can render a group) unless they would be under 8 rows; cut evenly.
+int stream_grain(int n) {
+  const int ranges = std::max((n + kStreamRows - 1) / kStreamRows, std::min(8, (n + 7) / 8));
+  return (n + ranges - 1) / ranges;
+}
+
 // Lines [first, first + count) of a group, filtered into `out`: `raw` holds the row above the
 // group, then its rows; `top` when the group's first row is the image's.
 void filter_lines(const uint8_t* raw, size_t row_bytes, size_t pixel, int first, int count,
@@ -429,8 +436,7 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
   std::vector<uint8_t> probed_lines;
   for (int y0 = 0; y0 < height; y0 += group_rows) {
     const int n = std::min(group_rows, height - y0);
-    const int ranges = (n + kStreamRows - 1) / kStreamRows;
-    const int grain = source.stream != nullptr ? (n + ranges - 1) / ranges : kBandSourceRows;
+    const int grain = source.stream != nullptr ? stream_grain(n) : kBandSourceRows;
     parallel_for(n, grain, [&](int begin, int end) {
       const RowPut store = [&](int y, const float* row) {
         uint8_t* stored = raw.data() + (y - y0 + 1) * row_bytes;

@@ -35,7 +35,6 @@
 
 #include "blendtile/codec.h"
 #include "blendtile/status.h"
-#include "hinted_deflate.h"
 #include "png_codec.h"
 
 namespace blendtile {
@@ -50,10 +49,10 @@ inline constexpr int kBandSourceRows = 16;
 using ConcurrentRowSource = std::function<void(int y, float* row)>;
 
 // Or rows [begin, end) handed over one at a time, in order: put(y, row) with width × channels
-// floats valid until it returns. The writer stores each at once, where a range's floats (786 KiB
+// floats valid until it returns. The writer stores each at once, where a range's floats (768 KiB
 // for 16 RGB rows 4096 wide) would have left the cache; and with no floats to hold, its ranges
-// are up to kStreamRows rows, as evenly cut as their count allows (a normal map renders two rows
-// more a range).
+// are up to kStreamRows rows (a normal map renders two rows more a range), at least 8 a group of
+// rows rendered together unless under 8 rows, cut evenly.
 using RowPut = std::function<void(int y, const float* row)>;
 using ConcurrentRowStream = std::function<void(int begin, int end, const RowPut& put)>;
 inline constexpr int kStreamRows = 32;

@@ -1,11 +1,11 @@
 #include "shade_palette.h"
 
+#include <algorithm>
+#include <cstdlib>
+
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
-
-#include <algorithm>
-#include <cstdlib>
 
 #include "png_codec.h"
 

@@ -455,9 +455,10 @@ TEST(Shade, PiecesAtOffsetsJoinExactly) {
   }
 }
 
-// Rows one at a time (RowPut) are the rows of a range, in order, for every function and
-// arrangement, shaded variants or not.
-TEST(Shade, RowsPutOneAtATimeAreTheRangesRows) {
+// Rows put one at a time (RowPut) over a range are the rows each shaded by a call of its own, in
+// order, for every function and arrangement, shaded variants or not: a normal map's ring of rows
+// over a range gives what three rows rendered afresh give.
+TEST(Shade, RowsPutOneAtATimeAreEachRowShadedAlone) {
   const std::vector<Plane> tiles = perlin_tiles(64, 64, 2);
   for (Arrangement arrangement : {Arrangement::kCells, Arrangement::kStochastic}) {
     const MapOptions map{150, 40, -7, 11, 2, arrangement};
@@ -465,15 +466,15 @@ TEST(Shade, RowsPutOneAtATimeAreTheRangesRows) {
       for (const int64_t shaded_tile_samples : {int64_t{0}, kMaxShadedTileSamples}) {
         const ShadeRows rows(tiles, map, options(f), nullptr, shaded_tile_samples);
         const size_t row_floats = size_t(map.width) * 3;
-        std::vector<float> range(row_floats * 30), put(row_floats * 30, -1.0f);
-        rows.rows(5, 35, range.data());
+        std::vector<float> alone(row_floats * 30), put(row_floats * 30, -1.0f);
+        for (int r = 5; r < 35; ++r) rows.rows(r, r + 1, alone.data() + size_t(r - 5) * row_floats);
         int next = 5;
         rows.rows(5, 35, [&](int r, const float* row) {
           EXPECT_EQ(r, next++);
           std::copy_n(row, row_floats, put.data() + size_t(r - 5) * row_floats);
         });
         EXPECT_EQ(next, 35);
-        EXPECT_TRUE(put == range) << shade_function_name(f) << " " << arrangement_name(arrangement)
+        EXPECT_TRUE(put == alone) << shade_function_name(f) << " " << arrangement_name(arrangement)
                                   << ", shaded tiles up to " << shaded_tile_samples;
       }
     }

@@ -5,6 +5,7 @@
 #include <zlib.h>
 
 #include <random>
+#include <utility>
 #include <vector>
 
 namespace blendtile {
@@ -218,21 +219,31 @@ TEST(HintedDeflate, ResetStartsAFreshStream) {
   }
 }
 
-// deflate_literals against the deflater it stands in for, and zlib's inflate: uniform bytes (codes
-// of 8 bits, four literals a flush), skewed ones (codes of 15 bits, three a flush) and one value,
-// in one block or two (at a block's symbols), synced and followed by another stream, or last.
+// deflate_literals against the deflater it stands in for, and zlib's inflate: uniform bytes and
+// skewed ones (codes of at most 11 bits: four literals a flush), byte values at Fibonacci
+// frequencies (the most skewed code there is: its longest, 21 bits, limited to 15, so three a
+// flush) and one value, in one block or two (at a block's symbols), synced and followed by another
+// stream, or last.
 TEST(HintedDeflate, LiteralsAloneAreTheDeflatersBytesWithoutHints) {
   std::mt19937 rng(12);
-  for (const size_t n : {size_t{0}, size_t{1}, size_t{2}, size_t{3}, size_t{5}, size_t{1001},
-                         HintedDeflater::kDefaultBlockSymbols - 1,
-                         HintedDeflater::kDefaultBlockSymbols, size_t{70001}}) {
-    for (const char* kind : {"uniform", "skewed", "one value"}) {
+  for (const size_t n :
+       {size_t{0}, size_t{1}, size_t{2}, size_t{3}, size_t{5}, size_t{1001},
+        HintedDeflater::kDefaultBlockSymbols - 1, HintedDeflater::kDefaultBlockSymbols,
+        size_t{70001}, size_t{200003}}) {  // the last over the scratch a thread keeps
+    for (const char* kind : {"uniform", "skewed", "Fibonacci", "one value"}) {
       ByteVector data(n);
       for (size_t i = 0; i < n; ++i) {
         if (kind[0] == 'u') data[i] = static_cast<unsigned char>(rng());
-        // Mostly zeros, and each other value a few times: the rare ones take 15 bits.
         if (kind[0] == 's') data[i] = rng() % 64 == 0 ? static_cast<unsigned char>(rng()) : 0;
         if (kind[0] == 'o') data[i] = 7;
+      }
+      if (kind[0] == 'F') {
+        // Value v (0–21) F(v + 1) times (1, 1, 2, 3, 5, …: 46367 bytes), over and over.
+        ByteVector period;
+        for (uint32_t v = 0, a = 1, b = 1; v < 22; ++v, a = std::exchange(b, a + b)) {
+          period.insert(period.end(), a, static_cast<unsigned char>(v));
+        }
+        for (size_t i = 0; i < n; ++i) data[i] = period[i % period.size()];
       }
       for (const bool last : {false, true}) {
         HintedDeflater d;

@@ -20,6 +20,7 @@
 #include "blendtile/map_encode.h"
 #include "blendtile/parallel.h"
 #include "blendtile/tile.h"
+#include "hinted_deflate.h"
 
 namespace blendtile {
 namespace {

@@ -141,7 +141,7 @@ class ShadeRows {
   void rows(int begin, int end, float* out) const;
   // The same rows one at a time, for a caller that stores each at once: put(r, row) for r = begin
   // … end − 1 in order, `row` map.width × 3 floats valid until put returns (one row's buffer,
-  // which stays in cache where a range's rows would not: 786 KiB for 16 rows 4096 wide).
+  // which stays in cache where a range's rows would not: 768 KiB for 16 rows 4096 wide).
   using RowPut = std::function<void(int r, const float* row)>;
   void rows(int begin, int end, const RowPut& put) const;
   // When every row is a cells map of the shaded variants (nothing at the cells' edges computed
