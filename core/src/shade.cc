@@ -513,6 +513,14 @@ void ShadeRows::rows(int begin, int end, const RowPut& put) const {
     }
     return;
   }
+  if (shaded_tiles_.empty()) {
+    std::vector<float> m(map_.width);  // once a range, not a row
+    for (int r = begin; r < end; ++r) {
+      colour_row(r, m.data(), row.data());
+      put(r, row.data());
+    }
+    return;
+  }
   for (int r = begin; r < end; ++r) {
     rows(r, r + 1, row.data());
     put(r, row.data());
@@ -556,10 +564,12 @@ void ShadeRows::rows(int begin, int end, float* out) const {
     return;
   }
   std::vector<float> m(map_.width);
-  for (int r = begin; r < end; ++r) {
-    source_->row(r, m.data());
-    shade_row(m.data(), column_.data(), map_.width, map_.y + r, out + size_t(r - begin) * out_row);
-  }
+  for (int r = begin; r < end; ++r) colour_row(r, m.data(), out + size_t(r - begin) * out_row);
+}
+
+void ShadeRows::colour_row(int r, float* m, float* out) const {
+  source_->row(r, m);
+  shade_row(m, column_.data(), map_.width, map_.y + r, out);
 }
 
 void ShadeRows::values(int begin, int end, float* out) const {

@@ -173,6 +173,8 @@ class ShadeRows {
   float column_of(int64_t tile_x) const;
   void value_row(const float* m, const float* column, int width, int64_t y, float* u) const;
   void shade_row(const float* m, const float* column, int width, int64_t y, float* out) const;
+  // Row r of a colour function shaded pixel by pixel, its map row rendered into m (map.width).
+  void colour_row(int r, float* m, float* out) const;
   void normal_row(const float* above, const float* m, const float* below, int width,
                   float* out) const;
   void normal_at(int64_t x, int64_t y, float* out) const;
