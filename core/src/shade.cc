@@ -14,6 +14,7 @@
 #include "blendtile/map_layout.h"
 #include "blendtile/parallel.h"
 #include "blendtile/periodic.h"
+#include "blendtile/quantize.h"
 
 namespace blendtile {
 namespace {
@@ -456,6 +457,53 @@ __attribute__((target("avx"))) int normal_pixels_avx(const float* above, const f
   return i;
 }
 
+// Eight samples quantized as quantize_u8 does (clamped to [0, 1], × 255, + ½, truncated; NaN 0,
+// as max(NaN, 0) is 0), in 16-bit words.
+__attribute__((target("avx"))) inline __m128i quantized_words_avx(__m256 v) {
+  const __m256i q = _mm256_cvttps_epi32(_mm256_add_ps(
+      _mm256_mul_ps(_mm256_min_ps(_mm256_max_ps(v, _mm256_setzero_ps()), _mm256_set1_ps(1.0f)),
+                    _mm256_set1_ps(255.0f)),
+      _mm256_set1_ps(0.5f)));
+  return _mm_packs_epi32(_mm256_castsi256_si128(q), _mm256_extractf128_si256(q, 1));
+}
+
+// normal_pixels_avx's pixels stored as quantize_u8 stores them, eight pixels' 24 bytes by two
+// byte shuffles each: no floats stored, none read again.
+__attribute__((target("avx"))) int normal_bytes_avx(const float* above, const float* m,
+                                                    const float* below, int width, float s,
+                                                    float sy, uint8_t* out) {
+  const __m256 hx = _mm256_set1_ps(-s * 0.5f), hy = _mm256_set1_ps(sy * 0.5f);
+  const __m256 one = _mm256_set1_ps(1.0f), half = _mm256_set1_ps(0.5f);
+  // Bytes 0–7 of xy are x0 … x7, 8–15 y0 … y7; z's 0–7 z0 … z7. -1 takes a zero.
+  const __m128i xy_first = _mm_setr_epi8(0, 8, -1, 1, 9, -1, 2, 10, -1, 3, 11, -1, 4, 12, -1, 5);
+  const __m128i z_first = _mm_setr_epi8(-1, -1, 0, -1, -1, 1, -1, -1, 2, -1, -1, 3, -1, -1, 4, -1);
+  const __m128i xy_last =
+      _mm_setr_epi8(13, -1, 6, 14, -1, 7, 15, -1, -1, -1, -1, -1, -1, -1, -1, -1);
+  const __m128i z_last = _mm_setr_epi8(-1, 5, -1, -1, 6, -1, -1, 7, -1, -1, -1, -1, -1, -1, -1, -1);
+  int i = 0;
+  for (; i + 8 <= width; i += 8) {
+    const __m256 nx =
+        _mm256_mul_ps(hx, _mm256_sub_ps(_mm256_loadu_ps(m + i + 2), _mm256_loadu_ps(m + i)));
+    const __m256 ny = _mm256_mul_ps(
+        hy, _mm256_sub_ps(_mm256_loadu_ps(below + i + 1), _mm256_loadu_ps(above + i + 1)));
+    const __m256 length = _mm256_sqrt_ps(
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, nx), _mm256_mul_ps(ny, ny)), one));
+    const __m256 inv = _mm256_div_ps(one, length);
+    const __m256 x = _mm256_mul_ps(half, _mm256_add_ps(_mm256_mul_ps(nx, inv), one));
+    const __m256 y = _mm256_mul_ps(half, _mm256_add_ps(_mm256_mul_ps(ny, inv), one));
+    const __m256 z = _mm256_mul_ps(half, _mm256_add_ps(inv, one));
+    const __m128i xy = _mm_packus_epi16(quantized_words_avx(x), quantized_words_avx(y));
+    const __m128i z_words = quantized_words_avx(z);
+    const __m128i zz = _mm_packus_epi16(z_words, z_words);
+    uint8_t* to = out + 3 * i;
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(to),
+                     _mm_or_si128(_mm_shuffle_epi8(xy, xy_first), _mm_shuffle_epi8(zz, z_first)));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(to + 16),
+                     _mm_or_si128(_mm_shuffle_epi8(xy, xy_last), _mm_shuffle_epi8(zz, z_last)));
+  }
+  return i;
+}
+
 // Static initializers may run before the compiler's own, which __builtin_cpu_supports reads.
 const bool kHasAvx = [] {
   __builtin_cpu_init();
@@ -484,6 +532,46 @@ void ShadeRows::normal_row(const float* above, const float* m, const float* belo
   }
 }
 
+void ShadeRows::normal_row_u8(const float* above, const float* m, const float* below, int width,
+                              uint8_t* out) const {
+  int i = 0;
+#if defined(__SSE2__) && defined(__x86_64__)
+  if (normal_path_ == NormalPath::kFastest && kHasAvx) {
+    const float s = static_cast<float>(shade_.strength);
+    const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
+    i = normal_bytes_avx(above, m, below, width, s, sy, out);
+  }
+#endif
+  // The rest (all of it but by AVX) as normal_row's floats, a block at a time, then quantized.
+  constexpr int kBlock = 64;
+  float floats[3 * kBlock];
+  for (; i < width; i += kBlock) {
+    const int n = std::min(kBlock, width - i);
+    normal_row(above + i, m + i, below + i, n, floats);
+    for (int k = 0; k < 3 * n; ++k) out[3 * i + k] = quantize_u8(floats[k]);
+  }
+}
+
+namespace {
+
+// Calls each(r, above, m, below) for r = begin … end − 1 in order with the source's rows r,
+// r + 1 and r + 2 (a normal map's source is one pixel larger on every side: the map's rows r − 1,
+// r and r + 1), each rendered once into a ring of three.
+template <class Each>
+void for_each_normal_row(const MapRows& source, int width, int begin, int end, const Each& each) {
+  const size_t source_width = static_cast<size_t>(width) + 2;
+  std::vector<float> ring(3 * source_width);
+  auto source_row = [&](int r) { return ring.data() + size_t((r - begin) % 3) * source_width; };
+  source.row(begin, source_row(begin));
+  source.row(begin + 1, source_row(begin + 1));
+  for (int r = begin; r < end; ++r) {
+    source.row(r + 2, source_row(r + 2));
+    each(r, source_row(r), source_row(r + 1), source_row(r + 2));
+  }
+}
+
+}  // namespace
+
 // The normal at plane (x, y) of a cells map, its neighbours read from the cells they are in.
 void ShadeRows::normal_at(int64_t x, int64_t y, float* out) const {
   const int variants = static_cast<int>(variants_.size());
@@ -500,17 +588,11 @@ void ShadeRows::normal_at(int64_t x, int64_t y, float* out) const {
 void ShadeRows::rows(int begin, int end, const RowPut& put) const {
   std::vector<float> row(static_cast<size_t>(map_.width) * kShadeChannels);
   if (shade_.function == ShadeFunction::kNormal && shaded_tiles_.empty()) {
-    // The map's rows r − 1, r and r + 1 in a ring of three, each rendered once.
-    const size_t width = static_cast<size_t>(map_.width) + 2;
-    std::vector<float> ring(3 * width);
-    auto source_row = [&](int r) { return ring.data() + size_t((r - begin) % 3) * width; };
-    source_->row(begin, source_row(begin));
-    source_->row(begin + 1, source_row(begin + 1));
-    for (int r = begin; r < end; ++r) {
-      source_->row(r + 2, source_row(r + 2));
-      normal_row(source_row(r), source_row(r + 1), source_row(r + 2), map_.width, row.data());
-      put(r, row.data());
-    }
+    for_each_normal_row(*source_, map_.width, begin, end,
+                        [&](int r, const float* above, const float* m, const float* below) {
+                          normal_row(above, m, below, map_.width, row.data());
+                          put(r, row.data());
+                        });
     return;
   }
   if (shaded_tiles_.empty()) {
@@ -525,6 +607,21 @@ void ShadeRows::rows(int begin, int end, const RowPut& put) const {
     rows(r, r + 1, row.data());
     put(r, row.data());
   }
+}
+
+void ShadeRows::rows_u8(int begin, int end, const RowBytesAt& at) const {
+  if (shade_.function == ShadeFunction::kNormal && shaded_tiles_.empty()) {
+    for_each_normal_row(*source_, map_.width, begin, end,
+                        [&](int r, const float* above, const float* m, const float* below) {
+                          normal_row_u8(above, m, below, map_.width, at(r));
+                        });
+    return;
+  }
+  const size_t samples = static_cast<size_t>(map_.width) * kShadeChannels;
+  rows(begin, end, [&](int r, const float* row) {
+    uint8_t* out = at(r);
+    for (size_t i = 0; i < samples; ++i) out[i] = quantize_u8(row[i]);
+  });
 }
 
 void ShadeRows::rows(int begin, int end, float* out) const {

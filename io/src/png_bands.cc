@@ -308,10 +308,11 @@ void put_zlib_header(int level, std::vector<unsigned char>& out) {
 }  // namespace
 
 namespace {
-// Rows from a band source, or else from a row stream.
+// Rows from a band source, or else from a row stream, or else from a byte row stream.
 struct Rows {
   const ConcurrentBandSource* bands = nullptr;
   const ConcurrentRowStream* stream = nullptr;
+  const ConcurrentByteRowStream* byte_stream = nullptr;
 };
 Status encode_bands(int width, int height, int channels, const PngPalette* palette,
                     const Rows& source, const EncodeOptions& e, const ByteSink& sink);
@@ -336,6 +337,13 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentBan
 Status png_encode_row_stream(int width, int height, int channels, const ConcurrentRowStream& rows,
                              const EncodeOptions& e, const ByteSink& sink) {
   return encode_bands(width, height, channels, nullptr, {.stream = &rows}, e, sink);
+}
+
+Status png_encode_row_stream(int width, int height, int channels,
+                             const ConcurrentByteRowStream& rows, const EncodeOptions& e,
+                             const ByteSink& sink) {
+  if (e.bits != 8) return Status::InvalidArgument("bits", "a byte row stream has 8 bits");
+  return encode_bands(width, height, channels, nullptr, {.byte_stream = &rows}, e, sink);
 }
 
 Status png_encode_bands(int width, int height, const PngPalette& palette,
@@ -436,8 +444,13 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
   std::vector<uint8_t> probed_lines;
   for (int y0 = 0; y0 < height; y0 += group_rows) {
     const int n = std::min(group_rows, height - y0);
-    const int grain = source.stream != nullptr ? stream_grain(n) : kBandSourceRows;
+    const int grain = source.bands == nullptr ? stream_grain(n) : kBandSourceRows;
     parallel_for(n, grain, [&](int begin, int end) {
+      if (source.byte_stream != nullptr) {
+        (*source.byte_stream)(y0 + begin, y0 + end,
+                              [&](int y) { return raw.data() + (y - y0 + 1) * row_bytes; });
+        return;
+      }
       const RowPut store = [&](int y, const float* row) {
         uint8_t* stored = raw.data() + (y - y0 + 1) * row_bytes;
         if (palette != nullptr) {

@@ -57,6 +57,12 @@ using RowPut = std::function<void(int y, const float* row)>;
 using ConcurrentRowStream = std::function<void(int begin, int end, const RowPut& put)>;
 inline constexpr int kStreamRows = 32;
 
+// Or, at 8 bits, rows [begin, end) stored by the source itself, one at a time, in order: row y's
+// width × channels bytes (each quantize_u8 of its float, quantize.h) written at at(y). Ranges as
+// a row stream's.
+using RowBytesAt = std::function<uint8_t*(int y)>;
+using ConcurrentByteRowStream = std::function<void(int begin, int end, const RowBytesAt& at)>;
+
 // A PNG of `channels` (1–4) at options.bits 8 or 16, zlib level options.compression 1–9, every
 // row Paeth-filtered.
 Status png_encode_bands(int width, int height, int channels, const ConcurrentBandSource& bands,
@@ -65,6 +71,10 @@ Status png_encode_bands(int width, int height, int channels, const ConcurrentRow
                         const EncodeOptions& options, const ByteSink& sink);
 Status png_encode_row_stream(int width, int height, int channels, const ConcurrentRowStream& rows,
                              const EncodeOptions& options, const ByteSink& sink);
+// options.bits 8 (else kInvalidArgument naming "bits").
+Status png_encode_row_stream(int width, int height, int channels,
+                             const ConcurrentByteRowStream& rows, const EncodeOptions& options,
+                             const ByteSink& sink);
 
 // An indexed-colour PNG's palette (PLTE), 1–256 RGB colours of 3 bytes, and how a row of a
 // source's floats become its indices (called on many threads at once).

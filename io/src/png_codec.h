@@ -12,6 +12,7 @@
 #include <string>
 
 #include "blendtile/codec.h"
+#include "blendtile/quantize.h"
 #include "blendtile/status.h"
 #include "codec_internal.h"
 
@@ -30,16 +31,8 @@ Result<Bytes> collect_streamed(const std::function<Status(const ByteSink&)>& wri
 // Creates (or truncates) `path` and streams into it what `write` sends to its sink.
 Status write_streamed(const std::string& path, const std::function<Status(const ByteSink&)>& write);
 
-// The stored sample nearest to x in [0, 1]; below 0 (and NaN) is 0, above 1 is the maximum.
-inline uint8_t quantize_u8(float x) {
-  return x > 0.0f ? (x < 1.0f ? static_cast<uint8_t>(x * 255.0f + 0.5f) : 255) : 0;
-}
-inline uint16_t quantize_u16(float x) {
-  return x > 0.0f ? (x < 1.0f ? static_cast<uint16_t>(x * 65535.0f + 0.5f) : 65535) : 0;
-}
-
 // Writes samples[0, n) as PNG stores them: `bits` 8, one byte each, or 16, two bytes each,
-// big-endian. The plain path, one sample at a time.
+// big-endian (quantize.h). The plain path, one sample at a time.
 inline void store_png_samples_plain(const float* samples, size_t n, int bits, uint8_t* out) {
   if (bits == 8) {
     for (size_t i = 0; i < n; ++i) out[i] = quantize_u8(samples[i]);

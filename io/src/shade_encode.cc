@@ -49,8 +49,17 @@ bool bands_apply(const EncodeOptions& e) {
          (e.bits == 8 || e.bits == 16);
 }
 
-Status encode_bands(const ShadeRows& rows, const EncodeOptions& e, const ByteSink& sink) {
+// A normal map at 8 bits comes in bytes (ShadeRows::rows_u8 computes them with no floats between);
+// the rest in floats.
+Status encode_bands(const ShadeRows& rows, const ShadeOptions& shade, const EncodeOptions& e,
+                    const ByteSink& sink) {
   const MapOptions& map = rows.map();
+  if (shade.function == ShadeFunction::kNormal && e.bits == 8) {
+    return png_encode_row_stream(
+        map.width, map.height, kShadeChannels,
+        [&rows](int begin, int end, const RowBytesAt& at) { rows.rows_u8(begin, end, at); }, e,
+        sink);
+  }
   return png_encode_row_stream(
       map.width, map.height, kShadeChannels,
       [&rows](int begin, int end, const RowPut& put) { rows.rows(begin, end, put); }, e, sink);
@@ -143,7 +152,7 @@ auto encode_shade_with(std::span<const Plane> variants, const MapOptions& map,
     return streamed([&](const ByteSink& sink) { return encode_cells(rows, e, sink); });
   }
   if (bands_apply(e)) {
-    return streamed([&](const ByteSink& sink) { return encode_bands(rows, e, sink); });
+    return streamed([&](const ByteSink& sink) { return encode_bands(rows, shade, e, sink); });
   }
   BandedRows bands(rows);
   return in_order([&](int y, float* out) { bands.row(y, out); });

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <numeric>
 
 #include "blendtile/metrics.h"
 #include "blendtile/parallel.h"
@@ -399,6 +400,51 @@ TEST(Shade, NormalsAreTheFormulasFloats) {
           }
         }
         EXPECT_EQ(differing, 0u) << width << " wide, path " << static_cast<int>(path);
+      }
+    }
+  }
+}
+
+// Rows in bytes (rows_u8) are the floats' rows quantized, written here one sample at a time as
+// PNG stores them: by every normal path in any window width (every remainder of the eight-wide
+// loop), for every function and both arrangements.
+TEST(Shade, RowsInBytesAreTheFloatsQuantized) {
+  const std::vector<Plane> tiles = perlin_tiles(32, 16, 3);
+  using Path = ShadeRows::NormalPath;
+  auto quantized = [](float v) {  // quantize.h's rule, by its words
+    if (!(v > 0.0f)) return 0;
+    if (v >= 1.0f) return 255;
+    return static_cast<int>(std::floor(v * 255.0f + 0.5f));
+  };
+  for (const Arrangement arrangement : {Arrangement::kCells, Arrangement::kStochastic}) {
+    for (const ShadeFunction f : kAll) {
+      for (const int width : {1, 7, 8, 9, 15, 16, 17, 90}) {
+        for (const Path path : {Path::kPlain, Path::kFourWide, Path::kFastest}) {
+          const MapOptions map{width, 11, -40, 21, 4, arrangement};
+          ShadeOptions o = options(f);
+          o.strength = 6;  // steep: normals far from straight up
+          ShadeRows rows(tiles, map, o, nullptr, 0);
+          rows.set_normal_path(path);
+          const size_t row_samples = size_t(width) * 3;
+          std::vector<float> floats(row_samples * map.height);
+          rows.rows(0, map.height, floats.data());
+          std::vector<uint8_t> bytes(row_samples * map.height, 7);
+          std::vector<int> order;
+          rows.rows_u8(2, map.height, [&](int r) {
+            order.push_back(r);
+            return bytes.data() + row_samples * r;
+          });
+          std::vector<int> want_order(map.height - 2);
+          std::iota(want_order.begin(), want_order.end(), 2);
+          EXPECT_EQ(order, want_order);
+          size_t differing = 0;
+          for (size_t i = 0; i < bytes.size(); ++i) {
+            const int want = i < 2 * row_samples ? 7 : quantized(floats[i]);
+            differing += bytes[i] != want;
+          }
+          EXPECT_EQ(differing, 0u) << shade_function_name(f) << ", " << width << " wide, path "
+                                   << static_cast<int>(path);
+        }
       }
     }
   }

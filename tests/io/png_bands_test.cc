@@ -296,16 +296,18 @@ TEST(PngBands, DecodesToThePlainPathsPixelsForAnyThreadCount) {
   }
 }
 
-// A source of ranges of rows, and a row stream, give the same bytes as one of rows, see every
-// row once, and no range is longer than kBandSourceRows, or kStreamRows for a stream.
+// A source of ranges of rows, a row stream and a byte row stream give the same bytes as one of
+// rows, see every row once, and no range is longer than kBandSourceRows, or kStreamRows for a
+// stream.
 TEST(PngBands, RangesOfRowsAndRowStreamsGiveTheRowSourcesBytes) {
+  enum Kind { kRanges, kStream, kByteStream };
   for (const auto& [w, h, channels] : {std::tuple{5, 1, 1}, std::tuple{33, 700, 3},
                                        std::tuple{4099, 67, 3}, std::tuple{70000, 17, 4}}) {
     EncodeOptions e;
     e.compression = 6;
     const Bytes by_rows = bands_png(w, h, channels, e);
     const size_t row_floats = static_cast<size_t>(w) * channels;
-    for (const bool stream : {false, true}) {
+    for (const Kind kind : {kRanges, kStream, kByteStream}) {
       for (const int threads : {1, 2}) {
         set_thread_count(threads);
         std::vector<std::atomic<int>> seen(h);
@@ -315,37 +317,62 @@ TEST(PngBands, RangesOfRowsAndRowStreamsGiveTheRowSourcesBytes) {
           for (int y = begin; y < end; ++y) ++seen[y];
         };
         Bytes got;
-        const Status s =
-            stream ? png_encode_row_stream(
-                         w, h, channels,
-                         [&](int begin, int end, const RowPut& put) {
-                           ranged(begin, end);
-                           std::vector<float> row(row_floats);
-                           for (int y = begin; y < end; ++y) {
-                             test_row(w, channels, y, row.data());
-                             put(y, row.data());
-                             std::fill(row.begin(), row.end(), -1.0f);  // the writer took it
-                           }
-                         },
-                         e, append_to(got))
-                   : png_encode_bands(
-                         w, h, channels,
-                         [&](int begin, int end, float* rows) {
-                           ranged(begin, end);
-                           for (int y = begin; y < end; ++y) {
-                             test_row(w, channels, y, rows + (y - begin) * row_floats);
-                           }
-                         },
-                         e, append_to(got));
+        Status s;
+        if (kind == kStream) {
+          s = png_encode_row_stream(
+              w, h, channels,
+              [&](int begin, int end, const RowPut& put) {
+                ranged(begin, end);
+                std::vector<float> row(row_floats);
+                for (int y = begin; y < end; ++y) {
+                  test_row(w, channels, y, row.data());
+                  put(y, row.data());
+                  std::fill(row.begin(), row.end(), -1.0f);  // the writer took it
+                }
+              },
+              e, append_to(got));
+        } else if (kind == kByteStream) {
+          s = png_encode_row_stream(
+              w, h, channels,
+              [&](int begin, int end, const RowBytesAt& at) {
+                ranged(begin, end);
+                std::vector<float> row(row_floats);
+                for (int y = begin; y < end; ++y) {
+                  test_row(w, channels, y, row.data());
+                  uint8_t* out = at(y);
+                  for (size_t i = 0; i < row_floats; ++i) out[i] = quantize_u8(row[i]);
+                }
+              },
+              e, append_to(got));
+        } else {
+          s = png_encode_bands(
+              w, h, channels,
+              [&](int begin, int end, float* rows) {
+                ranged(begin, end);
+                for (int y = begin; y < end; ++y) {
+                  test_row(w, channels, y, rows + (y - begin) * row_floats);
+                }
+              },
+              e, append_to(got));
+        }
         set_thread_count(0);
         ASSERT_TRUE(s.ok()) << s.ToString();
-        const char* kind = stream ? "stream" : "ranges";
-        EXPECT_TRUE(got == by_rows) << w << "x" << h << " " << kind << " on " << threads;
-        EXPECT_LE(longest.load(), stream ? kStreamRows : kBandSourceRows) << kind;
-        for (int y = 0; y < h; ++y) ASSERT_EQ(seen[y].load(), 1) << "row " << y << " " << kind;
+        const char* name = kind == kRanges ? "ranges" : kind == kStream ? "stream" : "bytes";
+        EXPECT_TRUE(got == by_rows) << w << "x" << h << " " << name << " on " << threads;
+        EXPECT_LE(longest.load(), kind == kRanges ? kBandSourceRows : kStreamRows) << name;
+        for (int y = 0; y < h; ++y) ASSERT_EQ(seen[y].load(), 1) << "row " << y << " " << name;
       }
     }
   }
+  // Bytes are 8 bits.
+  EncodeOptions sixteen;
+  sixteen.bits = 16;
+  Bytes none;
+  const Status s = png_encode_row_stream(
+      4, 4, 1, [](int, int, const RowBytesAt&) {}, sixteen, append_to(none));
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.field(), "bits");
+  EXPECT_TRUE(none.empty());
 }
 
 // Rows that repeat (a period of 37 pixels): there libdeflate's matches win, and its pieces,

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <span>
@@ -144,6 +145,12 @@ class ShadeRows {
   // which stays in cache where a range's rows would not: 768 KiB for 16 rows 4096 wide).
   using RowPut = std::function<void(int r, const float* row)>;
   void rows(int begin, int end, const RowPut& put) const;
+  // The same rows at 8 bits, each sample quantize_u8 (quantize.h) of its float: row r's
+  // map.width × 3 bytes written at at(r), for r = begin … end − 1 in order. A stochastic normal
+  // map's are computed straight in bytes (where the processor has AVX), with no floats stored
+  // between; the others are quantized from rows(put)'s.
+  using RowBytesAt = std::function<uint8_t*(int r)>;
+  void rows_u8(int begin, int end, const RowBytesAt& at) const;
   // When every row is a cells map of the shaded variants (nothing at the cells' edges computed
   // apart), those variants, W × H × 3 floats each, one after the other; else empty. The PNG
   // encoder copies their samples as the map's does.
@@ -177,6 +184,8 @@ class ShadeRows {
   void colour_row(int r, float* m, float* out) const;
   void normal_row(const float* above, const float* m, const float* below, int width,
                   float* out) const;
+  void normal_row_u8(const float* above, const float* m, const float* below, int width,
+                     uint8_t* out) const;
   void normal_at(int64_t x, int64_t y, float* out) const;
 
   std::span<const Plane> variants_;
