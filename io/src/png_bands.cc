@@ -76,6 +76,14 @@ bool coders_ready(int level) {
          coders.decompressor != nullptr;
 }
 
+// The calling thread's probe compressor, made if it has none: false if it cannot be.
+bool probe_ready() {
+  if (coders.probe_compressor == nullptr) {
+    coders.probe_compressor = libdeflate_alloc_compressor(1);
+  }
+  return coders.probe_compressor != nullptr;
+}
+
 Status out_of_memory() {
   return Status::Unavailable("out of memory for the PNG's compressors; try again later");
 }
@@ -390,10 +398,12 @@ class ScratchPool {
   std::vector<std::unique_ptr<Scratch>> free_;
 };
 
-// A row stream's ranges of a group of n rows: as many as kStreamRows rows make, and at least 8
-// (as many threads can render a group) unless they would be under 8 rows; cut evenly.
+// A row stream's ranges of a group of n rows: as many as kStreamRows rows make, and at least two
+// a thread (one thread held up leaves the others work) unless they would be under 8 rows; cut
+// evenly. No more: a normal map renders two rows more a range.
 int stream_grain(int n) {
-  const int ranges = std::max((n + kStreamRows - 1) / kStreamRows, std::min(8, (n + 7) / 8));
+  const int ranges =
+      std::max((n + kStreamRows - 1) / kStreamRows, std::min(2 * thread_count(), (n + 7) / 8));
   return (n + ranges - 1) / ranges;
 }
 
@@ -410,6 +420,33 @@ void filter_lines(const uint8_t* raw, size_t row_bytes, size_t pixel, int first,
     const uint8_t* row = raw + (r + 1) * row_bytes;
     paeth_filter(row, top && r == 0 ? nullptr : row - row_bytes, 0, row_bytes, pixel, to + 1);
   }
+}
+
+// Rows y0 + [begin, end) of `source` stored in `raw`, row y at raw + (y − y0 + 1) × row_bytes:
+// as `palette` stores them, or as PNG samples of `bits`.
+void render_range(const Rows& source, const PngPalette* palette, size_t samples, int bits, int y0,
+                  int begin, int end, uint8_t* raw, size_t row_bytes, ScratchPool& pool) {
+  auto row_at = [&](int y) { return raw + (y - y0 + 1) * row_bytes; };
+  if (source.byte_stream != nullptr) {
+    (*source.byte_stream)(y0 + begin, y0 + end, row_at);
+    return;
+  }
+  const RowPut store = [&](int y, const float* row) {
+    if (palette != nullptr) {
+      palette->store(row, samples, row_at(y));
+    } else {
+      store_png_samples(row, samples, bits, row_at(y));
+    }
+  };
+  if (source.stream != nullptr) {
+    (*source.stream)(y0 + begin, y0 + end, store);
+    return;
+  }
+  pool.with([&](Scratch& s) {
+    s.floats.resize(samples * kBandSourceRows);
+    (*source.bands)(y0 + begin, y0 + end, s.floats.data());
+    for (int y = begin; y < end; ++y) store(y0 + y, s.floats.data() + (y - begin) * samples);
+  });
 }
 
 // One writer for both: `palette` null for grey, grey + alpha, RGB or RGBA samples, else indices
@@ -445,43 +482,35 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
   for (int y0 = 0; y0 < height; y0 += group_rows) {
     const int n = std::min(group_rows, height - y0);
     const int grain = source.bands == nullptr ? stream_grain(n) : kBandSourceRows;
-    parallel_for(n, grain, [&](int begin, int end) {
-      if (source.byte_stream != nullptr) {
-        (*source.byte_stream)(y0 + begin, y0 + end,
-                              [&](int y) { return raw.data() + (y - y0 + 1) * row_bytes; });
-        return;
-      }
-      const RowPut store = [&](int y, const float* row) {
-        uint8_t* stored = raw.data() + (y - y0 + 1) * row_bytes;
-        if (palette != nullptr) {
-          palette->store(row, samples, stored);
-        } else {
-          store_png_samples(row, samples, e.bits, stored);
-        }
-      };
-      if (source.stream != nullptr) {
-        (*source.stream)(y0 + begin, y0 + end, store);
-        return;
-      }
-      pool.with([&](Scratch& s) {
-        s.floats.resize(samples * kBandSourceRows);
-        (*source.bands)(y0 + begin, y0 + end, s.floats.data());
-        for (int y = begin; y < end; ++y) store(y0 + y, s.floats.data() + (y - begin) * samples);
-      });
-    });
     // Whether the group's chunks search too (levels 2–9): at levels 2–6, only when its first
-    // piece of filtered lines passes the probe.
-    bool search = e.compression > kLastProbedLevel;
-    if (e.compression > 1 && !search) {
-      const int lines = static_cast<int>(
-          std::min<size_t>((kPieceBytes + line - 1) / line, std::min(chunk_lines, n)));
-      filter_lines(raw.data(), row_bytes, pixel, 0, lines, y0 == 0, probed_lines);
-      search =
+    // piece of filtered lines passes the probe, which the range holding those lines runs once
+    // they are stored, while the others render (else it runs after them).
+    const bool probed = e.compression > 1 && e.compression <= kLastProbedLevel;
+    const int probe_lines = static_cast<int>(
+        std::min<size_t>((kPieceBytes + line - 1) / line, std::min(chunk_lines, n)));
+    std::atomic<int> probe_passed{-1};  // not yet probed
+    auto probe = [&] {
+      filter_lines(raw.data(), row_bytes, pixel, 0, probe_lines, y0 == 0, probed_lines);
+      probe_passed =
           probe_pays(std::span(probed_lines).first(std::min(kPieceBytes, probed_lines.size())));
-    }
+    };
+    std::atomic<bool> short_of_memory{false};
+    parallel_for(n, grain, [&](int begin, int end) {
+      render_range(source, palette, samples, e.bits, y0, begin, end, raw.data(), row_bytes, pool);
+      if (probed && begin == 0 && end >= probe_lines) {
+        // This thread's probe compressor (the caller's was made above).
+        if (probe_ready()) {
+          probe();
+        } else {
+          short_of_memory.store(true, std::memory_order_relaxed);
+        }
+      }
+    });
+    if (short_of_memory.load()) return out_of_memory();
+    if (probed && probe_passed.load() < 0) probe();
+    const bool search = e.compression > kLastProbedLevel || (probed && probe_passed.load() == 1);
     const int chunk_count = (n + chunk_lines - 1) / chunk_lines;
     chunks.resize(chunk_count);
-    std::atomic<bool> short_of_memory{false};
     parallel_for(chunk_count, 1, [&](int begin, int end) {
       pool.with([&](Scratch& s) {
         std::vector<uint8_t>& filtered = s.filtered;

@@ -51,11 +51,12 @@ using ConcurrentRowSource = std::function<void(int y, float* row)>;
 // Or rows [begin, end) handed over one at a time, in order: put(y, row) with width × channels
 // floats valid until it returns. The writer stores each at once, where a range's floats (768 KiB
 // for 16 RGB rows 4096 wide) would have left the cache; and with no floats to hold, its ranges
-// are up to kStreamRows rows (a normal map renders two rows more a range), at least 8 a group of
-// rows rendered together unless under 8 rows, cut evenly.
+// are long, as few as give every thread two of a group of rows rendered together (a normal map
+// renders two rows more a range): up to kStreamRows rows, cut evenly, none under 8 rows but in
+// a group of fewer.
 using RowPut = std::function<void(int y, const float* row)>;
 using ConcurrentRowStream = std::function<void(int begin, int end, const RowPut& put)>;
-inline constexpr int kStreamRows = 32;
+inline constexpr int kStreamRows = 64;
 
 // Or, at 8 bits, rows [begin, end) stored by the source itself, one at a time, in order: row y's
 // width × channels bytes (each quantize_u8 of its float, quantize.h) written at at(y). Ranges as
