@@ -29,8 +29,17 @@ void fault_in_pages(void* data, size_t bytes) {
   const auto begin = reinterpret_cast<uintptr_t>(data);
   const uintptr_t first = (begin + kPage - 1) & ~(kPage - 1);
   const uintptr_t last = (begin + bytes) & ~(kPage - 1);
+  if (last <= first) return;
+  // The huge pages the buffer holds whole, advised as such (sample_allocator.h): the buffer's
+  // resident memory stays its own.
+  constexpr uintptr_t kHugePage = uintptr_t{2} << 20;
+  const uintptr_t huge_first = (first + kHugePage - 1) & ~(kHugePage - 1);
+  const uintptr_t huge_last = last & ~(kHugePage - 1);
+  if (huge_last > huge_first) {
+    madvise(reinterpret_cast<void*>(huge_first), huge_last - huge_first, MADV_HUGEPAGE);
+  }
   // Failing (no such advice, no memory) leaves the pages to be faulted as they are written.
-  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_POPULATE_WRITE);
+  madvise(reinterpret_cast<void*>(first), last - first, MADV_POPULATE_WRITE);
 }
 
 PagePopulator::PagePopulator(const std::vector<std::span<float>>& buffers) {

@@ -24,8 +24,10 @@ namespace blendtile {
 // Faults the whole pages of [data, data + bytes) in at once, on the calling thread, for a buffer
 // about to be written through: one call (MADV_POPULATE_WRITE) where the kernel would take a
 // fault a page, some times cheaper on a virtual machine (15 MiB here: 5–18 ms against 32 ms).
-// The contents are not touched; does nothing under kMinFaultInBytes, or where the kernel lacks
-// the advice.
+// The huge pages the range holds whole are advised as transparent huge pages first
+// (MADV_HUGEPAGE, as sample_allocator.h's blocks), so that they come 2 MiB at a time: 16 MiB
+// written into fresh pages took 24 ms in small pages, 2 ms in huge ones. The contents are not
+// touched; does nothing under kMinFaultInBytes, or where the kernel lacks the advice.
 void fault_in_pages(void* data, size_t bytes);
 inline constexpr size_t kMinFaultInBytes = size_t{256} << 10;
 

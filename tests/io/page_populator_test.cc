@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "blendtile/parallel.h"
+#include "huge_pages.h"
 
 namespace blendtile {
 namespace {
@@ -117,6 +118,27 @@ TEST(FaultInPages, MakesARangesWholePagesResidentKeepingItsBytes) {
   ASSERT_NE(small.p, MAP_FAILED);
   fault_in_pages(small.p, kMinFaultInBytes - 1);
   EXPECT_EQ(resident_pages(small.p, kBytes), 0u);
+}
+
+// fault_in_pages advises the huge pages a range holds whole as such (so that a large output is
+// faulted in 2 MiB at a time), and no page outside them: the range's resident memory stays its
+// own.
+TEST(FaultInPages, AdvisesTheHugePagesARangeHoldsWhole) {
+  if (!test::transparent_huge_pages_offered()) GTEST_SKIP() << "no transparent huge pages here";
+  Mapping m;
+  ASSERT_NE(m.p, MAP_FAILED);
+  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+  auto* aligned = reinterpret_cast<unsigned char*>((reinterpret_cast<uintptr_t>(m.p) + kHuge - 1) &
+                                                   ~(kHuge - 1));
+  // From 1 MiB to 5.5 MiB past a huge page's start: [2 MiB, 4 MiB) is whole.
+  fault_in_pages(aligned + (size_t{1} << 20), size_t{9} << 19);
+  auto advised = [](const void* at) {
+    return test::vm_flags_at(at).find(" hg") != std::string::npos;
+  };
+  EXPECT_TRUE(advised(aligned + kHuge));
+  EXPECT_TRUE(advised(aligned + 2 * kHuge - 1));
+  EXPECT_FALSE(advised(aligned + kHuge - 1));
+  EXPECT_FALSE(advised(aligned + 2 * kHuge));
 }
 
 }  // namespace
