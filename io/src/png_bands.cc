@@ -313,6 +313,38 @@ void put_zlib_header(int level, std::vector<unsigned char>& out) {
   out.push_back(static_cast<unsigned char>(flg));
 }
 
+// The zlib stream's chunks, in order, into IDAT chunks of about kIdatBytes: one group's deflated
+// chunks at a time, then the stream's end.
+class IdatJoiner {
+ public:
+  IdatJoiner(int level, const ByteSink& sink) : sink_(sink) { put_zlib_header(level, idat_); }
+
+  Status add(const std::vector<Chunk>& chunks) {
+    for (const Chunk& chunk : chunks) {
+      adler_ = static_cast<uint32_t>(
+          adler32_combine(adler_, chunk.adler, static_cast<z_off_t>(chunk.bytes)));
+      idat_.insert(idat_.end(), chunk.deflated.begin(), chunk.deflated.end());
+      if (idat_.size() >= kIdatBytes) {
+        BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink_, "IDAT", idat_));
+        idat_.clear();
+      }
+    }
+    return Status::Ok();
+  }
+
+  // The Adler-32 of the filtered bytes, the last IDAT and IEND.
+  Status finish() {
+    put_u32(idat_, adler_);
+    BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink_, "IDAT", idat_));
+    return write_png_chunk(sink_, "IEND", {});
+  }
+
+ private:
+  const ByteSink& sink_;
+  std::vector<unsigned char> idat_;
+  uint32_t adler_ = 1;
+};
+
 }  // namespace
 
 namespace {
@@ -471,15 +503,18 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
                      palette != nullptr ? palette->rgb : std::span<const uint8_t>{}));
   if (e.compression > 1 && !coders_ready(e.compression)) return out_of_memory();
 
-  std::vector<unsigned char> idat;
-  put_zlib_header(e.compression, idat);
-  uint32_t adler = 1;
+  IdatJoiner joiner(e.compression, sink);
+  Status joined;
   // The group's rows after the row above them (the previous group's last; unused at the top).
   std::vector<uint8_t> raw((group_rows + 1) * row_bytes);
-  std::vector<Chunk> chunks;
+  // A group's chunks, and the previous group's, joined while this one renders: the join is one
+  // thread's, and its writes to the sink were a tenth of a stochastic normal map's time with the
+  // other threads idle.
+  std::vector<Chunk> chunk_sets[2];
   ScratchPool pool;
   std::vector<uint8_t> probed_lines;
-  for (int y0 = 0; y0 < height; y0 += group_rows) {
+  int group = 0;
+  for (int y0 = 0; y0 < height; y0 += group_rows, ++group) {
     const int n = std::min(group_rows, height - y0);
     const int grain = source.bands == nullptr ? stream_grain(n) : kBandSourceRows;
     // Whether the group's chunks search too (levels 2–9): at levels 2–6, only when its first
@@ -495,7 +530,15 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
           probe_pays(std::span(probed_lines).first(std::min(kPieceBytes, probed_lines.size())));
     };
     std::atomic<bool> short_of_memory{false};
-    parallel_for(n, grain, [&](int begin, int end) {
+    const std::vector<Chunk>& previous = chunk_sets[(group + 1) % 2];
+    const int ranges = (n + grain - 1) / grain;
+    // Task 0 joins the previous group; task t renders range t − 1.
+    parallel_for(ranges + 1, 1, [&](int task, int) {
+      if (task == 0) {
+        if (group > 0) joined = joiner.add(previous);
+        return;
+      }
+      const int begin = (task - 1) * grain, end = std::min(n, begin + grain);
       render_range(source, palette, samples, e.bits, y0, begin, end, raw.data(), row_bytes, pool);
       if (probed && begin == 0 && end >= probe_lines) {
         // This thread's probe compressor (the caller's was made above).
@@ -506,12 +549,13 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
         }
       }
     });
+    BLENDTILE_RETURN_IF_ERROR(joined);
     if (short_of_memory.load()) return out_of_memory();
     if (probed && probe_passed.load() < 0) probe();
     const bool search = e.compression > kLastProbedLevel || (probed && probe_passed.load() == 1);
-    const int chunk_count = (n + chunk_lines - 1) / chunk_lines;
-    chunks.resize(chunk_count);
-    parallel_for(chunk_count, 1, [&](int begin, int end) {
+    std::vector<Chunk>& chunks = chunk_sets[group % 2];
+    chunks.resize((n + chunk_lines - 1) / chunk_lines);
+    parallel_for(static_cast<int>(chunks.size()), 1, [&](int begin, int end) {
       pool.with([&](Scratch& s) {
         std::vector<uint8_t>& filtered = s.filtered;
         for (int c = begin; c < end; ++c) {
@@ -543,22 +587,11 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
       });
     });
     if (short_of_memory.load()) return out_of_memory();
-    for (int c = 0; c < chunk_count; ++c) {
-      const Chunk& chunk = chunks[c];
-      adler = static_cast<uint32_t>(
-          adler32_combine(adler, chunk.adler, static_cast<z_off_t>(chunk.bytes)));
-      idat.insert(idat.end(), chunk.deflated.begin(), chunk.deflated.end());
-      if (idat.size() >= kIdatBytes) {
-        BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IDAT", idat));
-        idat.clear();
-      }
-    }
     // The group's last row is the next group's row above.
     std::copy_n(raw.data() + n * row_bytes, row_bytes, raw.data());
   }
-  put_u32(idat, adler);
-  BLENDTILE_RETURN_IF_ERROR(write_png_chunk(sink, "IDAT", idat));
-  return write_png_chunk(sink, "IEND", {});
+  BLENDTILE_RETURN_IF_ERROR(joiner.add(chunk_sets[(group + 1) % 2]));
+  return joiner.finish();
 }
 
 }  // namespace

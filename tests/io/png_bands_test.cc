@@ -296,6 +296,37 @@ TEST(PngBands, DecodesToThePlainPathsPixelsForAnyThreadCount) {
   }
 }
 
+// A sink that fails ends the encode with its status, and is called no more, wherever it fails:
+// the IDAT chunks of one group are joined while the next renders.
+TEST(PngBands, AFailingSinkEndsTheEncodeWithItsStatus) {
+  const int w = 3000, h = 900;  // 8 MB of RGB rows: 5 groups, some 30 IDAT chunks
+  EncodeOptions e;
+  e.compression = 1;
+  auto encode = [&](const ByteSink& sink) {
+    return png_encode_bands(
+        w, h, 3, [&](int y, float* row) { test_row(w, 3, y, row); }, e, sink);
+  };
+  int total = 0;
+  ASSERT_TRUE(encode([&](std::span<const unsigned char>) {
+                ++total;
+                return Status::Ok();
+              }).ok());
+  ASSERT_GT(total, 60);  // three calls an IDAT chunk
+  for (const int threads : {1, 3}) {
+    set_thread_count(threads);
+    for (const int fail_at : {0, 5, total / 3, total / 2, total - 4, total - 1}) {
+      int calls = 0, after = 0;
+      const Status status = encode([&](std::span<const unsigned char>) {
+        if (calls > fail_at) ++after;
+        return calls++ == fail_at ? Status::NoSpace("disk full") : Status::Ok();
+      });
+      EXPECT_EQ(status.code(), StatusCode::kNoSpace) << "failing at call " << fail_at;
+      EXPECT_EQ(after, 0) << "failing at call " << fail_at;
+    }
+  }
+  set_thread_count(0);
+}
+
 // A source of ranges of rows, a row stream and a byte row stream give the same bytes as one of
 // rows, see every row once, and no range is longer than kBandSourceRows, or kStreamRows for a
 // stream.
