@@ -530,6 +530,52 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
           probe_pays(std::span(probed_lines).first(std::min(kPieceBytes, probed_lines.size())));
     };
     std::atomic<bool> short_of_memory{false};
+    std::vector<Chunk>& chunks = chunk_sets[group % 2];
+    const int chunk_count = (n + chunk_lines - 1) / chunk_lines;
+    chunks.resize(chunk_count);
+    auto filter_chunk = [&](int c, std::vector<uint8_t>& filtered) {
+      const int first = c * chunk_lines;
+      filter_lines(raw.data(), row_bytes, pixel, first, std::min(chunk_lines, n - first), y0 == 0,
+                   filtered);
+    };
+    auto last_chunk = [&](int c) { return y0 + std::min(n, (c + 1) * chunk_lines) == height; };
+    // Chunk c's filtered lines searched too, the smaller of the two kept.
+    auto search_chunk = [&](int c, Scratch& s) {
+      if (!coders_ready(e.compression)) {
+        short_of_memory.store(true, std::memory_order_relaxed);
+        return;
+      }
+      const std::vector<uint8_t>& filtered = s.filtered;
+      const size_t pieces = (filtered.size() + kPieceBytes - 1) / kPieceBytes;
+      s.searched.clear();
+      for (size_t p = 0, at = 0; p < pieces; ++p) {
+        // Equal pieces, the first ones a byte longer.
+        const size_t size = filtered.size() / pieces + (p < filtered.size() % pieces ? 1 : 0);
+        append_deflate_piece(std::span(filtered).subspan(at, size), e.compression,
+                             last_chunk(c) && p + 1 == pieces, s.searched);
+        at += size;
+      }
+      if (s.searched.size() < chunks[c].deflated.size()) chunks[c].deflated.swap(s.searched);
+    };
+    const bool search_all = e.compression > kLastProbedLevel;
+    auto deflate_chunk = [&](int c) {
+      pool.with([&](Scratch& s) {
+        filter_chunk(c, s.filtered);
+        Chunk& chunk = chunks[c];
+        chunk.bytes = s.filtered.size();
+        chunk.adler = libdeflate_adler32(1, s.filtered.data(), s.filtered.size());
+        chunk.deflated.clear();
+        deflate_literals(s.filtered, last_chunk(c), chunk.deflated);
+        if (search_all) search_chunk(c, s);
+      });
+    };
+    // The rows each chunk waits for: its own and the row above its first, but the first chunk's
+    // (the previous group's last row, or none). The range that stores a chunk's last one
+    // deflates it at once, while the rows are in cache, not after every range is done.
+    std::vector<std::atomic<int>> waiting(chunk_count);
+    for (int c = 0; c < chunk_count; ++c) {
+      waiting[c] = std::min(chunk_lines, n - c * chunk_lines) + (c > 0 ? 1 : 0);
+    }
     const std::vector<Chunk>& previous = chunk_sets[(group + 1) % 2];
     const int ranges = (n + grain - 1) / grain;
     // Task 0 joins the previous group; task t renders range t − 1.
@@ -548,44 +594,29 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
           short_of_memory.store(true, std::memory_order_relaxed);
         }
       }
+      // Chunks [begin / chunk_lines, end / chunk_lines]: the last takes row end − 1 as the row
+      // above its first when it starts at end.
+      for (int c = begin / chunk_lines; c <= std::min(chunk_count - 1, end / chunk_lines); ++c) {
+        const int first = c * chunk_lines, stop = std::min(n, first + chunk_lines);
+        const int above = c > 0 && first - 1 >= begin && first - 1 < end ? 1 : 0;
+        const int given = std::max(0, std::min(end, stop) - std::max(begin, first)) + above;
+        if (given > 0 && waiting[c].fetch_sub(given) == given) deflate_chunk(c);
+      }
     });
     BLENDTILE_RETURN_IF_ERROR(joined);
     if (short_of_memory.load()) return out_of_memory();
     if (probed && probe_passed.load() < 0) probe();
-    const bool search = e.compression > kLastProbedLevel || (probed && probe_passed.load() == 1);
-    std::vector<Chunk>& chunks = chunk_sets[group % 2];
-    chunks.resize((n + chunk_lines - 1) / chunk_lines);
-    parallel_for(static_cast<int>(chunks.size()), 1, [&](int begin, int end) {
-      pool.with([&](Scratch& s) {
-        std::vector<uint8_t>& filtered = s.filtered;
-        for (int c = begin; c < end; ++c) {
-          const int first = c * chunk_lines, count = std::min(chunk_lines, n - first);
-          filter_lines(raw.data(), row_bytes, pixel, first, count, y0 == 0, filtered);
-          Chunk& chunk = chunks[c];
-          chunk.bytes = filtered.size();
-          chunk.adler = libdeflate_adler32(1, filtered.data(), filtered.size());
-          const bool last_chunk = y0 + first + count == height;
-          chunk.deflated.clear();
-          deflate_literals(filtered, last_chunk, chunk.deflated);
-          if (!search) continue;
-          if (!coders_ready(e.compression)) {
-            short_of_memory.store(true, std::memory_order_relaxed);
-            continue;
+    // At levels 2–6, the chunks searched once the probe passed.
+    if (probed && probe_passed.load() == 1) {
+      parallel_for(chunk_count, 1, [&](int begin, int end) {
+        pool.with([&](Scratch& s) {
+          for (int c = begin; c < end; ++c) {
+            filter_chunk(c, s.filtered);
+            search_chunk(c, s);
           }
-          // Searched too, the smaller of the two kept.
-          const size_t pieces = (filtered.size() + kPieceBytes - 1) / kPieceBytes;
-          s.searched.clear();
-          for (size_t p = 0, at = 0; p < pieces; ++p) {
-            // Equal pieces, the first ones a byte longer.
-            const size_t size = filtered.size() / pieces + (p < filtered.size() % pieces ? 1 : 0);
-            append_deflate_piece(std::span(filtered).subspan(at, size), e.compression,
-                                 last_chunk && p + 1 == pieces, s.searched);
-            at += size;
-          }
-          if (s.searched.size() < chunk.deflated.size()) chunk.deflated.swap(s.searched);
-        }
+        });
       });
-    });
+    }
     if (short_of_memory.load()) return out_of_memory();
     // The group's last row is the next group's row above.
     std::copy_n(raw.data() + n * row_bytes, row_bytes, raw.data());
