@@ -678,7 +678,7 @@ components:
       type: object
       required: [source]
       properties:
-        version: {type: integer, enum: [4], default: 4, description: "the output contract (the README's Output contract); any other is refused with 422"}
+        version: {type: integer, enum: [5], default: 5, description: "the output contract (the README's Output contract); any other is refused with 422"}
         seed: {type: integer, minimum: 0, maximum: 18446744073709551615, default: 0}
         width:
           type: integer

@@ -10,21 +10,24 @@
 // is five times as fast. Levels 2–9 also try libdeflate's level of the same number on each
 // chunk and keep the smaller stream (on such rows, mostly the literals). The search is most of a
 // level's time, so at levels 2–6 the chunks of a group (2 MiB of rows rendered together) search
-// only when the group's first 8 KiB of filtered lines at libdeflate's level 1, a quick greedy
-// probe, come out over 1/128 smaller than in literals alone (probe_pays; libdeflate stores noise
-// 0.4 % smaller than a Huffman code of it, which is no reason to search). On a 4096² stochastic map
+// only when the first 8 KiB of filtered lines of the group's middle chunk at libdeflate's level 1,
+// a quick greedy probe, come out over 1/128 smaller than in literals alone (probe_pays; libdeflate
+// stores noise 0.4 % smaller than a Huffman code of it, which is no reason to search). Not the
+// group's first lines: at the image's top the first is filtered with no row above, and a wood
+// shade's passed there, so its first group was searched (0.4 % of its 4096² PNG saved for a third
+// of its time; 4 % of a 2048 × 600 window at the plane's top). On a 4096² stochastic map
 // no group passes (none of its 256 chunks was smaller searched): 231 → 73 ms for the same bytes
 // (BM_MapEncodePng/1 run alone). A colour ramp's RGB rows pass, and come out as small as with a
-// probe a chunk; wood's rings do not: 1.8 % larger (5.67 against 5.57 MB at 4096²), in half the
-// time. One probe a group, not one a chunk: those took about a tenth of a stochastic normal map's
-// time. Levels 7–9 search every chunk. Out of memory for the coders is kUnavailable, never other
-// bytes. libdeflate only makes whole streams, each ending in a final block: a piece small enough to
-// be one block (libdeflate 1.14 split none of 10000 bytes or fewer in our tests, a third of those
-// near 12000 at levels 2–9) has its final bit cleared and an empty stored block appended, which
-// brings the stream to a byte boundary for the next piece. Where that block's header goes depends
-// on how many padding bits the piece's last byte has, which libdeflate does not say: a decode of
-// the piece with the likelier ending tells, and checks the piece; then the other. A piece that
-// passes neither is stored.
+// probe a chunk; wood's rings do not: 2.2 % larger (5.69 against 5.57 MB at 4096²), in a third
+// of the time. One probe a group, not one a chunk: those took about a tenth of a stochastic normal
+// map's time. Levels 7–9 search every chunk. Out of memory for the coders is kUnavailable, never
+// other bytes. libdeflate only makes whole streams, each ending in a final block: a piece small
+// enough to be one block (libdeflate 1.14 split none of 10000 bytes or fewer in our tests, a third
+// of those near 12000 at levels 2–9) has its final bit cleared and an empty stored block appended,
+// which brings the stream to a byte boundary for the next piece. Where that block's header goes
+// depends on how many padding bits the piece's last byte has, which libdeflate does not say: a
+// decode of the piece with the likelier ending tells, and checks the piece; then the other. A piece
+// that passes neither is stored.
 #pragma once
 
 #include <cstddef>

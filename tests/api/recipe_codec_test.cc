@@ -31,13 +31,13 @@ TEST(RecipeCodec, FillsEveryDefaultInCanonicalForm) {
   EXPECT_EQ(canonical_json(resolved(R"({"source":"perlin"})")),
             R"({"basis":"bspline2","border":32,"frequency":4,"gain":0.5,"height":256,)"
             R"("lacunarity":2,"levels":1,"mode":"lowpass","normalize":"range","octaves":5,)"
-            R"("periodize":true,"seed":0,"source":"perlin","variants":1,"version":4,"width":256})");
+            R"("periodize":true,"seed":0,"source":"perlin","variants":1,"version":5,"width":256})");
   EXPECT_EQ(
       canonical_json(resolved(R"({"source":"texture","texture":")" + kTexture + R"("})", 640, 480)),
       R"({"basis":"bspline2","border":60,"channel":"luma","fit":"crop","height":480,)"
       R"("levels":1,"mode":"lowpass","normalize":"range","periodize":true,"seed":0,)"
       R"("source":"texture","texture":")" +
-          kTexture + R"(","variants":1,"version":4,"width":640})");
+          kTexture + R"(","variants":1,"version":5,"width":640})");
 }
 
 TEST(RecipeCodec, TheOutputContractVersionIsPartOfTheIdAndOnlyTheCurrentOneIsTaken) {

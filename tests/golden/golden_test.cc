@@ -134,6 +134,10 @@ TEST(Golden, OutputsMatchTheirContractVersion) {
         got[name + " shade?" + query] = api::sha256_hex(get(base + "/shade?" + query));
       }
     }
+    // A window at the plane's top: its group is probed in its middle chunk, not in its first
+    // lines (the first filtered with no row above), whose probe would pass.
+    got[name + " shade?fn=wood&" + stochastic + "top"] = api::sha256_hex(
+        get(base + "/shade?fn=wood&" + stochastic + "width=2048&height=600&x=0&y=0&seed=5"));
     // RGB where an indexed PNG could be: 16 bits, and a ramp of more colours than a palette holds.
     got[name + " shade?fn=marble&bits=16&wide"] =
         api::sha256_hex(get(base + "/shade?fn=marble&bits=16&" + wide));

@@ -467,18 +467,21 @@ TEST(PngBands, GroupWhoseFirstPieceGainsNothingKeepsItsLiterals) {
   }
 }
 
-// A group's probe decides for all its chunks, and the next group is probed afresh: 4000-byte
-// rows make groups of kGroupBytes / 4000 = 524 rows, of 33 chunks. The first group's first 8 KiB
-// are noise, its other rows repeat (which every chunk after the first would find, probed on its
-// own); the second group's rows all repeat.
+// A group's probe, of its middle chunk, decides for all its chunks, and the next group is probed
+// afresh: 4000-byte rows make groups of kGroupBytes / 4000 = 524 rows, of 33 chunks of 16 lines
+// (64 KiB / 4001). The first group's middle chunk (16, from row 256) starts with 8 KiB of noise,
+// its other rows repeat (which every other chunk would find, probed on its own, the group's first
+// lines too); the second group's rows all repeat.
 TEST(PngBands, GroupsVerdictHoldsForAllItsChunksAndTheNextGroupIsProbedAfresh) {
   const int w = 4000, group = static_cast<int>(kGroupBytes / w);
   ASSERT_EQ(group, 524);
-  auto rows = [](int y, float* row) {
+  const int noisy = 16 * 16;  // the middle chunk's first row
+  auto rows = [&](int y, float* row) {
     std::mt19937 rng(static_cast<uint32_t>(y));
     std::uniform_real_distribution<float> noise(0.0f, 1.0f);
-    for (int x = 0; x < w; ++x)
-      row[x] = y < 3 ? noise(rng) : static_cast<float>((x * 7) % 37) / 36.0f;
+    for (int x = 0; x < w; ++x) {
+      row[x] = y >= noisy && y < noisy + 3 ? noise(rng) : static_cast<float>((x * 7) % 37) / 36.0f;
+    }
   };
   auto size_at = [&](int h, int level) {
     EncodeOptions e;

@@ -9,6 +9,6 @@ namespace blendtile::api {
 // settings, or a library under them (zlib at any level, libpng, libjpeg, libtiff, OpenImageIO,
 // OpenEXR). tests/golden/hashes.txt holds the SHA-256 of outputs this version stands for; the
 // golden test fails on any change and says to bump this and regenerate the file.
-inline constexpr int kOutputContractVersion = 4;
+inline constexpr int kOutputContractVersion = 5;
 
 }  // namespace blendtile::api

@@ -4,7 +4,7 @@
 // Thread-safe: pure functions.
 //
 // A recipe is a flat JSON object:
-//   {"version": 4, "source": "perlin", "frequency": 4, "octaves": 5, "lacunarity": 2, "gain": 0.5,
+//   {"version": 5, "source": "perlin", "frequency": 4, "octaves": 5, "lacunarity": 2, "gain": 0.5,
 //   "seed": 0,
 //    "width": 256, "height": 256, "periodize": true, "basis": "bspline2", "levels": 1,
 //    "mode": "lowpass", "normalize": "range", "variants": 1, "border": 32}
