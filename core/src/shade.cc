@@ -429,30 +429,41 @@ int normal_pixels_sse(const float* above, const float* m, const float* below, in
   return i;
 }
 
-// The same eight pixels at a time, where the processor has AVX: its square root and division
-// take half the time a pixel. Its 256-bit operations round as the 128-bit ones, and nothing is
-// contracted into a fused multiply-add (-ffp-contract=off, CMakeLists.txt): the same floats.
+// normal_pixel's x, y and z of eight pixels from `i` on, where the processor has AVX: its square
+// root and division take half the time a pixel. Its 256-bit operations round as the 128-bit
+// ones, and nothing is contracted into a fused multiply-add (-ffp-contract=off, CMakeLists.txt):
+// the same floats.
+struct Normals8 {
+  __m256 x, y, z;
+};
+__attribute__((target("avx"))) inline Normals8 normals_avx(const float* above, const float* m,
+                                                           const float* below, int i, __m256 hx,
+                                                           __m256 hy) {
+  const __m256 one = _mm256_set1_ps(1.0f), half = _mm256_set1_ps(0.5f);
+  const __m256 nx =
+      _mm256_mul_ps(hx, _mm256_sub_ps(_mm256_loadu_ps(m + i + 2), _mm256_loadu_ps(m + i)));
+  const __m256 ny = _mm256_mul_ps(
+      hy, _mm256_sub_ps(_mm256_loadu_ps(below + i + 1), _mm256_loadu_ps(above + i + 1)));
+  const __m256 length = _mm256_sqrt_ps(
+      _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, nx), _mm256_mul_ps(ny, ny)), one));
+  const __m256 inv = _mm256_div_ps(one, length);
+  return {_mm256_mul_ps(half, _mm256_add_ps(_mm256_mul_ps(nx, inv), one)),
+          _mm256_mul_ps(half, _mm256_add_ps(_mm256_mul_ps(ny, inv), one)),
+          _mm256_mul_ps(half, _mm256_add_ps(inv, one))};
+}
+
+// normal_pixels_sse's floats eight pixels at a time, by normals_avx.
 __attribute__((target("avx"))) int normal_pixels_avx(const float* above, const float* m,
                                                      const float* below, int width, float s,
                                                      float sy, float* out) {
   const __m256 hx = _mm256_set1_ps(-s * 0.5f), hy = _mm256_set1_ps(sy * 0.5f);
-  const __m256 one = _mm256_set1_ps(1.0f), half = _mm256_set1_ps(0.5f);
   int i = 0;
   for (; i + 8 <= width; i += 8) {
-    const __m256 nx =
-        _mm256_mul_ps(hx, _mm256_sub_ps(_mm256_loadu_ps(m + i + 2), _mm256_loadu_ps(m + i)));
-    const __m256 ny = _mm256_mul_ps(
-        hy, _mm256_sub_ps(_mm256_loadu_ps(below + i + 1), _mm256_loadu_ps(above + i + 1)));
-    const __m256 length = _mm256_sqrt_ps(
-        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, nx), _mm256_mul_ps(ny, ny)), one));
-    const __m256 inv = _mm256_div_ps(one, length);
-    const __m256 x = _mm256_mul_ps(half, _mm256_add_ps(_mm256_mul_ps(nx, inv), one));
-    const __m256 y = _mm256_mul_ps(half, _mm256_add_ps(_mm256_mul_ps(ny, inv), one));
-    const __m256 z = _mm256_mul_ps(half, _mm256_add_ps(inv, one));
-    store_interleaved(_mm256_castps256_ps128(x), _mm256_castps256_ps128(y),
-                      _mm256_castps256_ps128(z), out + 3 * i);
-    store_interleaved(_mm256_extractf128_ps(x, 1), _mm256_extractf128_ps(y, 1),
-                      _mm256_extractf128_ps(z, 1), out + 3 * (i + 4));
+    const Normals8 n = normals_avx(above, m, below, i, hx, hy);
+    store_interleaved(_mm256_castps256_ps128(n.x), _mm256_castps256_ps128(n.y),
+                      _mm256_castps256_ps128(n.z), out + 3 * i);
+    store_interleaved(_mm256_extractf128_ps(n.x, 1), _mm256_extractf128_ps(n.y, 1),
+                      _mm256_extractf128_ps(n.z, 1), out + 3 * (i + 4));
   }
   return i;
 }
@@ -467,13 +478,12 @@ __attribute__((target("avx"))) inline __m128i quantized_words_avx(__m256 v) {
   return _mm_packs_epi32(_mm256_castsi256_si128(q), _mm256_extractf128_si256(q, 1));
 }
 
-// normal_pixels_avx's pixels stored as quantize_u8 stores them, eight pixels' 24 bytes by two
+// normals_avx's pixels stored as quantize_u8 stores them, eight pixels' 24 bytes by two
 // byte shuffles each: no floats stored, none read again.
 __attribute__((target("avx"))) int normal_bytes_avx(const float* above, const float* m,
                                                     const float* below, int width, float s,
                                                     float sy, uint8_t* out) {
   const __m256 hx = _mm256_set1_ps(-s * 0.5f), hy = _mm256_set1_ps(sy * 0.5f);
-  const __m256 one = _mm256_set1_ps(1.0f), half = _mm256_set1_ps(0.5f);
   // Bytes 0–7 of xy are x0 … x7, 8–15 y0 … y7; z's 0–7 z0 … z7. -1 takes a zero.
   const __m128i xy_first = _mm_setr_epi8(0, 8, -1, 1, 9, -1, 2, 10, -1, 3, 11, -1, 4, 12, -1, 5);
   const __m128i z_first = _mm_setr_epi8(-1, -1, 0, -1, -1, 1, -1, -1, 2, -1, -1, 3, -1, -1, 4, -1);
@@ -482,16 +492,7 @@ __attribute__((target("avx"))) int normal_bytes_avx(const float* above, const fl
   const __m128i z_last = _mm_setr_epi8(-1, 5, -1, -1, 6, -1, -1, 7, -1, -1, -1, -1, -1, -1, -1, -1);
   int i = 0;
   for (; i + 8 <= width; i += 8) {
-    const __m256 nx =
-        _mm256_mul_ps(hx, _mm256_sub_ps(_mm256_loadu_ps(m + i + 2), _mm256_loadu_ps(m + i)));
-    const __m256 ny = _mm256_mul_ps(
-        hy, _mm256_sub_ps(_mm256_loadu_ps(below + i + 1), _mm256_loadu_ps(above + i + 1)));
-    const __m256 length = _mm256_sqrt_ps(
-        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, nx), _mm256_mul_ps(ny, ny)), one));
-    const __m256 inv = _mm256_div_ps(one, length);
-    const __m256 x = _mm256_mul_ps(half, _mm256_add_ps(_mm256_mul_ps(nx, inv), one));
-    const __m256 y = _mm256_mul_ps(half, _mm256_add_ps(_mm256_mul_ps(ny, inv), one));
-    const __m256 z = _mm256_mul_ps(half, _mm256_add_ps(inv, one));
+    const auto [x, y, z] = normals_avx(above, m, below, i, hx, hy);
     const __m128i xy = _mm_packus_epi16(quantized_words_avx(x), quantized_words_avx(y));
     const __m128i z_words = quantized_words_avx(z);
     const __m128i zz = _mm_packus_epi16(z_words, z_words);

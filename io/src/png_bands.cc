@@ -431,12 +431,30 @@ class ScratchPool {
 };
 
 // A row stream's ranges of a group of n rows: as many as kStreamRows rows make, and at least two
-// a thread (one thread held up leaves the others work) unless they would be under 8 rows; cut
-// evenly. No more: a normal map renders two rows more a range.
+// a thread (one thread held up leaves the others work) but no more than n / 8 rounded up; cut
+// evenly (the last may be shorter). No more: a normal map renders two rows more a range. The
+// thread count sets only where ranges start, never a byte (parallel.h).
 int stream_grain(int n) {
   const int ranges =
       std::max((n + kStreamRows - 1) / kStreamRows, std::min(2 * thread_count(), (n + 7) / 8));
   return (n + ranges - 1) / ranges;
+}
+
+// The lines of a group of n that its probe filters: the first piece (up to kPieceBytes) of its
+// middle chunk, or of the one before where the middle one is too short (the last chunk may be a
+// line); never the image's first line (`top`) where the chunk has others.
+struct ProbeLines {
+  int first, count;
+};
+ProbeLines probe_lines_of(int n, int chunk_lines, size_t line, bool top) {
+  const int wanted = static_cast<int>((kPieceBytes + line - 1) / line);
+  const int chunks = (n + chunk_lines - 1) / chunk_lines;
+  int chunk = chunks / 2;
+  auto lines_of = [&](int c) { return std::min(chunk_lines, n - c * chunk_lines); };
+  if (chunk > 0 && lines_of(chunk) < wanted) --chunk;
+  int first = chunk * chunk_lines;
+  if (top && first == 0 && lines_of(chunk) > 1) first = 1;
+  return {first, std::min(wanted, chunk * chunk_lines + lines_of(chunk) - first)};
 }
 
 // Lines [first, first + count) of a group, filtered into `out`: `raw` holds the row above the
@@ -518,19 +536,19 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
     const int n = std::min(group_rows, height - y0);
     const int grain = source.bands == nullptr ? stream_grain(n) : kBandSourceRows;
     const int chunk_count = (n + chunk_lines - 1) / chunk_lines;
-    // Whether the group's chunks search too (levels 2–9): at levels 2–6, only when the first
-    // piece of filtered lines of its middle chunk passes the probe, which the range that
-    // completes that chunk runs. Not the group's first lines: at the image's top, the first is
-    // filtered with no row above (a 4096² stochastic wood shade's first 8 KiB were 19 % smaller
-    // at level 1, so the group was searched, for a third of the shade's time; its middle's were
-    // not).
+    // Whether the group's chunks search too (levels 2–9): at levels 2–6, only when a piece of
+    // filtered lines from its middle passes the probe, which the range that completes the
+    // piece's chunk runs (probe_at). Not the group's first lines: at the image's top, the first is
+    // filtered with no row above (a 4096² stochastic wood shade's first 8 KiB were 19 % smaller at
+    // level 1, so the group was searched, for a third of the shade's time; from the second line
+    // on, 20 % larger).
     const bool probed = e.compression > 1 && e.compression <= kLastProbedLevel;
-    const int probe_chunk = chunk_count / 2, probe_first = probe_chunk * chunk_lines;
-    const int probe_lines = static_cast<int>(
-        std::min<size_t>((kPieceBytes + line - 1) / line, std::min(chunk_lines, n - probe_first)));
+    const ProbeLines probe_at = probe_lines_of(n, chunk_lines, line, y0 == 0);
+    const int probe_chunk = probe_at.first / chunk_lines;
     std::atomic<int> probe_passed{-1};  // not yet probed
     auto probe = [&] {
-      filter_lines(raw.data(), row_bytes, pixel, probe_first, probe_lines, y0 == 0, probed_lines);
+      filter_lines(raw.data(), row_bytes, pixel, probe_at.first, probe_at.count, y0 == 0,
+                   probed_lines);
       probe_passed =
           probe_pays(std::span(probed_lines).first(std::min(kPieceBytes, probed_lines.size())));
     };
@@ -555,8 +573,7 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
       for (size_t p = 0, at = 0; p < pieces; ++p) {
         // Equal pieces, the first ones a byte longer.
         const size_t size = filtered.size() / pieces + (p < filtered.size() % pieces ? 1 : 0);
-        append_deflate_piece(std::span(filtered).subspan(at, size),
-                             getenv("SEARCH_LEVEL") ? atoi(getenv("SEARCH_LEVEL")) : e.compression,
+        append_deflate_piece(std::span(filtered).subspan(at, size), e.compression,
                              last_chunk(c) && p + 1 == pieces, s.searched);
         at += size;
       }

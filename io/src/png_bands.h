@@ -1,7 +1,9 @@
 // A PNG writer for images that do not repeat (stochastic maps, map.h): rows are rendered in
-// parallel bands, Paeth-filtered and deflated in chunks on every thread, and the chunks joined
-// into one zlib stream. The chunks' bounds depend only on the image's size, so the bytes are the
-// same for any thread count. Rules as codec.h; thread-safe.
+// parallel ranges of a group of rows, and each chunk of the group's lines is Paeth-filtered and
+// deflated by the range that stores the last of its rows, while they are in cache; the chunks are
+// joined into one zlib stream, a group's while the next one renders. The chunks' bounds depend
+// only on the image's size, so the bytes are the same for any thread count. Rules as codec.h;
+// thread-safe.
 //
 // Level 1 codes literals alone (as zlib's Z_HUFFMAN_ONLY; deflate_literals, hinted_deflate.h):
 // on Paeth-filtered rows that never repeat, the matches a search finds cost more than they
@@ -55,8 +57,8 @@ using ConcurrentRowSource = std::function<void(int y, float* row)>;
 // floats valid until it returns. The writer stores each at once, where a range's floats (768 KiB
 // for 16 RGB rows 4096 wide) would have left the cache; and with no floats to hold, its ranges
 // are long, as few as give every thread two of a group of rows rendered together (a normal map
-// renders two rows more a range): up to kStreamRows rows, cut evenly, none under 8 rows but in
-// a group of fewer.
+// renders two rows more a range): up to kStreamRows rows, no more ranges than an eighth of the
+// group's rows, cut evenly.
 using RowPut = std::function<void(int y, const float* row)>;
 using ConcurrentRowStream = std::function<void(int begin, int end, const RowPut& put)>;
 inline constexpr int kStreamRows = 64;
@@ -107,8 +109,8 @@ inline constexpr size_t kPieceBytes = 8192;
 // Whether searching for matches pays on rows like `piece`'s (at most kPieceBytes of filtered
 // lines): at libdeflate's level 1 (greedy matching, a quick probe) it is smaller than in literals
 // alone (deflate_literals) by over 1/128 of the piece. Uses the calling thread's probe compressor,
-// which an encode at levels 2–6 makes first (png_encode_bands answers kUnavailable when it
-// cannot); without one, false.
+// which the writer makes on each thread that probes (png_encode_bands answers kUnavailable when
+// it cannot); without one, false.
 bool probe_pays(std::span<const uint8_t> piece);
 // Raw rows rendered, probed and deflated together: a group is this many bytes of rows (at least
 // one row).

@@ -450,6 +450,37 @@ TEST(Shade, RowsInBytesAreTheFloatsQuantized) {
   }
 }
 
+// Heights that are NaN, infinite or huge (whose squared slope overflows) make NaN or clamped
+// normals: in bytes, by every path, what quantizing their floats gives (0 for NaN).
+TEST(Shade, NormalBytesOfNaNAndHugeHeightsAreTheFloatsQuantized) {
+  Plane h = perlin_tiles(32, 16, 1)[0];
+  const float specials[] = {std::nanf(""), INFINITY, -INFINITY, 1e30f, -1e30f, 1e19f, 2.0f, -1.0f};
+  for (int i = 0; i < 40; ++i) h.at((i * 7) % 32, (i * 5) % 16) = specials[i % 8];
+  const std::vector<Plane> tiles = {h};
+  ShadeOptions o = options(ShadeFunction::kNormal);
+  o.strength = 3;
+  using Path = ShadeRows::NormalPath;
+  for (const Path path : {Path::kPlain, Path::kFourWide, Path::kFastest}) {
+    const MapOptions map{37, 16, 0, 0, 1, Arrangement::kStochastic};
+    ShadeRows rows(tiles, map, o, nullptr, 0);
+    rows.set_normal_path(path);
+    const size_t row_samples = size_t(map.width) * 3;
+    std::vector<float> floats(row_samples * map.height);
+    rows.rows(0, map.height, floats.data());
+    std::vector<uint8_t> bytes(floats.size());
+    rows.rows_u8(0, map.height, [&](int r) { return bytes.data() + row_samples * r; });
+    size_t differing = 0, nan = 0;
+    for (size_t i = 0; i < bytes.size(); ++i) {
+      nan += std::isnan(floats[i]);
+      const float v = floats[i];
+      const int want = !(v > 0.0f) ? 0 : v >= 1.0f ? 255 : static_cast<int>(v * 255.0f + 0.5f);
+      differing += bytes[i] != want;
+    }
+    EXPECT_GT(nan, 0u);
+    EXPECT_EQ(differing, 0u) << "path " << static_cast<int>(path);
+  }
+}
+
 // A ramp in x: the normal of h = x/W leans against +x, and flat ground points straight up.
 TEST(Shade, NormalOfAKnownSlope) {
   const int w = 16;

@@ -311,17 +311,70 @@ TEST(PngBands, AFailingSinkEndsTheEncodeWithItsStatus) {
                 ++total;
                 return Status::Ok();
               }).ok());
-  ASSERT_GT(total, 60);  // three calls an IDAT chunk
-  for (const int threads : {1, 3}) {
-    set_thread_count(threads);
-    for (const int fail_at : {0, 5, total / 3, total / 2, total - 4, total - 1}) {
-      int calls = 0, after = 0;
-      const Status status = encode([&](std::span<const unsigned char>) {
-        if (calls > fail_at) ++after;
-        return calls++ == fail_at ? Status::NoSpace("disk full") : Status::Ok();
-      });
-      EXPECT_EQ(status.code(), StatusCode::kNoSpace) << "failing at call " << fail_at;
-      EXPECT_EQ(after, 0) << "failing at call " << fail_at;
+  ASSERT_GT(total, 60);             // three calls an IDAT chunk
+  for (const int level : {1, 9}) {  // literals alone, and every chunk searched in its range
+    e.compression = level;
+    for (const int threads : {1, 3}) {
+      set_thread_count(threads);
+      for (const int fail_at : {0, 5, total / 3, total / 2, total - 4, total - 1}) {
+        int calls = 0, after = 0;
+        const Status status = encode([&](std::span<const unsigned char>) {
+          if (calls > fail_at) ++after;
+          return calls++ == fail_at ? Status::NoSpace("disk full") : Status::Ok();
+        });
+        EXPECT_EQ(status.code(), StatusCode::kNoSpace) << "failing at call " << fail_at;
+        EXPECT_EQ(after, 0) << "failing at call " << fail_at;
+      }
+    }
+  }
+  set_thread_count(0);
+}
+
+// Where the probe passes (rows that repeat, so a search finds matches), the bytes are the same
+// for any thread count and source kind, over several groups: each chunk deflated by whichever
+// range completes it, the probe run by whichever completes its chunk, the search after.
+TEST(PngBands, SearchedGroupsGiveTheSameBytesForAnyThreadCount) {
+  const int w = 1500, h = 1000, channels = 3;  // rows of 4500 bytes: groups of 466, three
+  auto value = [](int x, int y) { return static_cast<float>((x * 7 + (y / 5) * 3) % 37) / 36.0f; };
+  auto encode = [&](int kind, int level) {
+    EncodeOptions e;
+    e.compression = level;
+    Bytes png;
+    const size_t samples = size_t(w) * channels;
+    Status s;
+    if (kind == 0) {
+      s = png_encode_bands(
+          w, h, channels,
+          [&](int y, float* row) {
+            for (size_t i = 0; i < samples; ++i) row[i] = value(static_cast<int>(i), y);
+          },
+          e, append_to(png));
+    } else {
+      s = png_encode_row_stream(
+          w, h, channels,
+          [&](int begin, int end, const RowBytesAt& at) {
+            for (int y = begin; y < end; ++y) {
+              uint8_t* out = at(y);
+              for (size_t i = 0; i < samples; ++i) out[i] = quantize_u8(value(int(i), y));
+            }
+          },
+          e, append_to(png));
+    }
+    EXPECT_TRUE(s.ok()) << s.ToString();
+    return png;
+  };
+  set_thread_count(1);
+  const size_t literal = encode(0, 1).size();
+  for (const int level : {2, 6}) {
+    set_thread_count(1);
+    const Bytes one = encode(0, level);
+    EXPECT_LT(one.size() * 2, literal) << "the probe passed and the chunks were searched";
+    for (const int threads : {2, 3, 5}) {
+      set_thread_count(threads);
+      for (const int kind : {0, 1}) {
+        EXPECT_TRUE(encode(kind, level) == one)
+            << "level " << level << ", " << threads << " threads, kind " << kind;
+      }
     }
   }
   set_thread_count(0);

@@ -1,6 +1,8 @@
 // The one parallel-for of blendtile. Work is split into fixed ranges whose bounds depend only on
-// the problem size, never on the thread count, and every output is written by exactly one range,
-// so results are byte-identical for any number of threads. Thread-safe.
+// the problem size and grain, never on the thread count, and every output is written by exactly
+// one range, so results are byte-identical for any number of threads. A caller may take its grain
+// from thread_count() only where no output depends on the ranges' bounds (png_bands' row
+// streams: a row is the same whichever range renders it). Thread-safe.
 //
 // Ranges run on the calling thread and on one process-wide pool of helper threads, started once
 // and kept. The thread count is a budget shared by everything that computes: at most that many

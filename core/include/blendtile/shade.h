@@ -147,8 +147,8 @@ class ShadeRows {
   void rows(int begin, int end, const RowPut& put) const;
   // The same rows at 8 bits, each sample quantize_u8 (quantize.h) of its float: row r's
   // map.width × 3 bytes written at at(r), for r = begin … end − 1 in order. A stochastic normal
-  // map's are computed straight in bytes (where the processor has AVX), with no floats stored
-  // between; the others are quantized from rows(put)'s.
+  // map's are computed straight in bytes, eight pixels at a time where the processor has AVX,
+  // with no floats stored between; the others are quantized from rows(put)'s.
   using RowBytesAt = std::function<uint8_t*(int r)>;
   void rows_u8(int begin, int end, const RowBytesAt& at) const;
   // When every row is a cells map of the shaded variants (nothing at the cells' edges computed
