@@ -541,7 +541,7 @@ Status encode_bands(int width, int height, int channels, const PngPalette* palet
     // piece's chunk runs (probe_at). Not the group's first lines: at the image's top, the first is
     // filtered with no row above (a 4096² stochastic wood shade's first 8 KiB were 19 % smaller at
     // level 1, so the group was searched, for a third of the shade's time; from the second line
-    // on, 20 % larger).
+    // on, 19 % larger).
     const bool probed = e.compression > 1 && e.compression <= kLastProbedLevel;
     const ProbeLines probe_at = probe_lines_of(n, chunk_lines, line, y0 == 0);
     const int probe_chunk = probe_at.first / chunk_lines;
