@@ -390,6 +390,15 @@ inline void normal_pixel(float left, float right, float up, float down, float s,
   out[2] = 0.5f * (inv + 1.0f);
 }
 
+// normal_pixel's s and sy for `shade`: its strength, and the strength signed by its convention.
+struct NormalScales {
+  float s, sy;
+};
+inline NormalScales normal_scales(const ShadeOptions& shade) {
+  const float s = static_cast<float>(shade.strength);
+  return {s, shade.convention == NormalConvention::kOpenGl ? s : -s};
+}
+
 namespace {
 
 #if defined(__SSE2__) && defined(__x86_64__)
@@ -516,8 +525,7 @@ const bool kHasAvx = [] {
 
 void ShadeRows::normal_row(const float* above, const float* m, const float* below, int width,
                            float* out) const {
-  const float s = static_cast<float>(shade_.strength);
-  const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
+  const auto [s, sy] = normal_scales(shade_);
   int i = 0;
 #if defined(__SSE2__) && defined(__x86_64__)
   // A plain path (normal_pixel) and fast paths beside it, which give its floats.
@@ -538,8 +546,7 @@ void ShadeRows::normal_row_u8(const float* above, const float* m, const float* b
   int i = 0;
 #if defined(__SSE2__) && defined(__x86_64__)
   if (normal_path_ == NormalPath::kFastest && kHasAvx) {
-    const float s = static_cast<float>(shade_.strength);
-    const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
+    const auto [s, sy] = normal_scales(shade_);
     i = normal_bytes_avx(above, m, below, width, s, sy, out);
   }
 #endif
@@ -581,8 +588,7 @@ void ShadeRows::normal_at(int64_t x, int64_t y, float* out) const {
         cell_variant(map_.seed, period_of(px, tile_width_), period_of(py, tile_height_), variants);
     return variants_[v].at_periodic(px, py);
   };
-  const float s = static_cast<float>(shade_.strength);
-  const float sy = shade_.convention == NormalConvention::kOpenGl ? s : -s;
+  const auto [s, sy] = normal_scales(shade_);
   normal_pixel(height(x - 1, y), height(x + 1, y), height(x, y - 1), height(x, y + 1), s, sy, out);
 }
 

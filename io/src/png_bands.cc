@@ -64,24 +64,21 @@ bool decodes_to(std::span<const unsigned char> stream, std::span<const uint8_t> 
          std::equal(piece.begin(), piece.end(), coders.decoded.begin());
 }
 
-// Whether this thread has the coders a chunk at `level` (2–9) takes, made if not: false when
-// out of memory, where going on without them would give other bytes.
-bool coders_ready(int level) {
-  if (coders.compressor(level) == nullptr) return false;
-  if (level <= kLastProbedLevel && coders.probe_compressor == nullptr) {
-    coders.probe_compressor = libdeflate_alloc_compressor(1);
-  }
-  if (coders.decompressor == nullptr) coders.decompressor = libdeflate_alloc_decompressor();
-  return (level > kLastProbedLevel || coders.probe_compressor != nullptr) &&
-         coders.decompressor != nullptr;
-}
-
 // The calling thread's probe compressor, made if it has none: false if it cannot be.
 bool probe_ready() {
   if (coders.probe_compressor == nullptr) {
     coders.probe_compressor = libdeflate_alloc_compressor(1);
   }
   return coders.probe_compressor != nullptr;
+}
+
+// Whether this thread has the coders a chunk at `level` (2–9) takes, made if not: false when
+// out of memory, where going on without them would give other bytes.
+bool coders_ready(int level) {
+  if (coders.compressor(level) == nullptr) return false;
+  if (level <= kLastProbedLevel && !probe_ready()) return false;
+  if (coders.decompressor == nullptr) coders.decompressor = libdeflate_alloc_decompressor();
+  return coders.decompressor != nullptr;
 }
 
 Status out_of_memory() {
